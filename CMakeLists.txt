@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.16)
+project(adr_imitation)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# The package is built from source on the machine that runs it; AVX-512/AVX2 make the Eigen
+# networks several times faster. Turn off to build binaries that move between machines.
+option(ADR_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
+if(ADR_NATIVE_ARCH)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(catkin REQUIRED COMPONENTS
+  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs rosgraph_msgs
+  diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_msgs message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(mujoco 2.2 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+add_message_files(DIRECTORY msg)
+add_service_files(DIRECTORY srv)
+generate_messages(DEPENDENCIES std_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES adr_core adr_sim
+  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs geometry_msgs message_runtime
+  DEPENDS EIGEN3)
+
+# Layer 1: the ROS-free learning core (Eigen only).
+include(cmake/core.cmake)
+# Layer 2: the ROS-free MuJoCo simulator core.
+include(cmake/sim.cmake)
+# Layers 3 and 4: ROS adapters, nodes and command-line tools.
+include(cmake/ros.cmake)
+
+if(CATKIN_ENABLE_TESTING)
+  # Formatting is part of the test suite: a file that clang-format would change fails CI.
+  add_test(NAME clang_format_check
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

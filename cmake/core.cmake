@@ -1,0 +1,1 @@
+# Learning core (ROS-free, Eigen only).

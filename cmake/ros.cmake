@@ -1,0 +1,1 @@
+# ROS adapters, nodes and tools.

@@ -1,0 +1,1 @@
+# MuJoCo simulator core, its tools and tests (see issue 3).

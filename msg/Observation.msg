@@ -1,0 +1,3 @@
+# One composed observation vector (the policy's input), stamped with the time it describes.
+Header header
+float64[] data

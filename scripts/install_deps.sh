@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs, with apt-get as root, exactly the Debian packages adr_imitation needs, and only the
+# ones that are missing. Fast (a few dpkg queries) when everything is already there.
+#   scripts/install_deps.sh            build, run and test dependencies
+#   scripts/install_deps.sh --bench    also the PyTorch reference used by the benchmark
+set -euo pipefail
+
+packages=(
+  g++ make cmake pkg-config
+  ros-core-dev libtf2-ros-dev libtf2-geometry-msgs-dev
+  libmujoco-dev libqhull-dev libgl-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libyaml-cpp-dev
+  libdiagnostic-updater-dev libvisualization-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
+  python3-rostest rosbash python3-tf2-msgs python3-rosbag python3-rostopic python3-rosservice
+  clang-format
+)
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(python3-torch libopenblas0-openmp)
+fi
+
+missing=()
+for package in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$package" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$package")
+done
+
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+if [[ $(id -u) -ne 0 ]]; then
+  echo "install_deps: missing Debian packages (run as root to install): ${missing[*]}" >&2
+  exit 1
+fi
+echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"

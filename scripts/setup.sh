@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds adr_imitation in a catkin workspace beside the sources
+# (<repo>/.ws, git-ignored; ADR_WS overrides it) and sources it.
+#   source scripts/setup.sh      # build, then keep the environment in this shell
+#   scripts/setup.sh             # just build
+# Works with pyenv's python first on PATH: every ROS tool runs under Debian's /usr/bin/python3.
+# Extra catkin_make arguments can be given in ADR_CATKIN_ARGS.
+adr_setup_main() {
+  local repo ws
+  repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  ws="${ADR_WS:-$repo/.ws}"
+
+  "$repo/scripts/install_deps.sh" "$@" || return 1
+
+  # Debian's python must win over pyenv's (ros1_on_debian.md, trap 1).
+  export PATH="/usr/sbin:/usr/bin:/sbin:/bin:$PATH"
+  mkdir -p "$ws/src"
+  if [[ ! -e "$ws/src/adr_imitation" ]]; then
+    ln -s "$repo" "$ws/src/adr_imitation"
+  fi
+  (
+    set -e
+    cd "$ws"
+    # one build at a time per workspace
+    exec 9>"$ws/.build.lock"
+    flock 9
+    catkin_make -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+      -DPython3_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=ON ${ADR_CATKIN_ARGS:-} \
+      -j"$(nproc)" > "$ws/build.log" 2>&1 || { tail -n 60 "$ws/build.log" >&2; exit 1; }
+  ) || { echo "setup: build failed (full log: $ws/build.log)" >&2; return 1; }
+
+  # setup.bash is not `set -u` safe (trap 2)
+  local had_nounset=0
+  [[ $- == *u* ]] && had_nounset=1 && set +u
+  # shellcheck disable=SC1091
+  source "$ws/devel/setup.bash"
+  ((had_nounset)) && set -u
+  export ROS_HOSTNAME=localhost
+  export ROS_HOME="${ROS_HOME:-$ws/.ros_home}"
+  export ADR_WS="$ws" ADR_REPO="$repo"
+  echo "setup: built in $ws"
+}
+adr_setup_main "$@"
