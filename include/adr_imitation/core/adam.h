@@ -1,0 +1,48 @@
+// Adam with PyTorch's semantics (torch.optim.Adam, amsgrad=False).
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+namespace adr_imitation::core {
+
+/// Hyperparameters of Adam; the defaults are PyTorch's.
+struct AdamConfig {
+  double learning_rate = 1e-3;
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  double epsilon = 1e-8;
+  double weight_decay = 0.0;  ///< L2 penalty added to the gradient (torch's weight_decay)
+};
+
+/// Adam over one flat parameter vector:
+///   g += wd * p; m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2;
+///   p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
+template <typename Scalar>
+class Adam {
+ public:
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+  Adam() = default;
+  Adam(Eigen::Index size, AdamConfig config);
+
+  /// One update of `parameters` from `gradients` (same size as the constructor's).
+  void step(Eigen::Ref<Vector> parameters, const Eigen::Ref<const Vector>& gradients);
+
+  std::int64_t steps() const { return step_count_; }
+  const AdamConfig& config() const { return config_; }
+  void set_learning_rate(double learning_rate) { config_.learning_rate = learning_rate; }
+
+ private:
+  AdamConfig config_;
+  Vector first_moment_;
+  Vector second_moment_;
+  Vector work_;
+  std::int64_t step_count_ = 0;
+};
+
+extern template class Adam<float>;
+extern template class Adam<double>;
+
+}  // namespace adr_imitation::core

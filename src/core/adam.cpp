@@ -1,0 +1,41 @@
+#include "adr_imitation/core/adam.h"
+
+#include <cmath>
+
+namespace adr_imitation::core {
+
+template <typename Scalar>
+Adam<Scalar>::Adam(Eigen::Index size, AdamConfig config)
+    : config_(config),
+      first_moment_(Vector::Zero(size)),
+      second_moment_(Vector::Zero(size)),
+      work_(size) {}
+
+template <typename Scalar>
+void Adam<Scalar>::step(Eigen::Ref<Vector> parameters, const Eigen::Ref<const Vector>& gradients) {
+  ++step_count_;
+  const Scalar beta1 = static_cast<Scalar>(config_.beta1);
+  const Scalar beta2 = static_cast<Scalar>(config_.beta2);
+  const double t = static_cast<double>(step_count_);
+  const double bias_correction1 = 1.0 - std::pow(config_.beta1, t);
+  const double bias_correction2 = 1.0 - std::pow(config_.beta2, t);
+  const Scalar step_size = static_cast<Scalar>(config_.learning_rate / bias_correction1);
+  const Scalar inverse_sqrt_correction2 = static_cast<Scalar>(1.0 / std::sqrt(bias_correction2));
+  const Scalar epsilon = static_cast<Scalar>(config_.epsilon);
+
+  // effective gradient (with torch's coupled L2 weight decay)
+  if (config_.weight_decay != 0.0) {
+    work_ = gradients + static_cast<Scalar>(config_.weight_decay) * parameters;
+  } else {
+    work_ = gradients;
+  }
+  first_moment_ = beta1 * first_moment_ + (Scalar(1) - beta1) * work_;
+  second_moment_ = beta2 * second_moment_ + (Scalar(1) - beta2) * work_.cwiseAbs2();
+  parameters.array() -= step_size * first_moment_.array() /
+                        (second_moment_.array().sqrt() * inverse_sqrt_correction2 + epsilon);
+}
+
+template class Adam<float>;
+template class Adam<double>;
+
+}  // namespace adr_imitation::core

@@ -1,0 +1,214 @@
+#include "adr_imitation/core/mlp.h"
+
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+
+namespace adr_imitation::core {
+
+const char* activation_name(Activation activation) {
+  switch (activation) {
+    case Activation::kIdentity:
+      return "identity";
+    case Activation::kRelu:
+      return "relu";
+    case Activation::kTanh:
+      return "tanh";
+  }
+  return "unknown";
+}
+
+Eigen::Index MlpShape::parameter_count() const {
+  Eigen::Index count = 0;
+  for (std::size_t i = 0; i + 1 < sizes.size(); ++i) {
+    count += static_cast<Eigen::Index>(sizes[i + 1]) * (sizes[i] + 1);
+  }
+  return count;
+}
+
+bool MlpShape::operator==(const MlpShape& other) const {
+  return sizes == other.sizes && hidden == other.hidden && output == other.output &&
+         output_scale == other.output_scale;
+}
+
+namespace {
+
+// in-place activation of a block
+template <typename Derived>
+void apply_activation(Activation activation, Eigen::MatrixBase<Derived>& values) {
+  switch (activation) {
+    case Activation::kIdentity:
+      break;
+    case Activation::kRelu:
+      values = values.cwiseMax(typename Derived::Scalar(0));
+      break;
+    case Activation::kTanh:
+      values = values.array().tanh().matrix();
+      break;
+  }
+}
+
+// delta *= f'(.) expressed through the activation's output y
+template <typename Delta, typename Output>
+void multiply_by_derivative(Activation activation, Eigen::MatrixBase<Delta>& delta,
+                            const Eigen::MatrixBase<Output>& output) {
+  using Scalar = typename Delta::Scalar;
+  switch (activation) {
+    case Activation::kIdentity:
+      break;
+    case Activation::kRelu:
+      delta = (output.array() > Scalar(0)).select(delta, Scalar(0));
+      break;
+    case Activation::kTanh:
+      delta.array() *= (Scalar(1) - output.array().square());
+      break;
+  }
+}
+
+}  // namespace
+
+template <typename Scalar>
+Mlp<Scalar>::Mlp(MlpShape shape) : shape_(std::move(shape)) {
+  if (shape_.sizes.size() < 2) throw std::invalid_argument("Mlp needs at least two layer sizes");
+  for (int size : shape_.sizes) {
+    if (size <= 0) throw std::invalid_argument("Mlp layer sizes must be positive");
+  }
+  Eigen::Index offset = 0;
+  for (int layer = 0; layer < layer_count(); ++layer) {
+    offsets_.push_back(offset);
+    offset += static_cast<Eigen::Index>(shape_.sizes[layer + 1]) * (shape_.sizes[layer] + 1);
+  }
+  outputs_.resize(layer_count());
+}
+
+template <typename Scalar>
+void Mlp<Scalar>::bind(Scalar* parameters, Scalar* gradients) {
+  parameters_ = parameters;
+  gradients_ = gradients;
+}
+
+template <typename Scalar>
+void Mlp<Scalar>::initialize(Rng& rng) {
+  for (int layer = 0; layer < layer_count(); ++layer) {
+    const double bound = 1.0 / std::sqrt(static_cast<double>(shape_.sizes[layer]));
+    auto w = weight(layer);
+    // row-major draw order, like torch's uniform_ over a (out, in) tensor
+    for (Eigen::Index row = 0; row < w.rows(); ++row) {
+      for (Eigen::Index col = 0; col < w.cols(); ++col) {
+        w(row, col) = static_cast<Scalar>(rng.uniform(-bound, bound));
+      }
+    }
+    auto b = bias(layer);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = static_cast<Scalar>(rng.uniform(-bound, bound));
+  }
+}
+
+template <typename Scalar>
+typename Mlp<Scalar>::MatrixMap Mlp<Scalar>::weight(int layer) {
+  return MatrixMap(parameters_ + offsets_[layer], shape_.sizes[layer + 1], shape_.sizes[layer]);
+}
+
+template <typename Scalar>
+typename Mlp<Scalar>::VectorMap Mlp<Scalar>::bias(int layer) {
+  return VectorMap(parameters_ + offsets_[layer] +
+                       static_cast<Eigen::Index>(shape_.sizes[layer + 1]) * shape_.sizes[layer],
+                   shape_.sizes[layer + 1]);
+}
+
+template <typename Scalar>
+Eigen::Map<const typename Mlp<Scalar>::Matrix> Mlp<Scalar>::weight(int layer) const {
+  return Eigen::Map<const Matrix>(parameters_ + offsets_[layer], shape_.sizes[layer + 1],
+                                  shape_.sizes[layer]);
+}
+
+template <typename Scalar>
+Eigen::Map<const typename Mlp<Scalar>::Vector> Mlp<Scalar>::bias(int layer) const {
+  return Eigen::Map<const Vector>(
+      parameters_ + offsets_[layer] +
+          static_cast<Eigen::Index>(shape_.sizes[layer + 1]) * shape_.sizes[layer],
+      shape_.sizes[layer + 1]);
+}
+
+template <typename Scalar>
+typename Mlp<Scalar>::MatrixMap Mlp<Scalar>::weight_gradient(int layer) {
+  return MatrixMap(gradients_ + offsets_[layer], shape_.sizes[layer + 1], shape_.sizes[layer]);
+}
+
+template <typename Scalar>
+typename Mlp<Scalar>::VectorMap Mlp<Scalar>::bias_gradient(int layer) {
+  return VectorMap(gradients_ + offsets_[layer] +
+                       static_cast<Eigen::Index>(shape_.sizes[layer + 1]) * shape_.sizes[layer],
+                   shape_.sizes[layer + 1]);
+}
+
+template <typename Scalar>
+const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
+  assert(input.rows() == shape_.input_size());
+  input_ = &input;
+  const Matrix* current = &input;
+  for (int layer = 0; layer < layer_count(); ++layer) {
+    Matrix& out = outputs_[layer];
+    out.resize(shape_.sizes[layer + 1], input.cols());
+    out.noalias() = weight(layer) * (*current);
+    out.colwise() += bias(layer);
+    const bool last = layer + 1 == layer_count();
+    apply_activation(last ? shape_.output : shape_.hidden, out);
+    current = &out;
+  }
+  if (shape_.output_scale == 1.0) return outputs_.back();
+  scaled_output_ = outputs_.back() * static_cast<Scalar>(shape_.output_scale);
+  return scaled_output_;
+}
+
+template <typename Scalar>
+void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient) {
+  assert(input_ != nullptr && gradients_ != nullptr);
+  const int last = layer_count() - 1;
+  delta_ = output_gradient;
+  if (shape_.output_scale != 1.0) delta_ *= static_cast<Scalar>(shape_.output_scale);
+  multiply_by_derivative(shape_.output, delta_, outputs_[last]);
+  for (int layer = last; layer >= 0; --layer) {
+    const Matrix& layer_input = layer == 0 ? *input_ : outputs_[layer - 1];
+    weight_gradient(layer).noalias() += delta_ * layer_input.transpose();
+    bias_gradient(layer) += delta_.rowwise().sum();
+    if (layer == 0) {
+      if (input_gradient != nullptr) input_gradient->noalias() = weight(0).transpose() * delta_;
+      break;
+    }
+    delta_next_.resize(shape_.sizes[layer], delta_.cols());
+    delta_next_.noalias() = weight(layer).transpose() * delta_;
+    multiply_by_derivative(shape_.hidden, delta_next_, outputs_[layer - 1]);
+    delta_.swap(delta_next_);
+  }
+}
+
+template <typename Scalar>
+std::vector<typename Mlp<Scalar>::Vector> Mlp<Scalar>::make_workspace() const {
+  std::vector<Vector> work;
+  for (int layer = 0; layer < layer_count(); ++layer) work.emplace_back(shape_.sizes[layer + 1]);
+  return work;
+}
+
+template <typename Scalar>
+void Mlp<Scalar>::forward_single(const Scalar* input, Scalar* output,
+                                 std::vector<Vector>& work) const {
+  Eigen::Map<const Vector> x(input, shape_.input_size());
+  for (int layer = 0; layer < layer_count(); ++layer) {
+    Vector& out = work[layer];
+    if (layer == 0) {
+      out.noalias() = weight(layer) * x;
+    } else {
+      out.noalias() = weight(layer) * work[layer - 1];
+    }
+    out += bias(layer);
+    const bool last = layer + 1 == layer_count();
+    apply_activation(last ? shape_.output : shape_.hidden, out);
+  }
+  Eigen::Map<Vector>(output, shape_.output_size()) =
+      work.back() * static_cast<Scalar>(shape_.output_scale);
+}
+
+template class Mlp<float>;
+template class Mlp<double>;
+
+}  // namespace adr_imitation::core

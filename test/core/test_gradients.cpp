@@ -1,0 +1,179 @@
+// Finite-difference checks of every analytic gradient of the learning core (double precision).
+#include <gtest/gtest.h>
+
+#include "adr_imitation/core/mlp.h"
+#include "adr_imitation/core/vae.h"
+#include "gradient_check.h"
+
+namespace adr_imitation::core {
+namespace {
+
+using testing::max_gradient_error;
+using Matrix = Eigen::MatrixXd;
+using Vector = Eigen::VectorXd;
+
+constexpr double kTolerance = 1e-6;
+
+Matrix random_matrix(Rng& rng, Eigen::Index rows, Eigen::Index cols, double scale = 1.0) {
+  Matrix m(rows, cols);
+  rng.fill_normal(m);
+  return m * scale;
+}
+
+struct MlpCase {
+  Activation hidden;
+  Activation output;
+  double scale;
+};
+
+class MlpGradientTest : public ::testing::TestWithParam<MlpCase> {};
+
+TEST_P(MlpGradientTest, ParametersAndInputMatchFiniteDifferences) {
+  const MlpCase c = GetParam();
+  MlpShape shape{{4, 7, 6, 3}, c.hidden, c.output, c.scale};
+  Mlp<double> net(shape);
+  Vector parameters(shape.parameter_count()), gradients(shape.parameter_count());
+  net.bind(parameters.data(), gradients.data());
+  Rng rng(3);
+  net.initialize(rng);
+  parameters *= 2.0;  // larger weights exercise the tanh curvature
+  Matrix input = random_matrix(rng, 4, 5);
+  const Matrix weights = random_matrix(rng, 3, 5);
+  const auto loss = [&] { return (net.forward(input).array() * weights.array()).sum(); };
+
+  gradients.setZero();
+  net.forward(input);
+  Matrix input_gradient;
+  net.backward(weights, &input_gradient);
+  EXPECT_LT(max_gradient_error(parameters, gradients, loss), kTolerance);
+
+  Vector input_flat = Eigen::Map<Vector>(input.data(), input.size());
+  const Vector analytic_input = Eigen::Map<Vector>(input_gradient.data(), input_gradient.size());
+  const auto input_loss = [&] {
+    input = Eigen::Map<Matrix>(input_flat.data(), 4, 5);
+    return loss();
+  };
+  EXPECT_LT(max_gradient_error(input_flat, analytic_input, input_loss), kTolerance);
+}
+
+INSTANTIATE_TEST_SUITE_P(Activations, MlpGradientTest,
+                         ::testing::Values(MlpCase{Activation::kRelu, Activation::kIdentity, 1.0},
+                                           MlpCase{Activation::kRelu, Activation::kTanh, 2.5},
+                                           MlpCase{Activation::kTanh, Activation::kRelu, 1.0},
+                                           MlpCase{Activation::kTanh, Activation::kTanh, 0.5}));
+
+TEST(MlpSingleSample, MatchesBatchedForward) {
+  MlpShape shape{{5, 8, 2}, Activation::kRelu, Activation::kTanh, 3.0};
+  Mlp<double> net(shape);
+  Vector parameters(shape.parameter_count());
+  net.bind(parameters.data(), nullptr);
+  Rng rng(1);
+  net.initialize(rng);
+  const Matrix input = random_matrix(rng, 5, 4);
+  const Matrix batched = net.forward(input);
+  auto work = net.make_workspace();
+  for (int col = 0; col < 4; ++col) {
+    Vector single(2);
+    net.forward_single(input.col(col).data(), single.data(), work);
+    EXPECT_LT((single - batched.col(col)).norm(), 1e-12);
+  }
+}
+
+VaeConfig small_vae_config() {
+  VaeConfig config;
+  config.state_dim = 3;
+  config.action_dim = 2;
+  config.latent_dim = 3;
+  config.hidden = {6, 5};
+  config.beta = 0.5;
+  config.max_action = 1.5;
+  return config;
+}
+
+struct VaeFixture {
+  explicit VaeFixture(VaeConfig config, double parameter_scale = 1.0)
+      : vae(config), rng(11) {
+    vae.initialize(rng);
+    vae.parameters() *= parameter_scale;
+    states = random_matrix(rng, config.state_dim, batch);
+    actions = random_matrix(rng, config.action_dim, batch, 0.5);
+    elbo_noise = random_matrix(rng, vae.latent_dim(), batch);
+    density_noise = random_matrix(rng, vae.latent_dim(), batch * samples);
+    other_states = random_matrix(rng, config.state_dim, batch + 1);
+    other_actions = random_matrix(rng, config.action_dim, batch + 1, 0.5);
+    other_noise = random_matrix(rng, vae.latent_dim(), (batch + 1) * samples);
+  }
+  const int batch = 4;
+  const int samples = 3;
+  ConditionalVae<double> vae;
+  Rng rng;
+  Matrix states, actions, elbo_noise, density_noise, other_states, other_actions, other_noise;
+};
+
+TEST(VaeGradient, ElboMatchesFiniteDifferences) {
+  VaeFixture f(small_vae_config());
+  f.vae.zero_gradients();
+  f.vae.elbo(f.states, f.actions, f.elbo_noise, true);
+  const Vector analytic = f.vae.gradients();
+  const auto loss = [&] { return f.vae.elbo(f.states, f.actions, f.elbo_noise, false).loss; };
+  EXPECT_LT(max_gradient_error(f.vae.parameters(), analytic, loss), kTolerance);
+}
+
+TEST(VaeGradient, ElboClampEdgesBlockTheGradient) {
+  // a narrow clamp range puts most log_std values outside it: their gradient must vanish
+  VaeConfig config = small_vae_config();
+  config.log_std_min = -0.05;
+  config.log_std_max = 0.05;
+  VaeFixture f(config, 3.0);
+  f.vae.zero_gradients();
+  f.vae.elbo(f.states, f.actions, f.elbo_noise, true);
+  const Vector analytic = f.vae.gradients();
+  const auto loss = [&] { return f.vae.elbo(f.states, f.actions, f.elbo_noise, false).loss; };
+  EXPECT_LT(max_gradient_error(f.vae.parameters(), analytic, loss), kTolerance);
+
+  // with every value clamped the log_std head receives no gradient at all
+  config.log_std_min = 1.0;
+  config.log_std_max = 1.5;
+  VaeFixture clamped(config);
+  clamped.vae.zero_gradients();
+  clamped.vae.elbo(clamped.states, clamped.actions, clamped.elbo_noise, true);
+  const Vector everything_clamped = clamped.vae.gradients();
+  const auto clamped_loss = [&] {
+    return clamped.vae.elbo(clamped.states, clamped.actions, clamped.elbo_noise, false).loss;
+  };
+  EXPECT_LT(max_gradient_error(clamped.vae.parameters(), everything_clamped, clamped_loss),
+            kTolerance);
+}
+
+TEST(VaeGradient, LogDensityMatchesFiniteDifferences) {
+  VaeFixture f(small_vae_config());
+  Vector coefficient = random_matrix(f.rng, f.batch, 1);
+  Vector log_p;
+  f.vae.zero_gradients();
+  f.vae.log_density(f.states, f.actions, f.density_noise, f.samples, log_p);
+  f.vae.log_density_backward(coefficient);
+  const Vector analytic = f.vae.gradients();
+  const auto loss = [&] {
+    f.vae.log_density(f.states, f.actions, f.density_noise, f.samples, log_p);
+    return coefficient.dot(log_p);
+  };
+  EXPECT_LT(max_gradient_error(f.vae.parameters(), analytic, loss), kTolerance);
+}
+
+TEST(VaeGradient, AdeMatchesFiniteDifferences) {
+  // small parameters keep log p in the range where sigmoid(exp(.)) has a gradient
+  VaeFixture f(small_vae_config(), 0.5);
+  const auto ade = [&](bool gradient) {
+    return f.vae.ade(f.other_states, f.other_actions, f.other_noise, f.states, f.actions,
+                     f.density_noise, f.samples, 1.3, gradient);
+  };
+  f.vae.zero_gradients();
+  ade(true);
+  const Vector analytic = f.vae.gradients();
+  EXPECT_GT(analytic.norm(), 1e-8);
+  EXPECT_LT(max_gradient_error(f.vae.parameters(), analytic, [&] { return ade(false); }),
+            kTolerance);
+}
+
+}  // namespace
+}  // namespace adr_imitation::core
