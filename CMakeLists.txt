@@ -12,7 +12,7 @@ option(ADR_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
 if(ADR_NATIVE_ARCH)
   add_compile_options(-march=native)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(catkin REQUIRED COMPONENTS

@@ -1,14 +1,34 @@
 # Layer 1: the ROS-free learning core (Eigen + OpenMP only; no ROS include anywhere).
 add_library(adr_core
   src/core/adam.cpp
+  src/core/dataset.cpp
   src/core/mlp.cpp
-  src/core/vae.cpp)
+  src/core/model_file.cpp
+  src/core/policy.cpp
+  src/core/policy_runtime.cpp
+  src/core/synthetic.cpp
+  src/core/trainer.cpp
+  src/core/trainer_config.cpp
+  src/core/vae.cpp
+  src/core/weighting.cpp)
 target_include_directories(adr_core PUBLIC include)
 target_include_directories(adr_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(adr_core PUBLIC OpenMP::OpenMP_CXX)
 target_compile_options(adr_core PRIVATE -O3)
 
+add_executable(adr_synthetic_table src/tools/synthetic_table.cpp)
+target_link_libraries(adr_synthetic_table adr_core)
+
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(core_gradients_test test/core/test_gradients.cpp)
-  target_link_libraries(core_gradients_test adr_core GTest::gtest_main)
+  # plain gtests, no roscore; each target is referenced right after creation so that a missing
+  # gtest is a configure error instead of a silently skipped test
+  foreach(name gradients density training dataset model_file allocation)
+    catkin_add_gtest(core_${name}_test test/core/test_${name}.cpp)
+    target_link_libraries(core_${name}_test adr_core GTest::gtest_main)
+  endforeach()
 endif()
+
+# Benchmark of the hot loops (prints figures; compare with ../shared/bench/torch_reference.py).
+add_executable(adr_core_benchmark bench/core_benchmark.cpp)
+target_link_libraries(adr_core_benchmark adr_core)
+target_compile_options(adr_core_benchmark PRIVATE -O3)

@@ -1,0 +1,214 @@
+// Throughput of the learning core's hot loops at the reference sizes (state 11, action 3, VAE
+// hidden 750 / latent 6, policy 256-256, batch 256), and act() latency. Same phases as
+// ../shared/bench/torch_reference.py, so the two can be compared line by line.
+//   adr_core_benchmark [--threads N] [--batch B] [--steps N] [--ade-steps N]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "adr_imitation/core/adam.h"
+#include "adr_imitation/core/policy.h"
+#include "adr_imitation/core/vae.h"
+
+using namespace adr_imitation::core;
+using Matrix = Eigen::MatrixXf;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// median step time after warm-up, as the torch reference reports it
+double time_phase(const char* name, const std::function<void()>& step, int steps, int warmup) {
+  for (int i = 0; i < warmup; ++i)
+    step();
+  std::vector<double> durations;
+  for (int i = 0; i < steps; ++i) {
+    const auto start = Clock::now();
+    step();
+    durations.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  std::sort(durations.begin(), durations.end());
+  const double median = durations[durations.size() / 2];
+  double mean = 0.0;
+  for (double d : durations)
+    mean += d / durations.size();
+  std::printf(
+      "%s_steps_per_s: %.3f   (median %.3f ms/step; mean-based %.3f/s; best %.3f ms; %d steps)\n",
+      name, 1.0 / median, 1000.0 * median, 1.0 / mean, 1000.0 * durations.front(), steps);
+  std::fflush(stdout);
+  return 1.0 / median;
+}
+
+void gather(const Matrix& pool, Rng& rng, int batch, Matrix& out) {
+  out.resize(pool.rows(), batch);
+  for (int k = 0; k < batch; ++k)
+    out.col(k) = pool.col(rng.index(pool.cols()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int threads = 2, batch = 256, steps = 100, ade_steps = 20;
+  const int state_dim = 11, action_dim = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    const int value = std::atoi(argv[i + 1]);
+    if (flag == "--threads")
+      threads = value;
+    else if (flag == "--batch")
+      batch = value;
+    else if (flag == "--steps")
+      steps = value;
+    else if (flag == "--ade-steps")
+      ade_steps = value;
+    else {
+      std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
+      return 2;
+    }
+  }
+  Eigen::setNbThreads(threads);
+  std::printf("adr_core_benchmark  threads=%d  S=%d A=%d batch=%d latent=%d hidden=750/256\n",
+              Eigen::nbThreads(), state_dim, action_dim, batch, 2 * action_dim);
+
+  Rng rng(0);
+  Matrix pool_states(state_dim, 100000), pool_actions(action_dim, 100000);
+  rng.fill_normal(pool_states);
+  rng.fill_normal(pool_actions);
+  pool_actions = pool_actions.array().tanh();
+
+  VaeConfig vae_config;
+  vae_config.state_dim = state_dim;
+  vae_config.action_dim = action_dim;
+  ConditionalVae<float> vae_good(vae_config), vae_bad(vae_config);
+  vae_good.initialize(rng);
+  vae_bad.initialize(rng);
+  Adam<float> adam_good(vae_good.parameters().size(), {1e-3});
+  Adam<float> adam_bad(vae_bad.parameters().size(), {1e-3});
+  Policy<float> policy(policy_shape(state_dim, action_dim, {256, 256}));
+  policy.initialize(rng);
+  Adam<float> adam_policy(policy.parameters().size(), {1e-4});
+  const int latent = vae_good.latent_dim();
+  std::printf("params: vae=%ld actor=%ld\n", static_cast<long>(vae_good.parameters().size()),
+              static_cast<long>(policy.parameters().size()));
+
+  Matrix states, actions, other_states, other_actions, noise(latent, batch);
+  Matrix noise_l10(latent, batch * 10), other_noise_l10(latent, batch * 10),
+      noise_l1(latent, batch);
+  Eigen::VectorXf log_p, log_q, weights(batch);
+
+  time_phase(
+      "vae_train",
+      [&] {
+        gather(pool_states, rng, batch, states);
+        gather(pool_actions, rng, batch, actions);
+        rng.fill_normal(noise);
+        vae_bad.zero_gradients();
+        vae_bad.elbo(states, actions, noise, true);
+        adam_bad.step(vae_bad.parameters(), vae_bad.gradients());
+      },
+      steps, 5);
+
+  time_phase(
+      "ade",
+      [&] {
+        gather(pool_states, rng, batch, states);
+        gather(pool_actions, rng, batch, actions);
+        gather(pool_states, rng, batch, other_states);
+        gather(pool_actions, rng, batch, other_actions);
+        rng.fill_normal(noise_l10);
+        rng.fill_normal(other_noise_l10);
+        vae_good.zero_gradients();
+        vae_good.ade(states, actions, noise_l10, other_states, other_actions, other_noise_l10, 10,
+                     1.0, true);
+        adam_good.step(vae_good.parameters(), vae_good.gradients());
+      },
+      ade_steps, 2);
+
+  time_phase(
+      "is_density_eval",
+      [&] {
+        gather(pool_states, rng, batch, states);
+        gather(pool_actions, rng, batch, actions);
+        rng.fill_normal(noise_l1);
+        vae_good.log_density(states, actions, noise_l1, 1, log_p);
+      },
+      steps * 2, 5);
+
+  time_phase(
+      "is_density_eval_L10",
+      [&] {
+        gather(pool_states, rng, batch, states);
+        gather(pool_actions, rng, batch, actions);
+        rng.fill_normal(noise_l10);
+        vae_good.log_density(states, actions, noise_l10, 10, log_p);
+      },
+      steps / 2, 5);
+
+  // the reference modes: weights recomputed every batch with L = 1 on both models
+  time_phase(
+      "policy_train",
+      [&] {
+        gather(pool_states, rng, batch, states);
+        gather(pool_actions, rng, batch, actions);
+        rng.fill_normal(noise_l1);
+        vae_bad.log_density(states, actions, noise_l1, 1, log_p);
+        rng.fill_normal(noise_l1);
+        vae_good.log_density(states, actions, noise_l1, 1, log_q);
+        weights = log_p - log_q;
+        policy.zero_gradients();
+        policy.weighted_squared_error(states, actions, nullptr, weights.mean(), true);
+        adam_policy.step(policy.parameters(), policy.gradients());
+      },
+      steps * 2, 5);
+
+  // the stable modes: weights precomputed once, so a step is a per-sample weighted BC step
+  Eigen::VectorXf pool_weights = Eigen::VectorXf::Ones(pool_states.cols());
+  std::vector<long> indices(batch);
+  time_phase(
+      "policy_train_stable",
+      [&] {
+        states.resize(state_dim, batch);
+        actions.resize(action_dim, batch);
+        for (int k = 0; k < batch; ++k) {
+          const long index = static_cast<long>(rng.index(pool_states.cols()));
+          states.col(k) = pool_states.col(index);
+          actions.col(k) = pool_actions.col(index);
+          weights(k) = pool_weights(index);
+        }
+        policy.zero_gradients();
+        policy.weighted_squared_error(states, actions, &weights, 1.0, true);
+        adam_policy.step(policy.parameters(), policy.gradients());
+      },
+      steps * 4, 5);
+
+  time_phase(
+      "bc_actor_update_only",
+      [&] {
+        gather(pool_states, rng, batch, states);
+        gather(pool_actions, rng, batch, actions);
+        policy.zero_gradients();
+        policy.weighted_squared_error(states, actions, nullptr, 1.0, true);
+        adam_policy.step(policy.parameters(), policy.gradients());
+      },
+      steps * 4, 5);
+
+  // single-sample act() latency
+  std::vector<float> state(state_dim), action(action_dim);
+  std::vector<double> latencies;
+  for (int i = 0; i < 20000; ++i) {
+    for (int j = 0; j < state_dim; ++j)
+      state[j] = pool_states(j, i);
+    const auto start = Clock::now();
+    policy.act(state.data(), action.data());
+    latencies.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+  }
+  std::sort(latencies.begin(), latencies.end());
+  std::printf("act_latency_us: median %.3f  p99 %.3f  (policy %d-256-256-%d, 20000 calls)\n",
+              latencies[latencies.size() / 2], latencies[latencies.size() * 99 / 100], state_dim,
+              action_dim);
+  return 0;
+}

@@ -1,0 +1,93 @@
+// Every hyperparameter of the trainer in one struct, with presets and a key/value form used by
+// the model file, YAML configs and command-line overrides.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "adr_imitation/core/weighting.h"
+
+namespace adr_imitation::core {
+
+/// What the trainer fits.
+enum class Algorithm {
+  kAdr,       ///< two VAEs (expert one with ADE) and the density weighted regression
+  kAdrNoAde,  ///< ablation: the expert VAE is trained by its ELBO only (lambda_adv = 0)
+  kBcDemo,    ///< behaviour cloning on the demonstrations only
+  kBcAll,     ///< behaviour cloning on demonstrations and auxiliary data
+  kBcTop,     ///< behaviour cloning on the top fraction of episodes by return
+};
+
+/// "adr", "adr_no_ade", "bc_demo", "bc_all", "bc_top".
+const char* algorithm_name(Algorithm algorithm);
+bool parse_algorithm(const std::string& name, Algorithm* algorithm);
+/// True for the algorithms that train density models.
+bool uses_density_models(Algorithm algorithm);
+
+using KeyValues = std::vector<std::pair<std::string, std::string>>;
+
+struct TrainerConfig {
+  Algorithm algorithm = Algorithm::kAdr;
+  WeightMode weight_mode = WeightMode::kStableClipped;
+  std::uint64_t seed = 0;
+  int threads = 2;  ///< Eigen/OpenMP threads of the batched products
+
+  // density models (both VAEs)
+  std::vector<int> vae_hidden = {256, 256};
+  int vae_latent_dim = 0;  ///< 0 = 2 * action_dim
+  double vae_beta = 0.5;
+  double vae_learning_rate = 1e-3;
+  int vae_batch_size = 256;
+  std::int64_t vae_steps = 3000;
+  double vae_log_std_min = -4.0;
+  double vae_log_std_max = 15.0;
+
+  // adversarial density estimation on the expert VAE
+  double adversarial_weight = 1.0;  ///< lambda_adv; 0 disables ADE (also set by kAdrNoAde)
+  int ade_samples = 10;             ///< importance samples L inside ADE
+
+  // weights
+  int reference_weight_samples = 1;  ///< L of the reference modes (recomputed every batch)
+  int stable_weight_samples = 64;    ///< L of the stable modes (computed once)
+  double weight_lambda = 1.0;        ///< lambda of the reference modes
+  double weight_clip = 10.0;         ///< upper bound of the stable weights
+  double weight_temperature = 1.0;   ///< T of kStableExponential
+
+  // policy
+  std::vector<int> policy_hidden = {256, 256};
+  double policy_learning_rate = 1e-3;
+  int policy_batch_size = 256;
+  std::int64_t policy_steps = 5000;
+  double policy_weight_decay = 0.0;
+
+  // baselines
+  double top_fraction = 0.2;  ///< share of episodes kept by kBcTop
+
+  // normalisation
+  double action_margin = 0.05;  ///< the data's action range is widened by this before [-1, 1]
+
+  std::int64_t progress_interval = 100;  ///< steps between progress callbacks
+
+  /// The paper's reference hyperparameters (hidden 750, batch 64, 1e5 VAE / 5e5 policy steps,
+  /// policy lr 1e-4, reference batch-mean weights, L = 1).
+  static TrainerConfig reference();
+  /// The product's defaults (this struct's initial values).
+  static TrainerConfig product_default() { return {}; }
+  /// Small and fast, for tests and smoke runs.
+  static TrainerConfig quick();
+
+  /// Empty when the values are usable; otherwise the first problem, naming the key.
+  std::string validate() const;
+  /// Every field as (key, value) text, in a fixed order.
+  KeyValues to_key_values() const;
+  /// Sets one field from text; returns an error message naming the key, or "" on success.
+  std::string set(const std::string& key, const std::string& value);
+  /// Applies set() for each pair; stops at the first error.
+  std::string apply(const KeyValues& values);
+  /// Parses "preset" names: "default", "reference", "quick".
+  static bool from_preset(const std::string& name, TrainerConfig* config);
+};
+
+}  // namespace adr_imitation::core

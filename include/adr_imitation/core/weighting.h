@@ -1,0 +1,58 @@
+// Per-sample weights of the density weighted regression and their statistics.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "adr_imitation/core/dataset.h"
+
+namespace adr_imitation::core {
+
+/// How the regression weights come from the two density models.
+enum class WeightMode {
+  /// Reference (a): loss = lambda * mean_i(w_i) * MSE, w = log P^ - log P* per batch.
+  kReferenceBatchMean,
+  /// Reference (b): loss = sum_i lambda * w_i * |pi(s_i) - a_i|^2, w = log P^ - log P* per batch.
+  kReferencePerSample,
+  /// Stable: w = clip(log P* - log P^, 0, clip), computed once, normalised to mean 1.
+  kStableClipped,
+  /// Stable AWR-style: w = exp((log P* - log P^) / T) self-normalised to mean 1, clipped above.
+  kStableExponential,
+};
+
+/// "reference_batch_mean", "reference_per_sample", "stable_clipped", "stable_exponential".
+const char* weight_mode_name(WeightMode mode);
+/// Parses a name of weight_mode_name(); false when unknown.
+bool parse_weight_mode(const std::string& name, WeightMode* mode);
+/// True for the two stable modes (weights computed once after the VAEs are frozen).
+bool is_stable(WeightMode mode);
+
+/// Summary of a weight vector, and how well it separates demonstration samples from the rest.
+struct WeightStatistics {
+  std::int64_t count = 0;
+  double mean = 0.0, std = 0.0, min = 0.0, max = 0.0;
+  double fraction_clipped_low = 0.0;   ///< share of samples at the lower bound (0 for clipped)
+  double fraction_clipped_high = 0.0;  ///< share of samples at the upper bound
+  double demonstration_mean = 0.0;     ///< mean weight of D* samples
+  double suboptimal_mean = 0.0;        ///< mean weight of D^ samples
+  /// P(weight of a random D* sample > weight of a random D^ sample), ties count 1/2:
+  /// 1 means perfect separation, 0.5 none.
+  double separation_auc = 0.5;
+};
+
+/// The area under the ROC curve of `scores` for telling demonstration from suboptimal samples.
+double separation_auc(const Eigen::VectorXd& scores, const std::vector<Source>& sources);
+
+/// Statistics of `weights`, counting entries equal to `low` / `high` as clipped.
+WeightStatistics weight_statistics(const Eigen::VectorXd& weights,
+                                   const std::vector<Source>& sources, double low, double high);
+
+/// Turns log density ratios d = log P* - log P^ into the stable weights of `mode` (see
+/// WeightMode); `clip` bounds them above, `temperature` divides d in the exponential mode.
+/// If every weight would be zero the result is uniform (all ones) and `degenerate` is set.
+Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
+                               double temperature, bool* degenerate);
+
+}  // namespace adr_imitation::core

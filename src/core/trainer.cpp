@@ -1,0 +1,547 @@
+#include "adr_imitation/core/trainer.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "adr_imitation/core/adam.h"
+#include "adr_imitation/core/policy.h"
+#include "adr_imitation/core/vae.h"
+
+namespace adr_imitation::core {
+
+const char* training_status_name(TrainingStatus status) {
+  switch (status) {
+    case TrainingStatus::kSucceeded:
+      return "succeeded";
+    case TrainingStatus::kInvalidConfig:
+      return "invalid_config";
+    case TrainingStatus::kInvalidData:
+      return "invalid_data";
+    case TrainingStatus::kCancelled:
+      return "cancelled";
+    case TrainingStatus::kDiverged:
+      return "diverged";
+  }
+  return "unknown";
+}
+
+Eigen::VectorXd log_density_of(ConditionalVae<float>& vae, const Eigen::MatrixXf& states,
+                               const Eigen::MatrixXf& actions, int samples, Rng& rng) {
+  const Eigen::Index count = states.cols();
+  Eigen::VectorXd result(count);
+  // chunks keep the decoder batch (chunk * samples columns) near 4096
+  const Eigen::Index chunk = std::max<Eigen::Index>(1, 4096 / samples);
+  Eigen::MatrixXf chunk_states, chunk_actions, noise;
+  Eigen::VectorXf log_p;
+  for (Eigen::Index begin = 0; begin < count; begin += chunk) {
+    const Eigen::Index size = std::min(chunk, count - begin);
+    chunk_states = states.middleCols(begin, size);
+    chunk_actions = actions.middleCols(begin, size);
+    noise.resize(vae.latent_dim(), size * samples);
+    rng.fill_normal(noise);
+    vae.log_density(chunk_states, chunk_actions, noise, samples, log_p);
+    result.segment(begin, size) = log_p.cast<double>();
+  }
+  return result;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Distinct, reproducible streams per purpose, all derived from the one seed.
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t purpose) {
+  return seed * 0x9E3779B97F4A7C15ULL + purpose * 0xD1B54A32D192ED03ULL + 1;
+}
+
+// Runs the bookkeeping of one phase: progress reports, history, cancellation, divergence.
+class PhaseRunner {
+ public:
+  PhaseRunner(const char* phase, std::int64_t total, const TrainerConfig& config,
+              const ProgressCallback& progress, const std::atomic<bool>* cancel,
+              TrainingResult& result, Clock::time_point start)
+      : phase_(phase),
+        total_(total),
+        config_(config),
+        progress_(progress),
+        cancel_(cancel),
+        result_(result),
+        start_(start),
+        phase_start_(Clock::now()) {}
+
+  // false when training must stop (result_.status says why)
+  bool record(std::int64_t step, const Metrics& losses) {
+    for (const auto& [name, value] : losses) {
+      if (!std::isfinite(value)) {
+        std::ostringstream message;
+        message << "training diverged: " << name << " is " << value << " in phase " << phase_
+                << " at step " << step << "; no model was written";
+        result_.status = TrainingStatus::kDiverged;
+        result_.message = message.str();
+        return false;
+      }
+    }
+    if (sums_.empty())
+      sums_.assign(losses.size(), 0.0);
+    for (std::size_t i = 0; i < losses.size(); ++i)
+      sums_[i] += losses[i].second;
+    ++count_;
+    names_ = losses;
+    if (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) {
+      result_.status = TrainingStatus::kCancelled;
+      result_.message = std::string("training cancelled in phase ") + phase_ + " at step " +
+                        std::to_string(step) + "; no model was written";
+      return false;
+    }
+    if (step % config_.progress_interval == 0 || step == total_)
+      flush(step);
+    return true;
+  }
+
+  void finish() {
+    PhaseMetrics metrics;
+    metrics.phase = phase_;
+    metrics.steps = total_;
+    metrics.seconds = std::chrono::duration<double>(Clock::now() - phase_start_).count();
+    metrics.final_losses = last_means_;
+    result_.phases.push_back(metrics);
+  }
+
+ private:
+  void flush(std::int64_t step) {
+    Metrics means = names_;
+    for (std::size_t i = 0; i < means.size(); ++i)
+      means[i].second = sums_[i] / count_;
+    std::fill(sums_.begin(), sums_.end(), 0.0);
+    count_ = 0;
+    last_means_ = means;
+    result_.history.push_back({phase_, step, means});
+    if (progress_) {
+      Progress report;
+      report.phase = phase_;
+      report.step = step;
+      report.total = total_;
+      report.losses = means;
+      report.elapsed_seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+      progress_(report);
+    }
+  }
+
+  const char* phase_;
+  std::int64_t total_;
+  const TrainerConfig& config_;
+  const ProgressCallback& progress_;
+  const std::atomic<bool>* cancel_;
+  TrainingResult& result_;
+  Clock::time_point start_;
+  Clock::time_point phase_start_;
+  std::vector<double> sums_;
+  std::int64_t count_ = 0;
+  Metrics names_;
+  Metrics last_means_;
+};
+
+// Gathers a random batch (with replacement) of columns of `source` listed in `pool`.
+class BatchSampler {
+ public:
+  BatchSampler(const std::vector<std::int64_t>& pool, int batch_size, std::uint64_t seed)
+      : pool_(pool), indices_(batch_size), rng_(seed) {}
+
+  const std::vector<std::int64_t>& next() {
+    for (auto& index : indices_)
+      index = pool_[rng_.index(pool_.size())];
+    return indices_;
+  }
+
+ private:
+  const std::vector<std::int64_t>& pool_;
+  std::vector<std::int64_t> indices_;
+  Rng rng_;
+};
+
+void gather(const Eigen::MatrixXf& source, const std::vector<std::int64_t>& indices,
+            Eigen::MatrixXf& out) {
+  out.resize(source.rows(), static_cast<Eigen::Index>(indices.size()));
+  for (std::size_t k = 0; k < indices.size(); ++k)
+    out.col(k) = source.col(indices[k]);
+}
+
+VaeConfig make_vae_config(const TrainerConfig& config, int state_dim, int action_dim) {
+  VaeConfig vae;
+  vae.state_dim = state_dim;
+  vae.action_dim = action_dim;
+  vae.latent_dim = config.vae_latent_dim;
+  vae.hidden = config.vae_hidden;
+  vae.beta = config.vae_beta;
+  vae.max_action = 1.0;  // actions are normalised to [-1, 1]
+  vae.log_std_min = config.vae_log_std_min;
+  vae.log_std_max = config.vae_log_std_max;
+  return vae;
+}
+
+// quantile of a copy of `values` (linear interpolation)
+double quantile(Eigen::VectorXd values, double q) {
+  if (values.size() == 0)
+    return std::nan("");
+  std::sort(values.data(), values.data() + values.size());
+  const double position = q * static_cast<double>(values.size() - 1);
+  const Eigen::Index low = static_cast<Eigen::Index>(std::floor(position));
+  const Eigen::Index high = std::min<Eigen::Index>(low + 1, values.size() - 1);
+  const double fraction = position - static_cast<double>(low);
+  return values(low) * (1.0 - fraction) + values(high) * fraction;
+}
+
+Eigen::VectorXd select(const Eigen::VectorXd& values, const std::vector<std::int64_t>& indices) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(indices.size()));
+  for (std::size_t k = 0; k < indices.size(); ++k)
+    out(k) = values(indices[k]);
+  return out;
+}
+
+class Pipeline {
+ public:
+  Pipeline(const Dataset& dataset, const TrainerConfig& config, const ProgressCallback& progress,
+           const std::atomic<bool>* cancel)
+      : dataset_(dataset), config_(config), progress_(progress), cancel_(cancel) {}
+
+  TrainingResult run() {
+    start_ = Clock::now();
+    if (!prepare())
+      return std::move(result_);
+    if (uses_density_models(config_.algorithm)) {
+      if (!train_suboptimal_vae() || !train_expert_vae() || !compute_weights()) {
+        return std::move(result_);
+      }
+    }
+    if (!train_policy())
+      return std::move(result_);
+    assemble_model();
+    return std::move(result_);
+  }
+
+ private:
+  bool fail(TrainingStatus status, std::string message) {
+    result_.status = status;
+    result_.message = std::move(message);
+    return false;
+  }
+
+  bool prepare() {
+    const std::string config_error = config_.validate();
+    if (!config_error.empty()) {
+      return fail(TrainingStatus::kInvalidConfig, "invalid training config: " + config_error);
+    }
+    const ValidationReport report = validate(dataset_);
+    result_.warnings = report.warnings;
+    if (!report.ok()) {
+      std::string message = "invalid dataset:";
+      for (const auto& error : report.errors)
+        message += "\n  " + error;
+      return fail(TrainingStatus::kInvalidData, message);
+    }
+    demo_ = dataset_.indices_of(Source::kDemonstration);
+    suboptimal_ = dataset_.indices_of(Source::kSuboptimal);
+    if (uses_density_models(config_.algorithm) && suboptimal_.empty()) {
+      return fail(TrainingStatus::kInvalidData,
+                  std::string("invalid dataset:\n  ") + algorithm_name(config_.algorithm) +
+                      " needs suboptimal (auxiliary) samples to fit P^, and there are none");
+    }
+    if (!select_policy_pool())
+      return false;
+    Eigen::setNbThreads(config_.threads);
+    normalizer_ = Normalizer::fit(dataset_, config_.action_margin, &result_.warnings);
+    states_ = normalizer_.normalize_states(dataset_.observations);
+    actions_ = normalizer_.normalize_actions(dataset_.actions);
+    return true;
+  }
+
+  bool select_policy_pool() {
+    switch (config_.algorithm) {
+      case Algorithm::kBcDemo:
+        policy_pool_ = demo_;
+        break;
+      case Algorithm::kBcTop: {
+        if (!dataset_.has_rewards()) {
+          return fail(TrainingStatus::kInvalidData,
+                      "invalid dataset:\n  bc_top ranks episodes by return and the dataset has "
+                      "no rewards");
+        }
+        auto returns = episode_returns(dataset_);
+        std::stable_sort(returns.begin(), returns.end(),
+                         [](const auto& a, const auto& b) { return a.second > b.second; });
+        const std::size_t keep = std::max<std::size_t>(
+            1, static_cast<std::size_t>(std::ceil(config_.top_fraction * returns.size())));
+        std::map<std::int64_t, bool> kept;
+        for (std::size_t k = 0; k < keep; ++k)
+          kept[returns[k].first] = true;
+        for (std::int64_t i = 0; i < dataset_.size(); ++i) {
+          if (kept.count(dataset_.episode_ids[i]))
+            policy_pool_.push_back(i);
+        }
+        break;
+      }
+      default:
+        policy_pool_.resize(dataset_.size());
+        for (std::int64_t i = 0; i < dataset_.size(); ++i)
+          policy_pool_[i] = i;
+    }
+    return true;
+  }
+
+  // ELBO training of P^ on D^
+  bool train_suboptimal_vae() {
+    suboptimal_vae_ = ConditionalVae<float>(
+        make_vae_config(config_, dataset_.observation_dim(), dataset_.action_dim()));
+    Rng init(stream_seed(config_.seed, 1));
+    suboptimal_vae_.initialize(init);
+    Adam<float> optimizer(suboptimal_vae_.parameters().size(),
+                          AdamConfig{config_.vae_learning_rate});
+    BatchSampler sampler(suboptimal_, config_.vae_batch_size, stream_seed(config_.seed, 2));
+    Rng noise_rng(stream_seed(config_.seed, 3));
+    Eigen::MatrixXf states, actions, noise(suboptimal_vae_.latent_dim(), config_.vae_batch_size);
+    PhaseRunner runner(kPhaseSuboptimalVae, config_.vae_steps, config_, progress_, cancel_, result_,
+                       start_);
+    for (std::int64_t step = 1; step <= config_.vae_steps; ++step) {
+      const auto& batch = sampler.next();
+      gather(states_, batch, states);
+      gather(actions_, batch, actions);
+      noise_rng.fill_normal(noise);
+      suboptimal_vae_.zero_gradients();
+      const ElboTerms terms = suboptimal_vae_.elbo(states, actions, noise, true);
+      optimizer.step(suboptimal_vae_.parameters(), suboptimal_vae_.gradients());
+      if (!runner.record(
+              step,
+              {{"elbo", terms.loss}, {"reconstruction", terms.reconstruction}, {"kl", terms.kl}})) {
+        return false;
+      }
+    }
+    runner.finish();
+    return true;
+  }
+
+  // ELBO on D*, then (ADR) one ADE step pushing P* up on D* and down on D^
+  bool train_expert_vae() {
+    expert_vae_ = ConditionalVae<float>(
+        make_vae_config(config_, dataset_.observation_dim(), dataset_.action_dim()));
+    Rng init(stream_seed(config_.seed, 4));
+    expert_vae_.initialize(init);
+    Adam<float> optimizer(expert_vae_.parameters().size(), AdamConfig{config_.vae_learning_rate});
+    BatchSampler demo_sampler(demo_, config_.vae_batch_size, stream_seed(config_.seed, 5));
+    BatchSampler sub_sampler(suboptimal_, config_.vae_batch_size, stream_seed(config_.seed, 6));
+    Rng noise_rng(stream_seed(config_.seed, 7));
+    const bool adversarial =
+        config_.algorithm == Algorithm::kAdr && config_.adversarial_weight > 0.0;
+    const int latent = expert_vae_.latent_dim();
+    const int samples = config_.ade_samples;
+    Eigen::MatrixXf demo_states, demo_actions, sub_states, sub_actions;
+    Eigen::MatrixXf noise(latent, config_.vae_batch_size);
+    Eigen::MatrixXf demo_noise(latent, config_.vae_batch_size * samples);
+    Eigen::MatrixXf sub_noise(latent, config_.vae_batch_size * samples);
+    PhaseRunner runner(kPhaseExpertVae, config_.vae_steps, config_, progress_, cancel_, result_,
+                       start_);
+    for (std::int64_t step = 1; step <= config_.vae_steps; ++step) {
+      const auto& demo_batch = demo_sampler.next();
+      gather(states_, demo_batch, demo_states);
+      gather(actions_, demo_batch, demo_actions);
+      noise_rng.fill_normal(noise);
+      expert_vae_.zero_gradients();
+      const ElboTerms terms = expert_vae_.elbo(demo_states, demo_actions, noise, true);
+      optimizer.step(expert_vae_.parameters(), expert_vae_.gradients());
+      Metrics losses = {
+          {"elbo", terms.loss}, {"reconstruction", terms.reconstruction}, {"kl", terms.kl}};
+      if (adversarial) {
+        const auto& sub_batch = sub_sampler.next();
+        gather(states_, sub_batch, sub_states);
+        gather(actions_, sub_batch, sub_actions);
+        noise_rng.fill_normal(sub_noise);
+        noise_rng.fill_normal(demo_noise);
+        expert_vae_.zero_gradients();
+        const double ade =
+            expert_vae_.ade(sub_states, sub_actions, sub_noise, demo_states, demo_actions,
+                            demo_noise, samples, config_.adversarial_weight, true);
+        optimizer.step(expert_vae_.parameters(), expert_vae_.gradients());
+        losses.emplace_back("ade", ade);
+      }
+      if (!runner.record(step, losses))
+        return false;
+    }
+    runner.finish();
+    return true;
+  }
+
+  // density ratios of the frozen models over the whole dataset; the stable weights
+  bool compute_weights() {
+    PhaseRunner runner(kPhaseWeights, 1, config_, progress_, cancel_, result_, start_);
+    const int samples = is_stable(config_.weight_mode) ? config_.stable_weight_samples
+                                                       : config_.reference_weight_samples;
+    Rng rng(stream_seed(config_.seed, 8));
+    expert_log_density_ = log_density_of(expert_vae_, states_, actions_, samples, rng);
+    const Eigen::VectorXd suboptimal_log_density =
+        log_density_of(suboptimal_vae_, states_, actions_, samples, rng);
+    const Eigen::VectorXd log_ratio = expert_log_density_ - suboptimal_log_density;
+    if (!log_ratio.allFinite()) {
+      return fail(TrainingStatus::kDiverged,
+                  "training diverged: non-finite log density ratio after the density models; no "
+                  "model was written");
+    }
+    result_.has_weight_statistics = true;
+    if (is_stable(config_.weight_mode)) {
+      bool degenerate = false;
+      const Eigen::VectorXd raw =
+          stable_weights(log_ratio, config_.weight_mode, config_.weight_clip,
+                         config_.weight_temperature, &degenerate);
+      if (degenerate) {
+        result_.warnings.push_back(
+            "every density ratio log P* - log P^ is <= 0: the weights fall back to uniform "
+            "(plain BC on all data)");
+      }
+      const double low = config_.weight_mode == WeightMode::kStableClipped ? 0.0 : -1.0;
+      result_.weights = weight_statistics(raw, dataset_.sources, low, config_.weight_clip);
+      // normalised to mean 1 so the learning rate means the same as in BC
+      sample_weights_ = (raw / raw.mean()).cast<float>();
+    } else {
+      // reference modes recompute weights per batch; these statistics describe w = -log ratio
+      const Eigen::VectorXd reference = -log_ratio;
+      result_.weights =
+          weight_statistics(reference, dataset_.sources, -std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::infinity());
+    }
+    result_.weights.separation_auc = separation_auc(log_ratio, dataset_.sources);
+    if (!runner.record(1, {{"weight_mean", result_.weights.mean},
+                           {"separation_auc", result_.weights.separation_auc}})) {
+      return false;
+    }
+    runner.finish();
+    return true;
+  }
+
+  bool train_policy() {
+    policy_ = Policy<float>(
+        policy_shape(dataset_.observation_dim(), dataset_.action_dim(), config_.policy_hidden));
+    Rng init(stream_seed(config_.seed, 9));
+    policy_.initialize(init);
+    AdamConfig adam{config_.policy_learning_rate};
+    adam.weight_decay = config_.policy_weight_decay;
+    Adam<float> optimizer(policy_.parameters().size(), adam);
+    BatchSampler sampler(policy_pool_, config_.policy_batch_size, stream_seed(config_.seed, 10));
+    Rng noise_rng(stream_seed(config_.seed, 11));
+    const bool density = uses_density_models(config_.algorithm);
+    const bool stable = density && is_stable(config_.weight_mode);
+    const bool reference = density && !stable;
+    const int samples = config_.reference_weight_samples;
+    const int batch_size = config_.policy_batch_size;
+    Eigen::MatrixXf states, actions, noise(expert_vae_.latent_dim(), batch_size * samples);
+    Eigen::VectorXf weights(batch_size), expert_log_p, suboptimal_log_p;
+    PhaseRunner runner(kPhasePolicy, config_.policy_steps, config_, progress_, cancel_, result_,
+                       start_);
+    for (std::int64_t step = 1; step <= config_.policy_steps; ++step) {
+      const auto& batch = sampler.next();
+      gather(states_, batch, states);
+      gather(actions_, batch, actions);
+      const Eigen::VectorXf* batch_weights = nullptr;
+      double factor = 1.0;
+      double mean_weight = 1.0;
+      if (stable) {
+        for (int k = 0; k < batch_size; ++k)
+          weights(k) = sample_weights_(batch[k]);
+        batch_weights = &weights;
+      } else if (reference) {
+        // w = log P^(a|s) - log P*(a|s), recomputed on the batch with L samples (detached)
+        noise_rng.fill_normal(noise);
+        suboptimal_vae_.log_density(states, actions, noise, samples, suboptimal_log_p);
+        noise_rng.fill_normal(noise);
+        expert_vae_.log_density(states, actions, noise, samples, expert_log_p);
+        weights = static_cast<float>(config_.weight_lambda) * (suboptimal_log_p - expert_log_p);
+        mean_weight = weights.mean();
+        if (config_.weight_mode == WeightMode::kReferenceBatchMean) {
+          factor = mean_weight;
+        } else {
+          batch_weights = &weights;
+          factor = static_cast<double>(batch_size) * dataset_.action_dim();
+        }
+      }
+      policy_.zero_gradients();
+      const double loss =
+          policy_.weighted_squared_error(states, actions, batch_weights, factor, true);
+      optimizer.step(policy_.parameters(), policy_.gradients());
+      Metrics losses = {{"loss", loss}};
+      if (reference)
+        losses.emplace_back("batch_weight", mean_weight);
+      if (!runner.record(step, losses))
+        return false;
+    }
+    runner.finish();
+    return true;
+  }
+
+  void assemble_model() {
+    Model& model = result_.model;
+    model.observation_dim = dataset_.observation_dim();
+    model.action_dim = dataset_.action_dim();
+    model.normalizer = normalizer_;
+    model.policy_shape = policy_.shape();
+    model.policy_parameters = policy_.parameters();
+    model.has_density_models = uses_density_models(config_.algorithm);
+    if (model.has_density_models) {
+      model.expert_vae_config = expert_vae_.config();
+      model.expert_vae_parameters = expert_vae_.parameters();
+      model.suboptimal_vae_config = suboptimal_vae_.config();
+      model.suboptimal_vae_parameters = suboptimal_vae_.parameters();
+    }
+    model.training_config = config_.to_key_values();
+    model.dataset_summary = summarize(dataset_);
+    // metrics: final losses and weight statistics (no wall times: the file must be
+    // reproducible byte for byte)
+    for (const PhaseMetrics& phase : result_.phases) {
+      for (const auto& [name, value] : phase.final_losses) {
+        model.metrics.emplace_back(phase.phase + "/" + name, value);
+      }
+    }
+    if (result_.has_weight_statistics) {
+      const WeightStatistics& w = result_.weights;
+      model.metrics.insert(model.metrics.end(),
+                           {{"weights/mean", w.mean},
+                            {"weights/std", w.std},
+                            {"weights/min", w.min},
+                            {"weights/max", w.max},
+                            {"weights/fraction_clipped_low", w.fraction_clipped_low},
+                            {"weights/fraction_clipped_high", w.fraction_clipped_high},
+                            {"weights/demonstration_mean", w.demonstration_mean},
+                            {"weights/suboptimal_mean", w.suboptimal_mean},
+                            {"weights/separation_auc", w.separation_auc}});
+      // calibration of the out-of-distribution monitor: log P*(a|s) on the demonstrations
+      const Eigen::VectorXd demo_density = select(expert_log_density_, demo_);
+      for (double q : {0.01, 0.05, 0.5}) {
+        model.metrics.emplace_back("expert_log_density/demo_q" + std::to_string(int(q * 100)),
+                                   quantile(demo_density, q));
+      }
+    }
+  }
+
+  const Dataset& dataset_;
+  const TrainerConfig& config_;
+  const ProgressCallback& progress_;
+  const std::atomic<bool>* cancel_;
+  TrainingResult result_;
+  Clock::time_point start_;
+  std::vector<std::int64_t> demo_, suboptimal_, policy_pool_;
+  Normalizer normalizer_;
+  Eigen::MatrixXf states_, actions_;
+  ConditionalVae<float> suboptimal_vae_, expert_vae_;
+  Eigen::VectorXd expert_log_density_;
+  Eigen::VectorXf sample_weights_;
+  Policy<float> policy_;
+};
+
+}  // namespace
+
+TrainingResult train(const Dataset& dataset, const TrainerConfig& config,
+                     const ProgressCallback& progress, const std::atomic<bool>* cancel) {
+  return Pipeline(dataset, config, progress, cancel).run();
+}
+
+}  // namespace adr_imitation::core

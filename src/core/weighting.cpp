@@ -1,0 +1,122 @@
+#include "adr_imitation/core/weighting.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace adr_imitation::core {
+
+const char* weight_mode_name(WeightMode mode) {
+  switch (mode) {
+    case WeightMode::kReferenceBatchMean:
+      return "reference_batch_mean";
+    case WeightMode::kReferencePerSample:
+      return "reference_per_sample";
+    case WeightMode::kStableClipped:
+      return "stable_clipped";
+    case WeightMode::kStableExponential:
+      return "stable_exponential";
+  }
+  return "unknown";
+}
+
+bool parse_weight_mode(const std::string& name, WeightMode* mode) {
+  for (WeightMode candidate : {WeightMode::kReferenceBatchMean, WeightMode::kReferencePerSample,
+                               WeightMode::kStableClipped, WeightMode::kStableExponential}) {
+    if (name == weight_mode_name(candidate)) {
+      *mode = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool is_stable(WeightMode mode) {
+  return mode == WeightMode::kStableClipped || mode == WeightMode::kStableExponential;
+}
+
+double separation_auc(const Eigen::VectorXd& scores, const std::vector<Source>& sources) {
+  // Mann-Whitney U through ranks (average rank for ties)
+  const Eigen::Index n = scores.size();
+  std::vector<Eigen::Index> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](Eigen::Index a, Eigen::Index b) { return scores(a) < scores(b); });
+  double demo_rank_sum = 0.0;
+  double demo_count = 0.0;
+  for (Eigen::Index start = 0; start < n;) {
+    Eigen::Index end = start;
+    while (end + 1 < n && scores(order[end + 1]) == scores(order[start]))
+      ++end;
+    const double rank = 0.5 * static_cast<double>(start + end) + 1.0;
+    for (Eigen::Index k = start; k <= end; ++k) {
+      if (sources[order[k]] == Source::kDemonstration) {
+        demo_rank_sum += rank;
+        demo_count += 1.0;
+      }
+    }
+    start = end + 1;
+  }
+  const double other_count = static_cast<double>(n) - demo_count;
+  if (demo_count == 0.0 || other_count == 0.0)
+    return 0.5;
+  return (demo_rank_sum - demo_count * (demo_count + 1.0) / 2.0) / (demo_count * other_count);
+}
+
+WeightStatistics weight_statistics(const Eigen::VectorXd& weights,
+                                   const std::vector<Source>& sources, double low, double high) {
+  WeightStatistics stats;
+  stats.count = weights.size();
+  if (weights.size() == 0)
+    return stats;
+  stats.mean = weights.mean();
+  stats.std = std::sqrt((weights.array() - stats.mean).square().mean());
+  stats.min = weights.minCoeff();
+  stats.max = weights.maxCoeff();
+  double demo_sum = 0.0, sub_sum = 0.0;
+  std::int64_t demo_count = 0, sub_count = 0, at_low = 0, at_high = 0;
+  for (Eigen::Index i = 0; i < weights.size(); ++i) {
+    if (weights(i) <= low)
+      ++at_low;
+    if (weights(i) >= high)
+      ++at_high;
+    if (sources[i] == Source::kDemonstration) {
+      demo_sum += weights(i);
+      ++demo_count;
+    } else {
+      sub_sum += weights(i);
+      ++sub_count;
+    }
+  }
+  stats.fraction_clipped_low = static_cast<double>(at_low) / weights.size();
+  stats.fraction_clipped_high = static_cast<double>(at_high) / weights.size();
+  stats.demonstration_mean = demo_count > 0 ? demo_sum / demo_count : 0.0;
+  stats.suboptimal_mean = sub_count > 0 ? sub_sum / sub_count : 0.0;
+  stats.separation_auc = separation_auc(weights, sources);
+  return stats;
+}
+
+Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
+                               double temperature, bool* degenerate) {
+  Eigen::VectorXd weights(log_ratio.size());
+  if (degenerate != nullptr)
+    *degenerate = false;
+  if (mode == WeightMode::kStableExponential) {
+    // exp(d / T) / mean(exp(d / T)) through a stable log-mean-exp, then clipped
+    const Eigen::ArrayXd scaled = log_ratio.array() / temperature;
+    const double max_value = scaled.maxCoeff();
+    const double log_mean = max_value + std::log((scaled - max_value).exp().mean());
+    weights = (scaled - log_mean).exp().min(clip).matrix();
+    return weights;
+  }
+  weights = log_ratio.array().max(0.0).min(clip).matrix();
+  const double mean = weights.mean();
+  if (!(mean > 0.0)) {
+    if (degenerate != nullptr)
+      *degenerate = true;
+    return Eigen::VectorXd::Ones(log_ratio.size());
+  }
+  return weights;
+}
+
+}  // namespace adr_imitation::core

@@ -1,0 +1,164 @@
+// Dataset validation messages and the normaliser.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "adr_imitation/core/dataset.h"
+#include "adr_imitation/core/weighting.h"
+
+namespace adr_imitation::core {
+namespace {
+
+Dataset tiny_dataset() {
+  Dataset d;
+  d.observations.resize(2, 4);
+  d.observations << 0.0, 1.0, 2.0, 3.0, 5.0, 4.0, 3.0, 1.0;
+  d.actions.resize(1, 4);
+  d.actions << -1.0, 0.0, 0.5, 1.0;
+  d.episode_ids = {0, 0, 1, 1};
+  d.sources = {Source::kDemonstration, Source::kDemonstration, Source::kSuboptimal,
+               Source::kSuboptimal};
+  d.rewards = {1.0, 2.0, -1.0, 0.5};
+  return d;
+}
+
+TEST(Validation, AcceptsAGoodDataset) {
+  const ValidationReport report = validate(tiny_dataset());
+  EXPECT_TRUE(report.ok()) << report.to_string();
+  EXPECT_TRUE(report.warnings.empty());
+}
+
+TEST(Validation, EmptyDataset) {
+  const ValidationReport report = validate(Dataset{});
+  ASSERT_EQ(report.errors.size(), 1u);
+  EXPECT_EQ(report.errors[0], "dataset is empty: no samples");
+}
+
+TEST(Validation, NoDemonstrations) {
+  Dataset d = tiny_dataset();
+  d.sources.assign(4, Source::kSuboptimal);
+  const ValidationReport report = validate(d);
+  ASSERT_EQ(report.errors.size(), 1u);
+  EXPECT_EQ(report.errors[0], "no demonstration samples: the expert set D* is empty");
+}
+
+TEST(Validation, MismatchedLengths) {
+  Dataset d = tiny_dataset();
+  d.actions.resize(1, 3);
+  d.episode_ids.pop_back();
+  const ValidationReport report = validate(d);
+  ASSERT_EQ(report.errors.size(), 2u);
+  EXPECT_EQ(report.errors[0], "mismatched dimensions: 4 observations but 3 actions");
+  EXPECT_EQ(report.errors[1], "mismatched dimensions: 4 observations but 3 episode ids");
+}
+
+TEST(Validation, NonFiniteValuesNameSampleDimensionAndEpisode) {
+  Dataset d = tiny_dataset();
+  d.observations(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  d.observations(0, 3) = std::numeric_limits<double>::infinity();
+  d.actions(0, 1) = -std::numeric_limits<double>::infinity();
+  const ValidationReport report = validate(d);
+  ASSERT_EQ(report.errors.size(), 2u);
+  EXPECT_EQ(report.errors[0],
+            "2 non-finite observation value(s); first: observation sample 2 dimension 1 "
+            "(episode 1) is nan");
+  EXPECT_EQ(report.errors[1],
+            "1 non-finite action value(s); first: action sample 1 dimension 0 (episode 0) is "
+            "-inf");
+}
+
+TEST(Validation, AbsurdMagnitudes) {
+  Dataset d = tiny_dataset();
+  d.actions(0, 3) = 3e7;
+  const ValidationReport report = validate(d);
+  ASSERT_EQ(report.errors.size(), 1u);
+  EXPECT_EQ(report.errors[0],
+            "1 action value(s) with magnitude above 1e+06; first: action sample 3 dimension 0 "
+            "(episode 1) is 3e+07");
+}
+
+TEST(Validation, NonFiniteReward) {
+  Dataset d = tiny_dataset();
+  d.rewards[2] = std::nan("");
+  const ValidationReport report = validate(d);
+  ASSERT_EQ(report.errors.size(), 1u);
+  EXPECT_EQ(report.errors[0], "reward of sample 2 (episode 1) is nan");
+}
+
+TEST(Validation, ConstantDimensionIsAWarning) {
+  Dataset d = tiny_dataset();
+  d.observations.row(0).setConstant(2.5);
+  const ValidationReport report = validate(d);
+  EXPECT_TRUE(report.ok());
+  ASSERT_EQ(report.warnings.size(), 1u);
+  EXPECT_EQ(report.warnings[0],
+            "observation dimension 0 is constant (2.5); it carries no information");
+}
+
+TEST(Normalizer, StandardisesStatesAndMapsActionsIntoTheUnitBox) {
+  Dataset d = tiny_dataset();
+  std::vector<std::string> warnings;
+  const Normalizer n = Normalizer::fit(d, 0.0, &warnings);
+  EXPECT_TRUE(warnings.empty());
+  const Eigen::MatrixXf states = n.normalize_states(d.observations);
+  EXPECT_NEAR(states.row(0).mean(), 0.0, 1e-6);
+  EXPECT_NEAR(std::sqrt(states.row(0).squaredNorm() / 4.0), 1.0, 1e-6);
+  const Eigen::MatrixXf actions = n.normalize_actions(d.actions);
+  EXPECT_FLOAT_EQ(actions(0, 0), -1.0f);
+  EXPECT_FLOAT_EQ(actions(0, 3), 1.0f);
+  EXPECT_TRUE(n.denormalize_actions(actions).isApprox(d.actions, 1e-6));
+
+  d.observations.row(1).setConstant(7.0);
+  const Normalizer constant = Normalizer::fit(d, 0.05, &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0], "normaliser: observation dimension 1 is constant; its scale is set to 1");
+  EXPECT_DOUBLE_EQ(constant.state_scale(1), 1.0);
+  EXPECT_DOUBLE_EQ(constant.action_scale(0), 1.0 * 1.05);
+}
+
+TEST(Summary, CountsEpisodesAndReturns) {
+  const DatasetSummary summary = summarize(tiny_dataset());
+  EXPECT_EQ(summary.samples, 4);
+  EXPECT_EQ(summary.demonstration_samples, 2);
+  EXPECT_EQ(summary.episodes, 2);
+  EXPECT_EQ(summary.demonstration_episodes, 1);
+  EXPECT_DOUBLE_EQ(summary.mean_demonstration_return, 3.0);
+  EXPECT_DOUBLE_EQ(summary.mean_suboptimal_return, -0.5);
+}
+
+TEST(Weights, StableClippedIsBoundedAndExponentialSelfNormalised) {
+  Eigen::VectorXd ratio(5);
+  ratio << -3.0, 0.0, 1.0, 4.0, 50.0;
+  bool degenerate = true;
+  const Eigen::VectorXd clipped =
+      stable_weights(ratio, WeightMode::kStableClipped, 10.0, 1.0, &degenerate);
+  EXPECT_FALSE(degenerate);
+  EXPECT_EQ(clipped, (Eigen::VectorXd(5) << 0.0, 0.0, 1.0, 4.0, 10.0).finished());
+  const Eigen::VectorXd exponential =
+      stable_weights(ratio, WeightMode::kStableExponential, 1e9, 2.0, nullptr);
+  EXPECT_NEAR(exponential.mean(), 1.0, 1e-12);
+  EXPECT_NEAR(exponential(3) / exponential(2), std::exp(1.5), 1e-9);
+  const Eigen::VectorXd all_negative = stable_weights(
+      -ratio.cwiseAbs().array() - 1.0, WeightMode::kStableClipped, 10.0, 1.0, &degenerate);
+  EXPECT_TRUE(degenerate);
+  EXPECT_EQ(all_negative, Eigen::VectorXd::Ones(5));
+}
+
+TEST(Weights, SeparationAucAndStatistics) {
+  Eigen::VectorXd scores(4);
+  scores << 3.0, 2.0, 2.0, 0.0;
+  const std::vector<Source> sources = {Source::kDemonstration, Source::kDemonstration,
+                                       Source::kSuboptimal, Source::kSuboptimal};
+  // pairs (demo > sub): (3>2), (3>0), (2=2 -> 1/2), (2>0): 3.5 of 4
+  EXPECT_DOUBLE_EQ(separation_auc(scores, sources), 0.875);
+  const WeightStatistics stats = weight_statistics(scores, sources, 0.0, 3.0);
+  EXPECT_DOUBLE_EQ(stats.mean, 1.75);
+  EXPECT_DOUBLE_EQ(stats.fraction_clipped_low, 0.25);
+  EXPECT_DOUBLE_EQ(stats.fraction_clipped_high, 0.25);
+  EXPECT_DOUBLE_EQ(stats.demonstration_mean, 2.5);
+  EXPECT_DOUBLE_EQ(stats.suboptimal_mean, 1.0);
+}
+
+}  // namespace
+}  // namespace adr_imitation::core

@@ -1,0 +1,292 @@
+// Optimiser, density models and the training pipeline on synthetic data.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include "adr_imitation/core/adam.h"
+#include "adr_imitation/core/model_file.h"
+#include "adr_imitation/core/policy_runtime.h"
+#include "adr_imitation/core/synthetic.h"
+#include "adr_imitation/core/trainer.h"
+
+namespace adr_imitation::core {
+namespace {
+
+TEST(Adam, MatchesHandComputedSteps) {
+  // p = 1, g = 0.5 then g = -0.25, lr 0.1, torch defaults otherwise
+  Adam<double> adam(1, AdamConfig{0.1});
+  Eigen::VectorXd p(1), g(1);
+  p << 1.0;
+  g << 0.5;
+  adam.step(p, g);
+  // m = 0.05, v = 0.00025; m_hat = 0.5, v_hat = 0.25 -> p = 1 - 0.1 * 0.5 / (0.5 + 1e-8)
+  EXPECT_NEAR(p(0), 1.0 - 0.1 * 0.5 / (0.5 + 1e-8), 1e-12);
+  g << -0.25;
+  adam.step(p, g);
+  const double m = 0.9 * 0.05 + 0.1 * -0.25;
+  const double v = 0.999 * 0.00025 + 0.001 * 0.0625;
+  const double expected =
+      1.0 - 0.1 * 0.5 / (0.5 + 1e-8) -
+      0.1 / (1 - 0.81) * m / (std::sqrt(v) / std::sqrt(1 - 0.999 * 0.999) + 1e-8);
+  EXPECT_NEAR(p(0), expected, 1e-12);
+}
+
+TEST(Adam, WeightDecayIsAddedToTheGradient) {
+  Adam<double> with_decay(1, AdamConfig{0.1, 0.9, 0.999, 1e-8, 0.5});
+  Adam<double> plain(1, AdamConfig{0.1});
+  Eigen::VectorXd p1(1), p2(1), g(1), g_decayed(1);
+  p1 << 2.0;
+  p2 << 2.0;
+  g << 0.1;
+  g_decayed << 0.1 + 0.5 * 2.0;
+  with_decay.step(p1, g);
+  plain.step(p2, g_decayed);
+  EXPECT_DOUBLE_EQ(p1(0), p2(0));
+}
+
+// states uniform, two behaviours a = +tanh(s0) and a = -tanh(s0) (+ noise)
+void behaviour_data(Rng& rng, int count, double sign, Eigen::MatrixXf& states,
+                    Eigen::MatrixXf& actions) {
+  states.resize(2, count);
+  actions.resize(1, count);
+  for (int i = 0; i < count; ++i) {
+    states(0, i) = static_cast<float>(rng.uniform(-2, 2));
+    states(1, i) = static_cast<float>(rng.uniform(-2, 2));
+    actions(0, i) = static_cast<float>(sign * 0.8 * std::tanh(states(0, i)) + 0.05 * rng.normal());
+  }
+}
+
+ConditionalVae<float> fit_vae(const Eigen::MatrixXf& states, const Eigen::MatrixXf& actions,
+                              int steps, std::vector<double>* losses) {
+  VaeConfig config;
+  config.state_dim = 2;
+  config.action_dim = 1;
+  config.hidden = {64, 64};
+  ConditionalVae<float> vae(config);
+  Rng rng(4);
+  vae.initialize(rng);
+  Adam<float> adam(vae.parameters().size(), AdamConfig{1e-3});
+  Eigen::MatrixXf s(2, 128), a(1, 128), noise(vae.latent_dim(), 128);
+  for (int step = 0; step < steps; ++step) {
+    for (int k = 0; k < 128; ++k) {
+      const auto index = static_cast<Eigen::Index>(rng.index(states.cols()));
+      s.col(k) = states.col(index);
+      a.col(k) = actions.col(index);
+    }
+    rng.fill_normal(noise);
+    vae.zero_gradients();
+    const ElboTerms terms = vae.elbo(s, a, noise, true);
+    adam.step(vae.parameters(), vae.gradients());
+    if (losses != nullptr)
+      losses->push_back(terms.loss);
+  }
+  return vae;
+}
+
+TEST(DensityModels, ElboDecreasesOnSyntheticData) {
+  Rng rng(1);
+  Eigen::MatrixXf states, actions;
+  behaviour_data(rng, 2000, 1.0, states, actions);
+  std::vector<double> losses;
+  fit_vae(states, actions, 600, &losses);
+  double first = 0.0, last = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    first += losses[i] / 50;
+    last += losses[losses.size() - 1 - i] / 50;
+  }
+  EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
+}
+
+TEST(DensityModels, RatioSeparatesTwoKnownBehaviours) {
+  Rng rng(2);
+  Eigen::MatrixXf good_states, good_actions, bad_states, bad_actions;
+  behaviour_data(rng, 2000, 1.0, good_states, good_actions);
+  behaviour_data(rng, 2000, -1.0, bad_states, bad_actions);
+  ConditionalVae<float> good = fit_vae(good_states, good_actions, 800, nullptr);
+  ConditionalVae<float> bad = fit_vae(bad_states, bad_actions, 800, nullptr);
+  // held-out samples of both behaviours; only where the behaviours differ (|s0| > 0.5)
+  Eigen::MatrixXf test_good_s, test_good_a, test_bad_s, test_bad_a;
+  behaviour_data(rng, 500, 1.0, test_good_s, test_good_a);
+  behaviour_data(rng, 500, -1.0, test_bad_s, test_bad_a);
+  Eigen::MatrixXf states(2, 1000), actions(1, 1000);
+  states << test_good_s, test_bad_s;
+  actions << test_good_a, test_bad_a;
+  const Eigen::VectorXd ratio = log_density_of(good, states, actions, 32, rng) -
+                                log_density_of(bad, states, actions, 32, rng);
+  std::vector<Source> labels(1000, Source::kSuboptimal);
+  std::vector<Eigen::Index> kept;
+  for (int i = 0; i < 1000; ++i) {
+    if (std::abs(states(0, i)) > 0.5)
+      kept.push_back(i);
+    if (i < 500)
+      labels[i] = Source::kDemonstration;
+  }
+  Eigen::VectorXd kept_ratio(kept.size());
+  std::vector<Source> kept_labels;
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    kept_ratio(k) = ratio(kept[k]);
+    kept_labels.push_back(labels[kept[k]]);
+  }
+  EXPECT_GT(separation_auc(kept_ratio, kept_labels), 0.97);
+}
+
+SyntheticProblem small_problem(std::uint64_t seed) {
+  SyntheticProblemConfig config;
+  config.seed = seed;
+  return make_synthetic_problem(config);
+}
+
+double policy_error(const SyntheticProblem& problem, const TrainerConfig& config) {
+  const TrainingResult result = train(problem.dataset, config);
+  EXPECT_TRUE(result.ok()) << result.message;
+  if (!result.ok())
+    return 1e9;
+  const PolicyRuntime runtime(result.model);
+  return expert_action_error(problem, [&](const double* s, double* a) { runtime.act(s, a); });
+}
+
+TEST(OfflineImitation, StableAdrBeatsBehaviourCloningOnTheSyntheticProblem) {
+  // few demonstrations, auxiliary data a mix of expert, wrong and random episodes: the stable
+  // ADR weights keep the expert-like auxiliary samples and drop the rest
+  const SyntheticProblem problem = small_problem(7);
+  TrainerConfig config = TrainerConfig::quick();
+  config.seed = 3;
+  std::map<std::string, double> errors;
+  for (const auto& [name, algorithm, mode] :
+       std::vector<std::tuple<std::string, Algorithm, WeightMode>>{
+           {"adr_stable_clipped", Algorithm::kAdr, WeightMode::kStableClipped},
+           {"adr_stable_exponential", Algorithm::kAdr, WeightMode::kStableExponential},
+           {"adr_no_ade_stable_clipped", Algorithm::kAdrNoAde, WeightMode::kStableClipped},
+           {"adr_reference_batch_mean", Algorithm::kAdr, WeightMode::kReferenceBatchMean},
+           {"adr_reference_per_sample", Algorithm::kAdr, WeightMode::kReferencePerSample},
+           {"bc_demo", Algorithm::kBcDemo, WeightMode::kStableClipped},
+           {"bc_all", Algorithm::kBcAll, WeightMode::kStableClipped},
+           {"bc_top", Algorithm::kBcTop, WeightMode::kStableClipped}}) {
+    TrainerConfig variant = config;
+    variant.algorithm = algorithm;
+    variant.weight_mode = mode;
+    errors[name] = policy_error(problem, variant);
+    std::printf("  %-28s expert-action MSE %.4f\n", name.c_str(), errors[name]);
+  }
+  EXPECT_LT(errors["adr_stable_clipped"], errors["bc_demo"]);
+  EXPECT_LT(errors["adr_stable_clipped"], errors["bc_all"]);
+  EXPECT_LT(errors["adr_stable_exponential"], errors["bc_all"]);
+  EXPECT_LT(errors["adr_no_ade_stable_clipped"], errors["bc_demo"]);
+  EXPECT_LT(errors["adr_no_ade_stable_clipped"], errors["bc_all"]);
+}
+
+TEST(Trainer, SameSeedGivesTheSameModelFileByteForByte) {
+  const SyntheticProblem problem = small_problem(3);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 100;
+  config.policy_steps = 200;
+  config.seed = 11;
+  const std::string first = serialize_model(train(problem.dataset, config).model);
+  const std::string second = serialize_model(train(problem.dataset, config).model);
+  EXPECT_EQ(first, second);
+  config.seed = 12;
+  EXPECT_NE(first, serialize_model(train(problem.dataset, config).model));
+}
+
+TEST(Trainer, ReportsProgressForEveryPhase) {
+  const SyntheticProblem problem = small_problem(3);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 50;
+  config.policy_steps = 60;
+  config.progress_interval = 25;
+  std::vector<Progress> reports;
+  const TrainingResult result =
+      train(problem.dataset, config, [&](const Progress& p) { reports.push_back(p); });
+  ASSERT_TRUE(result.ok()) << result.message;
+  std::map<std::string, std::vector<std::int64_t>> steps;
+  for (const auto& report : reports)
+    steps[report.phase].push_back(report.step);
+  EXPECT_EQ(steps[kPhaseSuboptimalVae], (std::vector<std::int64_t>{25, 50}));
+  EXPECT_EQ(steps[kPhaseExpertVae], (std::vector<std::int64_t>{25, 50}));
+  EXPECT_EQ(steps[kPhaseWeights], (std::vector<std::int64_t>{1}));
+  EXPECT_EQ(steps[kPhasePolicy], (std::vector<std::int64_t>{25, 50, 60}));
+  EXPECT_EQ(reports.back().total, 60);
+  ASSERT_FALSE(reports.front().losses.empty());
+  EXPECT_EQ(reports.front().losses.front().first, "elbo");
+  EXPECT_EQ(result.phases.size(), 4u);
+  EXPECT_GT(result.weights.count, 0);
+}
+
+TEST(Trainer, CancellationStopsWithoutAModel) {
+  const SyntheticProblem problem = small_problem(3);
+  TrainerConfig config = TrainerConfig::quick();
+  std::atomic<bool> cancel{false};
+  const TrainingResult result = train(
+      problem.dataset, config,
+      [&](const Progress& p) {
+        if (p.phase == kPhaseExpertVae)
+          cancel = true;
+      },
+      &cancel);
+  EXPECT_EQ(result.status, TrainingStatus::kCancelled);
+  EXPECT_EQ(result.message.rfind("training cancelled in phase vae_expert at step", 0), 0u)
+      << result.message;
+  EXPECT_EQ(result.model.policy_parameters.size(), 0);
+}
+
+TEST(Trainer, DivergenceIsDetectedAndNamed) {
+  // the reference per-sample mode with an absurd learning rate and lambda blows up
+  const SyntheticProblem problem = small_problem(3);
+  TrainerConfig config = TrainerConfig::quick();
+  config.algorithm = Algorithm::kBcAll;
+  config.policy_learning_rate = 1e30;
+  config.policy_weight_decay = 1e30;
+  const TrainingResult result = train(problem.dataset, config);
+  EXPECT_EQ(result.status, TrainingStatus::kDiverged);
+  EXPECT_NE(result.message.find("training diverged: loss is"), std::string::npos) << result.message;
+  EXPECT_NE(result.message.find("in phase policy"), std::string::npos) << result.message;
+}
+
+TEST(Trainer, RejectsBadConfigAndBadDataWithClearMessages) {
+  const SyntheticProblem problem = small_problem(3);
+  TrainerConfig config = TrainerConfig::quick();
+  config.policy_batch_size = 0;
+  TrainingResult result = train(problem.dataset, config);
+  EXPECT_EQ(result.status, TrainingStatus::kInvalidConfig);
+  EXPECT_EQ(result.message, "invalid training config: policy_batch_size must be > 0 (got 0)");
+
+  Dataset no_rewards = problem.dataset;
+  no_rewards.rewards.clear();
+  config = TrainerConfig::quick();
+  config.algorithm = Algorithm::kBcTop;
+  result = train(no_rewards, config);
+  EXPECT_EQ(result.status, TrainingStatus::kInvalidData);
+  EXPECT_EQ(result.message,
+            "invalid dataset:\n  bc_top ranks episodes by return and the dataset has no rewards");
+
+  Dataset demos_only = problem.dataset;
+  for (auto& source : demos_only.sources)
+    source = Source::kDemonstration;
+  config.algorithm = Algorithm::kAdr;
+  result = train(demos_only, config);
+  EXPECT_EQ(result.status, TrainingStatus::kInvalidData);
+  EXPECT_EQ(result.message,
+            "invalid dataset:\n  adr needs suboptimal (auxiliary) samples to fit P^, and there "
+            "are none");
+}
+
+TEST(TrainerConfig, KeyValuesRoundTripAndNameBadKeys) {
+  TrainerConfig config = TrainerConfig::reference();
+  config.seed = 42;
+  TrainerConfig copy;
+  EXPECT_EQ(copy.apply(config.to_key_values()), "");
+  EXPECT_EQ(copy.to_key_values(), config.to_key_values());
+  EXPECT_EQ(copy.set("vae_hidden", "750,0"),
+            "bad value '750,0' for training parameter 'vae_hidden'");
+  EXPECT_EQ(copy.set("learning_rate", "1"), "unknown training parameter 'learning_rate'");
+  EXPECT_EQ(copy.set("weight_mode", "best"),
+            "bad value 'best' for training parameter 'weight_mode'");
+  EXPECT_EQ(copy.set("policy_steps", "12x"),
+            "bad value '12x' for training parameter 'policy_steps'");
+  EXPECT_EQ(copy.policy_steps, 500000);
+  EXPECT_EQ(copy.vae_hidden, (std::vector<int>{750, 750}));
+}
+
+}  // namespace
+}  // namespace adr_imitation::core
