@@ -1,1 +1,17 @@
 # MuJoCo simulator core, its tools and tests (see issue 3).
+
+# --- Layer 2: the ROS-free simulator core (MuJoCo + Eigen + yaml-cpp) ---
+add_library(adr_sim
+  src/sim/mujoco_handles.cpp
+  src/sim/task_spec.cpp
+  src/sim/environment.cpp
+  src/sim/behaviour.cpp
+  src/sim/rollout.cpp
+  src/sim/builtin_tasks.cpp)
+target_include_directories(adr_sim PUBLIC include ${EIGEN3_INCLUDE_DIR})
+target_compile_definitions(adr_sim PRIVATE ADR_SIM_TASKS_DIR="${PROJECT_SOURCE_DIR}/tasks")
+target_link_libraries(adr_sim PUBLIC mujoco::mujoco yaml-cpp)
+
+# measures reference returns and behaviour scores of a task (tasks/*/task.yaml)
+add_executable(sim_reference_returns src/tools/collect_reference_returns.cpp)
+target_link_libraries(sim_reference_returns adr_sim)

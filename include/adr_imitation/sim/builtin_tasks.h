@@ -1,0 +1,19 @@
+// The built-in tasks shipped in tasks/<name>/task.yaml (pendulum, cartpole, reacher).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace adr_imitation::sim {
+
+// The directory holding the built-in tasks: $ADR_TASKS_DIR if set, else the package's tasks/.
+std::string builtin_tasks_dir();
+
+// Names of the built-in tasks.
+const std::vector<std::string>& builtin_task_names();
+
+// `name_or_path` if it names an existing file, else <tasks dir>/<name>/task.yaml (which may not
+// exist; Environment::load reports that).
+std::string builtin_task_path(const std::string& name_or_path);
+
+}  // namespace adr_imitation::sim

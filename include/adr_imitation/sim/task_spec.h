@@ -1,0 +1,159 @@
+// The YAML task specification: what a user writes to turn any MJCF model into an environment.
+//
+// A task file (see tasks/*/task.yaml and config/sim_task_template.yaml for a commented example):
+//
+//   name: pendulum
+//   model: model.xml              # MJCF, relative to this YAML file
+//   frame_skip: 5                 # physics steps per control step
+//   max_episode_steps: 200        # truncation
+//   observation:                  # terms, concatenated in order
+//     - {type: joint_pos, joints: [hinge], cos_sin: true}
+//     - {type: joint_vel, joints: [hinge], clip: [-10, 10]}
+//   action: {actuators: [torque], scaling: normalized}      # or raw
+//   reward:
+//     - {type: upright, body: pole, axis: z, weight: 1.0}
+//     - {type: control_cost, weight: -0.001}
+//   termination:
+//     healthy: [{joint: slider, range: [-2, 2]}, {body: torso, height: [0.8, 2]}]
+//     non_finite: true
+//     mujoco_warnings: true
+//   reset:
+//     initial_qpos: {hinge: 3.14159}
+//     qpos_noise: 0.05
+//     qvel_noise: 0.05
+//     targets: [{mocap_body: target, low: [-.2, 0, .1], high: [.2, 0, .3]}]
+//   expert: pendulum_swingup      # scripted expert for built-in tasks (optional)
+//   degraded: {noise_std: 0.5, gain_scale: 1.0, delay_steps: 0, random_prob: 0.0}
+//   reference_returns: {expert: 150.0, random: -180.0}
+//
+// parse_task_spec() checks the YAML's structure (types, required and unknown keys); names of
+// joints, actuators, sensors, bodies and sites are checked against the model by Environment.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace adr_imitation::sim {
+
+// A point in the model: a site or a body (exactly one name set).
+struct PointRef {
+  std::string site;
+  std::string body;
+};
+
+enum class ObservationType {
+  kJointPos,    // qpos of joints (cos/sin for hinges when cos_sin)
+  kJointVel,    // qvel of joints
+  kActuator,    // field of actuators: ctrl, force, length, velocity
+  kSensor,      // sensordata of sensors
+  kBodyPos,     // world position (3 per body)
+  kBodyQuat,    // world orientation quaternion w,x,y,z (4 per body)
+  kBodyLinVel,  // world-frame linear velocity (3 per body)
+  kBodyAngVel,  // world-frame angular velocity (3 per body)
+  kSitePos,     // world position (3 per site)
+  kSiteQuat,    // world orientation quaternion w,x,y,z (4 per site)
+  kDifference,  // position of `a` minus position of `b` (3)
+};
+
+struct ObservationTermSpec {
+  ObservationType type = ObservationType::kJointPos;
+  std::vector<std::string> names;  // joints / actuators / sensors / bodies / sites
+  bool cos_sin = false;            // joint_pos only
+  std::string field = "force";     // actuator only
+  std::optional<std::pair<double, double>> clip;
+  PointRef a, b;  // difference only
+};
+
+enum class RewardType {
+  kForwardVelocity,    // finite-difference velocity of `body` along world `axis` over the step
+  kAlive,              // 1 per step
+  kControlCost,        // sum of squares of the applied action (in the task's action convention)
+  kDistance,           // Euclidean distance between points a and b
+  kUpright,            // dot(body's local `axis` in world, world z): 1 upright, -1 upside down
+  kJointAngleCost,     // (q - target)^2, hinge angles wrapped to [-pi, pi]
+  kJointVelocityCost,  // qvel^2
+};
+
+struct RewardTermSpec {
+  RewardType type = RewardType::kAlive;
+  double weight = 1.0;
+  std::string body;   // forward_velocity, upright
+  int axis = 0;       // 0,1,2 = x,y,z
+  std::string joint;  // joint costs
+  double target = 0.0;
+  PointRef a, b;  // distance
+};
+
+// A "healthy" condition; the episode terminates ("unhealthy") when one is violated.
+struct HealthySpec {
+  enum class Kind { kJointRange, kBodyHeight, kBodyAngle } kind = Kind::kJointRange;
+  std::string name;  // joint or body
+  double low = 0.0, high = 0.0;
+  int axis = 2;  // body_angle: the body's local axis whose tilt from world z is measured
+};
+
+// A per-episode randomised target: a uniform sample in [low, high] written into joints' qpos or
+// a mocap body's position; with norm_range the sample (relative to `center`) is redrawn until
+// its Euclidean norm lies in [norm_low, norm_high].
+struct TargetSpec {
+  std::vector<std::string> joints;  // either joints ...
+  std::string mocap_body;           // ... or a mocap body (3 values)
+  std::vector<double> low, high;
+  std::optional<std::pair<double, double>> norm_range;
+  std::vector<double> center;  // same size as low; zeros by default
+};
+
+// Parameters of the "degraded" behaviour (see behaviour.h).
+struct DegradedSpec {
+  double noise_std = 0.5;
+  double gain_scale = 1.0;
+  int delay_steps = 0;
+  double random_prob = 0.0;
+};
+
+struct TaskSpec {
+  std::string name;
+  std::string yaml_path;   // the file this was read from ("" when parsed from a string)
+  std::string model_path;  // absolute or relative to the working directory (already resolved)
+  int frame_skip = 1;
+  int max_episode_steps = 1000;
+
+  std::vector<ObservationTermSpec> observation;
+
+  std::vector<std::string> actuators;  // empty = all actuators in model order
+  bool normalized_actions = true;
+
+  std::vector<RewardTermSpec> reward;
+
+  std::vector<HealthySpec> healthy;
+  bool terminate_non_finite = true;
+  bool terminate_mujoco_warnings = true;
+
+  std::vector<std::pair<std::string, double>> initial_qpos, initial_qvel;  // by joint name
+  double qpos_noise = 0.0, qvel_noise = 0.0;
+  std::vector<TargetSpec> targets;
+
+  std::string expert;  // name of a scripted expert, "" if none
+  DegradedSpec degraded;
+  std::optional<double> reference_expert, reference_random;
+};
+
+struct TaskSpecResult {
+  std::optional<TaskSpec> spec;
+  std::string error;  // "<file>: <where>: <what>" when !spec
+  bool ok() const { return spec.has_value(); }
+};
+
+// Reads a task YAML file. The model path inside it is resolved relative to the file.
+TaskSpecResult parse_task_spec_file(const std::string& yaml_path);
+
+// Parses YAML text; `origin` names it in error messages and relative model paths are resolved
+// against `base_dir`.
+TaskSpecResult parse_task_spec_string(const std::string& yaml_text, const std::string& origin,
+                                      const std::string& base_dir);
+
+}  // namespace adr_imitation::sim

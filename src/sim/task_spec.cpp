@@ -1,0 +1,526 @@
+#include "adr_imitation/sim/task_spec.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace adr_imitation::sim {
+
+namespace {
+
+// Internal: thrown while parsing, turned into TaskSpecResult::error at the boundary.
+struct ParseError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw ParseError(where + ": " + what);
+}
+
+std::string join(const std::set<std::string>& names) {
+  std::string out;
+  for (const auto& name : names) {
+    out += (out.empty() ? "" : ", ") + name;
+  }
+  return out;
+}
+
+// every key of a map must be in `allowed`
+void check_keys(const YAML::Node& node, const std::string& where,
+                const std::set<std::string>& allowed) {
+  if (!node.IsMap()) {
+    fail(where, "expected a mapping");
+  }
+  for (const auto& item : node) {
+    const std::string key = item.first.as<std::string>();
+    if (!allowed.count(key)) {
+      fail(where, "unknown key '" + key + "' (allowed: " + join(allowed) + ")");
+    }
+  }
+}
+
+template <typename T>
+T read(const YAML::Node& node, const std::string& where, const char* what) {
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    fail(where, std::string("expected ") + what);
+  }
+}
+
+double read_double(const YAML::Node& node, const std::string& where) {
+  const double value = read<double>(node, where, "a number");
+  if (!std::isfinite(value)) {
+    fail(where, "expected a finite number");
+  }
+  return value;
+}
+
+std::string read_string(const YAML::Node& node, const std::string& where) {
+  if (!node.IsScalar()) {
+    fail(where, "expected a string");
+  }
+  return node.as<std::string>();
+}
+
+std::vector<std::string> read_names(const YAML::Node& node, const std::string& where) {
+  if (node.IsScalar()) {
+    return {node.as<std::string>()};
+  }
+  if (!node.IsSequence() || node.size() == 0) {
+    fail(where, "expected a non-empty list of names");
+  }
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    names.push_back(read_string(node[i], where + "[" + std::to_string(i) + "]"));
+  }
+  return names;
+}
+
+std::vector<double> read_doubles(const YAML::Node& node, const std::string& where) {
+  if (!node.IsSequence() || node.size() == 0) {
+    fail(where, "expected a non-empty list of numbers");
+  }
+  std::vector<double> values;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    values.push_back(read_double(node[i], where + "[" + std::to_string(i) + "]"));
+  }
+  return values;
+}
+
+std::pair<double, double> read_range(const YAML::Node& node, const std::string& where) {
+  const auto values = read_doubles(node, where);
+  if (values.size() != 2) {
+    fail(where, "expected [low, high]");
+  }
+  if (values[0] > values[1]) {
+    fail(where, "low > high");
+  }
+  return {values[0], values[1]};
+}
+
+int read_axis(const YAML::Node& node, const std::string& where) {
+  const std::string axis = read_string(node, where);
+  if (axis == "x")
+    return 0;
+  if (axis == "y")
+    return 1;
+  if (axis == "z")
+    return 2;
+  fail(where, "unknown axis '" + axis + "' (allowed: x, y, z)");
+}
+
+const YAML::Node require(const YAML::Node& map, const std::string& key, const std::string& where) {
+  const YAML::Node node = map[key];
+  if (!node) {
+    fail(where, "missing key '" + key + "'");
+  }
+  return node;
+}
+
+PointRef read_point(const YAML::Node& node, const std::string& where) {
+  check_keys(node, where, {"site", "body"});
+  PointRef point;
+  if (node["site"])
+    point.site = read_string(node["site"], where + ".site");
+  if (node["body"])
+    point.body = read_string(node["body"], where + ".body");
+  if (point.site.empty() == point.body.empty()) {
+    fail(where, "give exactly one of 'site' or 'body'");
+  }
+  return point;
+}
+
+ObservationTermSpec read_observation(const YAML::Node& node, const std::string& where) {
+  static const std::map<std::string, std::pair<ObservationType, std::string>> types = {
+      {"joint_pos", {ObservationType::kJointPos, "joints"}},
+      {"joint_vel", {ObservationType::kJointVel, "joints"}},
+      {"actuator", {ObservationType::kActuator, "actuators"}},
+      {"sensor", {ObservationType::kSensor, "sensors"}},
+      {"body_pos", {ObservationType::kBodyPos, "bodies"}},
+      {"body_quat", {ObservationType::kBodyQuat, "bodies"}},
+      {"body_linvel", {ObservationType::kBodyLinVel, "bodies"}},
+      {"body_angvel", {ObservationType::kBodyAngVel, "bodies"}},
+      {"site_pos", {ObservationType::kSitePos, "sites"}},
+      {"site_quat", {ObservationType::kSiteQuat, "sites"}},
+      {"difference", {ObservationType::kDifference, ""}},
+  };
+  if (!node.IsMap()) {
+    fail(where, "expected a mapping with a 'type'");
+  }
+  const std::string type = read_string(require(node, "type", where), where + ".type");
+  const auto it = types.find(type);
+  if (it == types.end()) {
+    std::set<std::string> names;
+    for (const auto& entry : types)
+      names.insert(entry.first);
+    fail(where + ".type", "unknown observation type '" + type + "' (allowed: " + join(names) + ")");
+  }
+  ObservationTermSpec term;
+  term.type = it->second.first;
+  const std::string& list_key = it->second.second;
+  std::set<std::string> allowed = {"type", "clip"};
+  if (term.type == ObservationType::kDifference) {
+    allowed.insert({"a", "b"});
+  } else {
+    allowed.insert(list_key);
+  }
+  if (term.type == ObservationType::kJointPos)
+    allowed.insert("cos_sin");
+  if (term.type == ObservationType::kActuator)
+    allowed.insert("field");
+  check_keys(node, where, allowed);
+
+  if (term.type == ObservationType::kDifference) {
+    term.a = read_point(require(node, "a", where), where + ".a");
+    term.b = read_point(require(node, "b", where), where + ".b");
+  } else {
+    term.names = read_names(require(node, list_key, where), where + "." + list_key);
+  }
+  if (node["cos_sin"])
+    term.cos_sin = read<bool>(node["cos_sin"], where + ".cos_sin", "true/false");
+  if (node["field"]) {
+    term.field = read_string(node["field"], where + ".field");
+    static const std::set<std::string> fields = {"ctrl", "force", "length", "velocity"};
+    if (!fields.count(term.field)) {
+      fail(where + ".field",
+           "unknown actuator field '" + term.field + "' (allowed: " + join(fields) + ")");
+    }
+  }
+  if (node["clip"])
+    term.clip = read_range(node["clip"], where + ".clip");
+  return term;
+}
+
+RewardTermSpec read_reward(const YAML::Node& node, const std::string& where) {
+  static const std::map<std::string, RewardType> types = {
+      {"forward_velocity", RewardType::kForwardVelocity},
+      {"alive", RewardType::kAlive},
+      {"control_cost", RewardType::kControlCost},
+      {"distance", RewardType::kDistance},
+      {"upright", RewardType::kUpright},
+      {"joint_angle_cost", RewardType::kJointAngleCost},
+      {"joint_velocity_cost", RewardType::kJointVelocityCost},
+  };
+  if (!node.IsMap()) {
+    fail(where, "expected a mapping with a 'type'");
+  }
+  const std::string type = read_string(require(node, "type", where), where + ".type");
+  const auto it = types.find(type);
+  if (it == types.end()) {
+    std::set<std::string> names;
+    for (const auto& entry : types)
+      names.insert(entry.first);
+    fail(where + ".type", "unknown reward type '" + type + "' (allowed: " + join(names) + ")");
+  }
+  RewardTermSpec term;
+  term.type = it->second;
+  std::set<std::string> allowed = {"type", "weight"};
+  switch (term.type) {
+    case RewardType::kForwardVelocity:
+      allowed.insert({"body", "axis"});
+      break;
+    case RewardType::kUpright:
+      allowed.insert({"body", "axis"});
+      term.axis = 2;
+      break;
+    case RewardType::kDistance:
+      allowed.insert({"a", "b"});
+      break;
+    case RewardType::kJointAngleCost:
+      allowed.insert({"joint", "target"});
+      break;
+    case RewardType::kJointVelocityCost:
+      allowed.insert("joint");
+      break;
+    default:
+      break;
+  }
+  check_keys(node, where, allowed);
+  if (node["weight"])
+    term.weight = read_double(node["weight"], where + ".weight");
+  if (allowed.count("body"))
+    term.body = read_string(require(node, "body", where), where + ".body");
+  if (node["axis"])
+    term.axis = read_axis(node["axis"], where + ".axis");
+  if (allowed.count("joint")) {
+    term.joint = read_string(require(node, "joint", where), where + ".joint");
+  }
+  if (node["target"])
+    term.target = read_double(node["target"], where + ".target");
+  if (term.type == RewardType::kDistance) {
+    term.a = read_point(require(node, "a", where), where + ".a");
+    term.b = read_point(require(node, "b", where), where + ".b");
+  }
+  return term;
+}
+
+HealthySpec read_healthy(const YAML::Node& node, const std::string& where) {
+  check_keys(node, where, {"joint", "range", "body", "height", "angle", "axis"});
+  HealthySpec spec;
+  if (node["joint"]) {
+    if (node["body"] || node["height"] || node["angle"] || node["axis"]) {
+      fail(where, "a joint condition takes only 'joint' and 'range'");
+    }
+    spec.kind = HealthySpec::Kind::kJointRange;
+    spec.name = read_string(node["joint"], where + ".joint");
+    std::tie(spec.low, spec.high) = read_range(require(node, "range", where), where + ".range");
+  } else if (node["body"]) {
+    spec.name = read_string(node["body"], where + ".body");
+    if (node["range"] || (node["height"] && node["angle"]) || (!node["height"] && !node["angle"])) {
+      fail(where, "a body condition takes exactly one of 'height' or 'angle'");
+    }
+    if (node["height"]) {
+      spec.kind = HealthySpec::Kind::kBodyHeight;
+      std::tie(spec.low, spec.high) = read_range(node["height"], where + ".height");
+      if (node["axis"])
+        fail(where, "'axis' applies to 'angle' only");
+    } else {
+      spec.kind = HealthySpec::Kind::kBodyAngle;
+      std::tie(spec.low, spec.high) = read_range(node["angle"], where + ".angle");
+      if (node["axis"])
+        spec.axis = read_axis(node["axis"], where + ".axis");
+    }
+  } else {
+    fail(where, "give 'joint' (with 'range') or 'body' (with 'height' or 'angle')");
+  }
+  return spec;
+}
+
+TargetSpec read_target(const YAML::Node& node, const std::string& where) {
+  check_keys(node, where, {"joints", "mocap_body", "low", "high", "norm_range", "center"});
+  TargetSpec spec;
+  if (node["joints"].IsDefined() == node["mocap_body"].IsDefined()) {
+    fail(where, "give exactly one of 'joints' or 'mocap_body'");
+  }
+  std::size_t dim = 3;
+  if (node["joints"]) {
+    spec.joints = read_names(node["joints"], where + ".joints");
+    dim = spec.joints.size();
+  } else {
+    spec.mocap_body = read_string(node["mocap_body"], where + ".mocap_body");
+  }
+  spec.low = read_doubles(require(node, "low", where), where + ".low");
+  spec.high = read_doubles(require(node, "high", where), where + ".high");
+  if (spec.low.size() != dim || spec.high.size() != dim) {
+    fail(where, "'low' and 'high' need " + std::to_string(dim) + " values");
+  }
+  for (std::size_t i = 0; i < dim; ++i) {
+    if (spec.low[i] > spec.high[i])
+      fail(where, "low > high at index " + std::to_string(i));
+  }
+  spec.center.assign(dim, 0.0);
+  if (node["center"]) {
+    spec.center = read_doubles(node["center"], where + ".center");
+    if (spec.center.size() != dim) {
+      fail(where + ".center", "needs " + std::to_string(dim) + " values");
+    }
+  }
+  if (node["norm_range"])
+    spec.norm_range = read_range(node["norm_range"], where + ".norm_range");
+  return spec;
+}
+
+std::vector<std::pair<std::string, double>> read_joint_values(const YAML::Node& node,
+                                                              const std::string& where) {
+  if (!node.IsMap()) {
+    fail(where, "expected a mapping joint_name: value");
+  }
+  std::vector<std::pair<std::string, double>> values;
+  for (const auto& item : node) {
+    const std::string name = item.first.as<std::string>();
+    values.emplace_back(name, read_double(item.second, where + "." + name));
+  }
+  return values;
+}
+
+void parse_into(const YAML::Node& root, TaskSpec& spec, const std::string& base_dir) {
+  const std::string top = "task";
+  check_keys(root, top,
+             {"name", "model", "frame_skip", "max_episode_steps", "observation", "action", "reward",
+              "termination", "reset", "expert", "degraded", "reference_returns"});
+  spec.name = read_string(require(root, "name", top), "name");
+  std::filesystem::path model = read_string(require(root, "model", top), "model");
+  if (model.is_relative() && !base_dir.empty()) {
+    model = std::filesystem::path(base_dir) / model;
+  }
+  spec.model_path = model.lexically_normal().string();
+  if (root["frame_skip"]) {
+    spec.frame_skip = read<int>(root["frame_skip"], "frame_skip", "an integer");
+    if (spec.frame_skip < 1)
+      fail("frame_skip", "must be >= 1");
+  }
+  if (root["max_episode_steps"]) {
+    spec.max_episode_steps =
+        read<int>(root["max_episode_steps"], "max_episode_steps", "an integer");
+    if (spec.max_episode_steps < 1)
+      fail("max_episode_steps", "must be >= 1");
+  }
+
+  const YAML::Node observation = require(root, "observation", top);
+  if (!observation.IsSequence() || observation.size() == 0) {
+    fail("observation", "expected a non-empty list of terms");
+  }
+  for (std::size_t i = 0; i < observation.size(); ++i) {
+    spec.observation.push_back(
+        read_observation(observation[i], "observation[" + std::to_string(i) + "]"));
+  }
+
+  if (root["action"]) {
+    const YAML::Node action = root["action"];
+    check_keys(action, "action", {"actuators", "scaling"});
+    if (action["actuators"])
+      spec.actuators = read_names(action["actuators"], "action.actuators");
+    if (action["scaling"]) {
+      const std::string scaling = read_string(action["scaling"], "action.scaling");
+      if (scaling == "normalized") {
+        spec.normalized_actions = true;
+      } else if (scaling == "raw") {
+        spec.normalized_actions = false;
+      } else {
+        fail("action.scaling", "unknown scaling '" + scaling + "' (allowed: normalized, raw)");
+      }
+    }
+  }
+
+  const YAML::Node reward = require(root, "reward", top);
+  if (!reward.IsSequence() || reward.size() == 0) {
+    fail("reward", "expected a non-empty list of terms");
+  }
+  for (std::size_t i = 0; i < reward.size(); ++i) {
+    spec.reward.push_back(read_reward(reward[i], "reward[" + std::to_string(i) + "]"));
+  }
+
+  if (root["termination"]) {
+    const YAML::Node termination = root["termination"];
+    check_keys(termination, "termination", {"healthy", "non_finite", "mujoco_warnings"});
+    if (termination["healthy"]) {
+      const YAML::Node healthy = termination["healthy"];
+      if (!healthy.IsSequence())
+        fail("termination.healthy", "expected a list of conditions");
+      for (std::size_t i = 0; i < healthy.size(); ++i) {
+        spec.healthy.push_back(
+            read_healthy(healthy[i], "termination.healthy[" + std::to_string(i) + "]"));
+      }
+    }
+    if (termination["non_finite"]) {
+      spec.terminate_non_finite =
+          read<bool>(termination["non_finite"], "termination.non_finite", "true/false");
+    }
+    if (termination["mujoco_warnings"]) {
+      spec.terminate_mujoco_warnings =
+          read<bool>(termination["mujoco_warnings"], "termination.mujoco_warnings", "true/false");
+    }
+  }
+
+  if (root["reset"]) {
+    const YAML::Node reset = root["reset"];
+    check_keys(reset, "reset",
+               {"initial_qpos", "initial_qvel", "qpos_noise", "qvel_noise", "targets"});
+    if (reset["initial_qpos"]) {
+      spec.initial_qpos = read_joint_values(reset["initial_qpos"], "reset.initial_qpos");
+    }
+    if (reset["initial_qvel"]) {
+      spec.initial_qvel = read_joint_values(reset["initial_qvel"], "reset.initial_qvel");
+    }
+    if (reset["qpos_noise"])
+      spec.qpos_noise = read_double(reset["qpos_noise"], "reset.qpos_noise");
+    if (reset["qvel_noise"])
+      spec.qvel_noise = read_double(reset["qvel_noise"], "reset.qvel_noise");
+    if (spec.qpos_noise < 0)
+      fail("reset.qpos_noise", "must be >= 0");
+    if (spec.qvel_noise < 0)
+      fail("reset.qvel_noise", "must be >= 0");
+    if (reset["targets"]) {
+      const YAML::Node targets = reset["targets"];
+      if (!targets.IsSequence())
+        fail("reset.targets", "expected a list of targets");
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        spec.targets.push_back(read_target(targets[i], "reset.targets[" + std::to_string(i) + "]"));
+      }
+    }
+  }
+
+  if (root["expert"])
+    spec.expert = read_string(root["expert"], "expert");
+  if (root["degraded"]) {
+    const YAML::Node degraded = root["degraded"];
+    check_keys(degraded, "degraded", {"noise_std", "gain_scale", "delay_steps", "random_prob"});
+    auto& d = spec.degraded;
+    if (degraded["noise_std"])
+      d.noise_std = read_double(degraded["noise_std"], "degraded.noise_std");
+    if (degraded["gain_scale"]) {
+      d.gain_scale = read_double(degraded["gain_scale"], "degraded.gain_scale");
+    }
+    if (degraded["delay_steps"]) {
+      d.delay_steps = read<int>(degraded["delay_steps"], "degraded.delay_steps", "an integer");
+      if (d.delay_steps < 0)
+        fail("degraded.delay_steps", "must be >= 0");
+    }
+    if (degraded["random_prob"]) {
+      d.random_prob = read_double(degraded["random_prob"], "degraded.random_prob");
+      if (d.random_prob < 0 || d.random_prob > 1)
+        fail("degraded.random_prob", "must be in [0, 1]");
+    }
+  }
+  if (root["reference_returns"]) {
+    const YAML::Node refs = root["reference_returns"];
+    check_keys(refs, "reference_returns", {"expert", "random"});
+    if (refs["expert"]) {
+      spec.reference_expert = read_double(refs["expert"], "reference_returns.expert");
+    }
+    if (refs["random"]) {
+      spec.reference_random = read_double(refs["random"], "reference_returns.random");
+    }
+    if (spec.reference_expert && spec.reference_random &&
+        *spec.reference_expert <= *spec.reference_random) {
+      fail("reference_returns", "expert must be greater than random");
+    }
+  }
+}
+
+}  // namespace
+
+TaskSpecResult parse_task_spec_string(const std::string& yaml_text, const std::string& origin,
+                                      const std::string& base_dir) {
+  TaskSpecResult result;
+  try {
+    const YAML::Node root = YAML::Load(yaml_text);
+    if (!root.IsMap()) {
+      result.error = origin + ": task: expected a mapping at the top level";
+      return result;
+    }
+    TaskSpec spec;
+    spec.yaml_path = origin;
+    parse_into(root, spec, base_dir);
+    result.spec = std::move(spec);
+  } catch (const ParseError& error) {
+    result.error = origin + ": " + error.what();
+  } catch (const YAML::Exception& error) {
+    result.error = origin + ": YAML syntax error: " + error.what();
+  }
+  return result;
+}
+
+TaskSpecResult parse_task_spec_file(const std::string& yaml_path) {
+  std::ifstream file(yaml_path);
+  if (!file) {
+    TaskSpecResult result;
+    result.error = yaml_path + ": cannot open task file";
+    return result;
+  }
+  std::stringstream text;
+  text << file.rdbuf();
+  const std::string base_dir = std::filesystem::path(yaml_path).parent_path().string();
+  auto result = parse_task_spec_string(text.str(), yaml_path, base_dir);
+  return result;
+}
+
+}  // namespace adr_imitation::sim
