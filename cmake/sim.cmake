@@ -23,3 +23,25 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(sim_tasks_test test/sim/sim_tasks_test.cpp)
   target_link_libraries(sim_tasks_test adr_sim GTest::gtest_main)
 endif()
+
+# --- ROS side: message helpers and the SimNode adapter (needs the generated messages) ---
+add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp)
+target_include_directories(adr_sim_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(adr_sim_ros adr_sim ${catkin_LIBRARIES})
+add_dependencies(adr_sim_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# the simulator node (thin main)
+add_executable(sim_node src/nodes/sim_node.cpp)
+target_link_libraries(sim_node adr_sim_ros)
+add_dependencies(sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# collect bags from the simulator without a roscore
+add_executable(collect src/tools/collect.cpp)
+target_link_libraries(collect adr_sim_ros)
+add_dependencies(collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# a constant-action C++ policy for the rostests and the benchmark
+add_executable(sim_responder test/sim/sim_responder.cpp)
+target_include_directories(sim_responder PRIVATE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(sim_responder ${catkin_LIBRARIES})
+add_dependencies(sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -1,0 +1,137 @@
+// SimNode: the ROS adapter of the MuJoCo simulator. Owns the publishers, subscribers and
+// services and one sim::Environment; all simulation logic lives in the sim core.
+//
+// Parameters (private, see config/sim_node.yaml for the commented template):
+//   ~task                 built-in task name or path to a task YAML (default "pendulum")
+//   ~mode                 "lockstep" (default) or "realtime"
+//   ~lockstep_timeout     wall seconds to wait for the answer to an observation before warning
+//                         and publishing it again (default 1.0)
+//   ~real_time_factor     realtime mode: simulated seconds per wall second (default 1.0)
+//   ~auto_reset           start the next episode when one ends (default true); otherwise pause
+//   ~seed                 seed of the first episode; episode i uses seed + i (default 0)
+//   ~max_episode_steps    override of the task's truncation length (default 0 = task's)
+//   ~max_episodes         stop run() after this many finished episodes (default 0 = never)
+//   ~max_control_steps    stop run() after this many control steps (default 0 = never)
+//   ~start_paused         (default false)
+//   ~tf_every             publish tf every N control steps (default 1; 0 = never)
+//   ~markers_every        publish the geom markers every N control steps (default 10; 0 = never)
+//   ~behaviour_label      EpisodeResult.behaviour (default "policy")
+//   /use_sim_time         when true, /clock is published (simulated time, monotonic across
+//                         resets) and every stamp is simulated time; otherwise stamps are wall
+//                         time
+// Topics (relative names; remap as needed):
+//   out adr/observation (adr_imitation/Observation), joint_states (sensor_msgs/JointState),
+//       adr/episode_result (adr_imitation/EpisodeResult), adr/sim/markers
+//       (visualization_msgs/MarkerArray), adr/sim/real_time_factor (std_msgs/Float64, realtime),
+//       /tf, /clock
+//   in  adr/action (adr_imitation/Action; in lockstep only the one whose observation_stamp
+//       matches the last observation counts), adr/command (std_msgs/Float64MultiArray; in
+//       lockstep the first one after an observation counts). Both with tcpNoDelay.
+// Services: ~reset (adr_imitation/Reset), ~pause, ~unpause (std_srvs/Trigger),
+//           ~step (adr_imitation/Step: while paused, step N times with the held action).
+// A NaN/Inf action or one of the wrong length is rejected by the environment (previous action
+// held), warned about (throttled) and counted in EpisodeResult.rejected_actions.
+#pragma once
+
+#include <adr_imitation/Action.h>
+#include <adr_imitation/EpisodeResult.h>
+#include <adr_imitation/Observation.h>
+#include <adr_imitation/Reset.h>
+#include <adr_imitation/Step.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "adr_imitation/sim/environment.h"
+
+namespace adr_imitation::ros_sim {
+
+class SimNode {
+ public:
+  // Reads parameters and loads the task. Check ok() / error() before run().
+  SimNode(ros::NodeHandle node, ros::NodeHandle private_node);
+  ~SimNode();
+
+  bool ok() const { return env_ != nullptr; }
+  const std::string& error() const { return error_; }
+
+  // Runs the simulation loop until ros::ok() is false or a max_* limit is reached. Services and
+  // subscriptions are served by an internal AsyncSpinner while it runs.
+  void run();
+  // Asks run() to return (thread-safe).
+  void stop();
+
+  // Counters (thread-safe), e.g. for benchmarks.
+  long control_steps() const;
+  long episodes_done() const;
+  long rejected_actions_total() const;
+
+ private:
+  enum class Mode { kLockstep, kRealtime };
+
+  void run_lockstep(std::unique_lock<std::mutex>& lock);
+  void run_realtime(std::unique_lock<std::mutex>& lock);
+  // steps with `action`, publishes, handles the episode end; lock held
+  void step_locked(const Eigen::VectorXd& action);
+  void start_episode_locked(std::uint64_t seed);
+  void finish_episode_locked(const std::string& reason);
+  void publish_new_observation_locked(bool force_state);
+  void publish_state_locked(bool force);
+  bool limits_reached_locked() const;
+  ros::Time stamp_locked() const;
+
+  void on_action(const adr_imitation::Action::ConstPtr& msg);
+  void on_command(const std_msgs::Float64MultiArray::ConstPtr& msg);
+  bool on_reset(adr_imitation::Reset::Request& request, adr_imitation::Reset::Response& response);
+  bool on_pause(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  bool on_unpause(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  bool on_step(adr_imitation::Step::Request& request, adr_imitation::Step::Response& response);
+
+  ros::NodeHandle node_, private_node_;
+  std::unique_ptr<sim::Environment> env_;
+  std::string error_;
+
+  // parameters
+  Mode mode_ = Mode::kLockstep;
+  double lockstep_timeout_ = 1.0, real_time_factor_ = 1.0;
+  bool auto_reset_ = true, use_sim_time_ = false;
+  std::uint64_t first_seed_ = 0;
+  long max_episodes_ = 0, max_control_steps_ = 0;
+  int tf_every_ = 1, markers_every_ = 10;
+  std::string behaviour_label_ = "policy";
+
+  // state, guarded by mutex_
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false, paused_ = false;
+  bool waiting_reset_ = false;    // episode ended without auto reset
+  bool answer_ready_ = false;     // answer_ holds an action to step with
+  bool awaiting_answer_ = false;  // lockstep: the last observation is not answered yet
+  Eigen::VectorXd answer_, held_action_;
+  ros::Time sim_time_, last_observation_stamp_;
+  long control_steps_ = 0, episodes_done_ = 0, rejected_total_ = 0, episode_index_ = 0;
+  long timeouts_ = 0;
+  int service_steps_ = 0;
+
+  // messages (preallocated)
+  adr_imitation::Observation observation_msg_;
+  sensor_msgs::JointState joint_msg_;
+  std::vector<geometry_msgs::TransformStamped> transforms_;
+  visualization_msgs::MarkerArray markers_;
+
+  ros::Publisher observation_pub_, joint_pub_, result_pub_, marker_pub_, clock_pub_, rtf_pub_;
+  ros::Subscriber action_sub_, command_sub_;
+  ros::ServiceServer reset_srv_, pause_srv_, unpause_srv_, step_srv_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+};
+
+}  // namespace adr_imitation::ros_sim

@@ -1,0 +1,398 @@
+#include "adr_imitation/ros/sim_node.h"
+
+#include <rosgraph_msgs/Clock.h>
+#include <std_msgs/Float64.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "adr_imitation/ros/sim_ros.h"
+#include "adr_imitation/sim/builtin_tasks.h"
+
+namespace adr_imitation::ros_sim {
+
+SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
+    : node_(node), private_node_(private_node) {
+  // parameters
+  std::string task = "pendulum", mode = "lockstep";
+  private_node_.param<std::string>("task", task, task);
+  private_node_.param<std::string>("mode", mode, mode);
+  private_node_.param("lockstep_timeout", lockstep_timeout_, lockstep_timeout_);
+  private_node_.param("real_time_factor", real_time_factor_, real_time_factor_);
+  private_node_.param("auto_reset", auto_reset_, auto_reset_);
+  int seed = 0, max_episode_steps = 0, max_episodes = 0, max_control_steps = 0;
+  private_node_.param("seed", seed, seed);
+  private_node_.param("max_episode_steps", max_episode_steps, max_episode_steps);
+  private_node_.param("max_episodes", max_episodes, max_episodes);
+  private_node_.param("max_control_steps", max_control_steps, max_control_steps);
+  private_node_.param("tf_every", tf_every_, tf_every_);
+  private_node_.param("markers_every", markers_every_, markers_every_);
+  private_node_.param<std::string>("behaviour_label", behaviour_label_, behaviour_label_);
+  bool start_paused = false;
+  private_node_.param("start_paused", start_paused, start_paused);
+  ros::param::param("/use_sim_time", use_sim_time_, false);
+
+  if (mode == "lockstep") {
+    mode_ = Mode::kLockstep;
+  } else if (mode == "realtime") {
+    mode_ = Mode::kRealtime;
+  } else {
+    error_ = "~mode must be 'lockstep' or 'realtime', got '" + mode + "'";
+    return;
+  }
+  if (!(lockstep_timeout_ > 0)) {
+    error_ = "~lockstep_timeout must be > 0 seconds";
+    return;
+  }
+  if (!(real_time_factor_ > 0)) {
+    error_ = "~real_time_factor must be > 0";
+    return;
+  }
+  if (seed < 0 || max_episode_steps < 0 || max_episodes < 0 || max_control_steps < 0 ||
+      tf_every_ < 0 || markers_every_ < 0) {
+    error_ =
+        "~seed, ~max_episode_steps, ~max_episodes, ~max_control_steps, ~tf_every and "
+        "~markers_every must be >= 0";
+    return;
+  }
+  first_seed_ = static_cast<std::uint64_t>(seed);
+  max_episodes_ = max_episodes;
+  max_control_steps_ = max_control_steps;
+  paused_ = start_paused;
+
+  auto loaded = sim::Environment::load(sim::builtin_task_path(task));
+  if (!loaded.ok()) {
+    error_ = "cannot load task '" + task + "': " + loaded.error;
+    return;
+  }
+  env_ = std::move(loaded.env);
+  if (max_episode_steps > 0)
+    env_->set_max_episode_steps(max_episode_steps);
+  held_action_ = Eigen::VectorXd::Zero(env_->action_dim());
+  env_->ctrl_to_action(Eigen::VectorXd::Zero(env_->action_dim())
+                           .cwiseMax(env_->ctrl_low())
+                           .cwiseMin(env_->ctrl_high()),
+                       held_action_);
+  answer_ = held_action_;
+  sim_time_ = sim_time_origin();
+
+  init_joint_state(*env_, joint_msg_);
+  init_body_transforms(*env_, transforms_);
+  init_geom_markers(*env_, markers_);
+
+  // ROS interfaces
+  observation_pub_ = node_.advertise<adr_imitation::Observation>(topics::kObservation, 10);
+  joint_pub_ = node_.advertise<sensor_msgs::JointState>(topics::kJointStates, 10);
+  result_pub_ = node_.advertise<adr_imitation::EpisodeResult>(topics::kEpisodeResult, 100);
+  marker_pub_ = node_.advertise<visualization_msgs::MarkerArray>(topics::kMarkers, 2);
+  if (use_sim_time_)
+    clock_pub_ = node_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  if (mode_ == Mode::kRealtime) {
+    rtf_pub_ = node_.advertise<std_msgs::Float64>(topics::kRealTimeFactor, 1);
+  }
+  tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  const auto hints = ros::TransportHints().tcpNoDelay();
+  action_sub_ = node_.subscribe(topics::kAction, 10, &SimNode::on_action, this, hints);
+  command_sub_ = node_.subscribe(topics::kCommand, 10, &SimNode::on_command, this, hints);
+  reset_srv_ = private_node_.advertiseService("reset", &SimNode::on_reset, this);
+  pause_srv_ = private_node_.advertiseService("pause", &SimNode::on_pause, this);
+  unpause_srv_ = private_node_.advertiseService("unpause", &SimNode::on_unpause, this);
+  step_srv_ = private_node_.advertiseService("step", &SimNode::on_step, this);
+  ROS_INFO("adr sim: task '%s' (%d observations, %d actions, %.4f s control period), %s mode%s",
+           env_->task_name().c_str(), env_->observation_dim(), env_->action_dim(),
+           env_->control_period(), mode.c_str(), use_sim_time_ ? ", publishing /clock" : "");
+}
+
+SimNode::~SimNode() = default;
+
+void SimNode::stop() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  stop_ = true;
+  wake_.notify_all();
+}
+
+long SimNode::control_steps() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return control_steps_;
+}
+
+long SimNode::episodes_done() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return episodes_done_;
+}
+
+long SimNode::rejected_actions_total() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return rejected_total_;
+}
+
+void SimNode::run() {
+  if (!env_)
+    return;
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    start_episode_locked(first_seed_);
+    if (mode_ == Mode::kLockstep) {
+      run_lockstep(lock);
+    } else {
+      run_realtime(lock);
+    }
+    stop_ = true;
+    wake_.notify_all();
+  }
+  spinner.stop();
+}
+
+bool SimNode::limits_reached_locked() const {
+  return (max_episodes_ > 0 && episodes_done_ >= max_episodes_) ||
+         (max_control_steps_ > 0 && control_steps_ >= max_control_steps_);
+}
+
+ros::Time SimNode::stamp_locked() const {
+  return use_sim_time_ ? sim_time_ : ros::Time::now();
+}
+
+// Lockstep: publish an observation, wait for the action answering it, step; repeat.
+void SimNode::run_lockstep(std::unique_lock<std::mutex>& lock) {
+  const auto timeout = std::chrono::duration<double>(lockstep_timeout_);
+  while (!stop_ && ros::ok() && !limits_reached_locked()) {
+    if (paused_ || waiting_reset_) {
+      if (service_steps_ > 0 && !waiting_reset_) {
+        --service_steps_;
+        step_locked(held_action_);
+        if (service_steps_ == 0)
+          wake_.notify_all();
+      } else {
+        if (service_steps_ > 0) {  // episode ended while stepping on request
+          service_steps_ = 0;
+          wake_.notify_all();
+        }
+        wake_.wait_for(lock, std::chrono::milliseconds(100));
+      }
+      continue;
+    }
+    if (answer_ready_) {
+      answer_ready_ = false;
+      step_locked(answer_);
+      continue;
+    }
+    const bool woken = wake_.wait_for(lock, timeout, [this] {
+      return answer_ready_ || stop_ || paused_ || waiting_reset_ || service_steps_ > 0;
+    });
+    if (!woken && ros::ok()) {
+      ++timeouts_;
+      ROS_WARN_THROTTLE(5.0,
+                        "adr sim: lockstep: no action answered the observation stamped %.4f "
+                        "within %.3f s (is a policy publishing on '%s' or '%s'?); publishing "
+                        "it again (%ld timeouts so far)",
+                        last_observation_stamp_.toSec(), lockstep_timeout_,
+                        action_sub_.getTopic().c_str(), command_sub_.getTopic().c_str(), timeouts_);
+      observation_pub_.publish(observation_msg_);  // the same observation, same stamp
+    }
+  }
+}
+
+// Real time: fixed rate (control period / real-time factor), zero-order hold of the latest
+// action; the measured real-time factor is published once per wall second.
+void SimNode::run_realtime(std::unique_lock<std::mutex>& lock) {
+  const ros::WallDuration period(env_->control_period() / real_time_factor_);
+  ros::WallTime next = ros::WallTime::now();
+  ros::WallTime window_wall = next;
+  ros::Time window_sim = sim_time_;
+  while (!stop_ && ros::ok() && !limits_reached_locked()) {
+    next += period;
+    lock.unlock();
+    const ros::WallTime now = ros::WallTime::now();
+    if (next > now) {
+      (next - now).sleep();
+    } else if ((now - next).toSec() > 10 * period.toSec()) {
+      next = now;  // fell far behind: do not try to catch up
+    }
+    lock.lock();
+    if (paused_ || waiting_reset_) {
+      while (service_steps_ > 0 && !waiting_reset_) {
+        --service_steps_;
+        step_locked(held_action_);
+      }
+      service_steps_ = 0;
+      wake_.notify_all();
+    } else {
+      step_locked(answer_ready_ ? answer_ : held_action_);
+      if (env_->last_result().action_rejected)
+        answer_ready_ = false;
+    }
+    const ros::WallTime wall = ros::WallTime::now();
+    const double elapsed = (wall - window_wall).toSec();
+    if (elapsed >= 1.0) {
+      std_msgs::Float64 factor;
+      factor.data = (sim_time_ - window_sim).toSec() / elapsed;
+      rtf_pub_.publish(factor);
+      ROS_INFO_THROTTLE(10.0, "adr sim: real-time factor %.3f (target %.3f)", factor.data,
+                        real_time_factor_);
+      window_wall = wall;
+      window_sim = sim_time_;
+    }
+  }
+}
+
+void SimNode::step_locked(const Eigen::VectorXd& action) {
+  const sim::StepResult& result = env_->step(action);
+  if (result.action_rejected) {
+    ++rejected_total_;
+    ROS_WARN_THROTTLE(1.0,
+                      "adr sim: rejected an action (%ld values, expected %d finite values); "
+                      "holding the previous action (%d rejected this episode, %ld in total)",
+                      static_cast<long>(action.size()), env_->action_dim(),
+                      env_->rejected_actions(), rejected_total_);
+  } else if (&action != &held_action_) {
+    held_action_ = action;
+  }
+  ++control_steps_;
+  sim_time_ += ros::Duration(env_->control_period());
+  if (result.done()) {
+    finish_episode_locked("");
+    if (auto_reset_) {
+      start_episode_locked(first_seed_ + static_cast<std::uint64_t>(episode_index_));
+    } else {
+      waiting_reset_ = true;
+      publish_state_locked(true);
+    }
+  } else {
+    publish_new_observation_locked(false);
+  }
+}
+
+void SimNode::finish_episode_locked(const std::string& reason) {
+  result_pub_.publish(make_episode_result(*env_, static_cast<std::uint32_t>(episode_index_),
+                                          behaviour_label_, stamp_locked(), reason));
+  ++episodes_done_;
+  ++episode_index_;
+}
+
+void SimNode::start_episode_locked(std::uint64_t seed) {
+  // time never goes back: a new episode starts one control period after the last state
+  if (control_steps_ > 0)
+    sim_time_ += ros::Duration(env_->control_period());
+  env_->reset(seed);
+  env_->ctrl_to_action(Eigen::VectorXd::Zero(env_->action_dim())
+                           .cwiseMax(env_->ctrl_low())
+                           .cwiseMin(env_->ctrl_high()),
+                       held_action_);
+  answer_ready_ = false;
+  waiting_reset_ = false;
+  publish_new_observation_locked(true);
+}
+
+// A new observation: state topics, /clock, then the observation the policy answers.
+void SimNode::publish_new_observation_locked(bool force_state) {
+  last_observation_stamp_ = stamp_locked();
+  publish_state_locked(force_state);
+  if (use_sim_time_) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = sim_time_;
+    clock_pub_.publish(clock);
+  }
+  fill_observation(env_->observation(), last_observation_stamp_, observation_msg_);
+  awaiting_answer_ = true;
+  observation_pub_.publish(observation_msg_);
+}
+
+void SimNode::publish_state_locked(bool force) {
+  const ros::Time stamp = stamp_locked();
+  update_joint_state(*env_, stamp, joint_msg_);
+  joint_pub_.publish(joint_msg_);
+  if (tf_every_ > 0 && (force || control_steps_ % tf_every_ == 0)) {
+    update_body_transforms(*env_, stamp, transforms_);
+    tf_broadcaster_->sendTransform(transforms_);
+  }
+  if (markers_every_ > 0 && (force || control_steps_ % markers_every_ == 0)) {
+    update_geom_markers(*env_, stamp, markers_);
+    marker_pub_.publish(markers_);
+  }
+}
+
+void SimNode::on_action(const adr_imitation::Action::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (mode_ == Mode::kLockstep &&
+      (!awaiting_answer_ || msg->observation_stamp != last_observation_stamp_)) {
+    return;  // answers an older observation
+  }
+  answer_ = Eigen::Map<const Eigen::VectorXd>(msg->data.data(), msg->data.size());
+  answer_ready_ = true;
+  awaiting_answer_ = false;
+  wake_.notify_all();
+}
+
+void SimNode::on_command(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (mode_ == Mode::kLockstep && !awaiting_answer_)
+    return;
+  answer_ = Eigen::Map<const Eigen::VectorXd>(msg->data.data(), msg->data.size());
+  answer_ready_ = true;
+  awaiting_answer_ = false;
+  wake_.notify_all();
+}
+
+bool SimNode::on_reset(adr_imitation::Reset::Request& request,
+                       adr_imitation::Reset::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (env_->episode_step() > 0 && !waiting_reset_)
+    finish_episode_locked("reset");
+  const std::uint64_t seed =
+      request.use_seed ? request.seed : first_seed_ + static_cast<std::uint64_t>(episode_index_);
+  start_episode_locked(seed);
+  response.success = true;
+  response.message =
+      "episode " + std::to_string(episode_index_) + " started with seed " + std::to_string(seed);
+  response.observation = observation_msg_;
+  wake_.notify_all();
+  return true;
+}
+
+bool SimNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  response.success = true;
+  response.message = paused_ ? "already paused" : "paused";
+  paused_ = true;
+  wake_.notify_all();
+  return true;
+}
+
+bool SimNode::on_unpause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  response.success = true;
+  response.message = paused_ ? "unpaused" : "was not paused";
+  paused_ = false;
+  if (mode_ == Mode::kLockstep && !waiting_reset_) {
+    observation_pub_.publish(observation_msg_);  // the policy may have missed it
+  }
+  wake_.notify_all();
+  return true;
+}
+
+bool SimNode::on_step(adr_imitation::Step::Request& request,
+                      adr_imitation::Step::Response& response) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!paused_) {
+    response.success = false;
+    response.message = "~step works only while paused (call ~pause first)";
+    return true;
+  }
+  if (waiting_reset_) {
+    response.success = false;
+    response.message = "the episode has ended; call ~reset first";
+    return true;
+  }
+  const long before = control_steps_;
+  service_steps_ = static_cast<int>(request.steps);
+  wake_.notify_all();
+  wake_.wait(lock, [this] { return service_steps_ == 0 || stop_; });
+  response.steps_done = static_cast<std::uint32_t>(control_steps_ - before);
+  response.success = response.steps_done == request.steps;
+  response.message = response.success ? "stepped" : "stopped early (episode end or shutdown)";
+  return true;
+}
+
+}  // namespace adr_imitation::ros_sim

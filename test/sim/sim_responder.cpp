@@ -1,0 +1,49 @@
+// A minimal C++ policy for tests and benchmarks: answers every observation at once with a
+// constant action (Action message with the observation's stamp, or Float64MultiArray).
+// Params: ~action_dim (1), ~value (0.0), ~nan_every (0 = never; else every N-th answer is NaN),
+//         ~use_command (false: adr/action; true: adr/command).
+#include <adr_imitation/Action.h>
+#include <adr_imitation/Observation.h>
+#include <ros/ros.h>
+#include <std_msgs/Float64MultiArray.h>
+
+#include <limits>
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_responder");
+  ros::NodeHandle node, private_node("~");
+  int action_dim = 1, nan_every = 0;
+  double value = 0.0;
+  bool use_command = false;
+  private_node.param("action_dim", action_dim, action_dim);
+  private_node.param("nan_every", nan_every, nan_every);
+  private_node.param("value", value, value);
+  private_node.param("use_command", use_command, use_command);
+  ros::Publisher action_pub = node.advertise<adr_imitation::Action>("adr/action", 10);
+  ros::Publisher command_pub = node.advertise<std_msgs::Float64MultiArray>("adr/command", 10);
+  adr_imitation::Action action;
+  std_msgs::Float64MultiArray command;
+  action.data.assign(action_dim, value);
+  command.data.assign(action_dim, value);
+  long answers = 0;
+  auto on_observation = [&](const adr_imitation::Observation::ConstPtr& observation) {
+    ++answers;
+    const double v = nan_every > 0 && answers % nan_every == 0
+                         ? std::numeric_limits<double>::quiet_NaN()
+                         : value;
+    if (use_command) {
+      command.data.assign(action_dim, v);
+      command_pub.publish(command);
+    } else {
+      action.header.stamp = observation->header.stamp;
+      action.observation_stamp = observation->header.stamp;
+      action.data.assign(action_dim, v);
+      action_pub.publish(action);
+    }
+  };
+  ros::Subscriber sub = node.subscribe<adr_imitation::Observation>(
+      "adr/observation", 10, on_observation, ros::VoidConstPtr(),
+      ros::TransportHints().tcpNoDelay());
+  ros::spin();
+  return 0;
+}
