@@ -45,3 +45,12 @@ add_executable(sim_responder test/sim/sim_responder.cpp)
 target_include_directories(sim_responder PRIVATE include ${catkin_INCLUDE_DIRS})
 target_link_libraries(sim_responder ${catkin_LIBRARIES})
 add_dependencies(sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  # the collect CLI end to end (no roscore): bag contents, stamps, `rosbag info`
+  catkin_add_gtest(sim_collect_test test/sim/sim_collect_test.cpp)
+  target_link_libraries(sim_collect_test adr_sim ${catkin_LIBRARIES} GTest::gtest_main)
+  target_include_directories(sim_collect_test PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(sim_collect_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
+  add_dependencies(sim_collect_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
