@@ -54,3 +54,20 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(sim_collect_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
   add_dependencies(sim_collect_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # the node in lockstep against the responder: episodes, NaN counting, tf, clock, services
+  add_rostest_gtest(sim_node_rostest test/sim/sim_node.test test/sim/sim_node_rostest.cpp)
+  target_link_libraries(sim_node_rostest adr_sim ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(sim_node_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(sim_node_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # the node in real time: rate, measured real-time factor, bad commands
+  add_rostest_gtest(sim_realtime_rostest test/sim/sim_realtime.test test/sim/sim_realtime_rostest.cpp)
+  target_link_libraries(sim_realtime_rostest ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(sim_realtime_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(sim_realtime_rostest sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()

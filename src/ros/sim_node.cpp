@@ -11,6 +11,17 @@
 
 namespace adr_imitation::ros_sim {
 
+namespace {
+// Wall-clock throttling (ROS_*_THROTTLE follows /clock, which runs much faster in lockstep).
+bool throttle(ros::WallTime& last, double period) {
+  const ros::WallTime now = ros::WallTime::now();
+  if (!last.isZero() && (now - last).toSec() < period)
+    return false;
+  last = now;
+  return true;
+}
+}  // namespace
+
 SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
     : node_(node), private_node_(private_node) {
   // parameters
@@ -183,12 +194,14 @@ void SimNode::run_lockstep(std::unique_lock<std::mutex>& lock) {
     });
     if (!woken && ros::ok()) {
       ++timeouts_;
-      ROS_WARN_THROTTLE(5.0,
-                        "adr sim: lockstep: no action answered the observation stamped %.4f "
-                        "within %.3f s (is a policy publishing on '%s' or '%s'?); publishing "
-                        "it again (%ld timeouts so far)",
-                        last_observation_stamp_.toSec(), lockstep_timeout_,
-                        action_sub_.getTopic().c_str(), command_sub_.getTopic().c_str(), timeouts_);
+      if (throttle(last_timeout_warning_, 5.0)) {
+        ROS_WARN(
+            "adr sim: lockstep: no action answered the observation stamped %.4f "
+            "within %.3f s (is a policy publishing on '%s' or '%s'?); publishing "
+            "it again (%ld timeouts so far)",
+            last_observation_stamp_.toSec(), lockstep_timeout_, action_sub_.getTopic().c_str(),
+            command_sub_.getTopic().c_str(), timeouts_);
+      }
       observation_pub_.publish(observation_msg_);  // the same observation, same stamp
     }
   }
@@ -241,11 +254,14 @@ void SimNode::step_locked(const Eigen::VectorXd& action) {
   const sim::StepResult& result = env_->step(action);
   if (result.action_rejected) {
     ++rejected_total_;
-    ROS_WARN_THROTTLE(1.0,
-                      "adr sim: rejected an action (%ld values, expected %d finite values); "
-                      "holding the previous action (%d rejected this episode, %ld in total)",
-                      static_cast<long>(action.size()), env_->action_dim(),
-                      env_->rejected_actions(), rejected_total_);
+    if (throttle(last_reject_warning_, 1.0)) {
+      const bool wrong_size = action.size() != env_->action_dim();
+      ROS_WARN(
+          "adr sim: rejected an action (%s: %ld values, expected %d finite values); holding "
+          "the previous action (%d rejected this episode, %ld in total)",
+          wrong_size ? "wrong length" : "NaN or Inf", static_cast<long>(action.size()),
+          env_->action_dim(), env_->rejected_actions(), rejected_total_);
+    }
   } else if (&action != &held_action_) {
     held_action_ = action;
   }

@@ -28,9 +28,11 @@ using namespace adr_imitation;
 int run(const std::string& command, std::string& output) {
   output.clear();
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return -1;
+  if (!pipe)
+    return -1;
   std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  while (fgets(buffer.data(), buffer.size(), pipe))
+    output += buffer.data();
   const int status = pclose(pipe);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -145,12 +147,11 @@ TEST_F(Collect, BadArgumentsAreNamed) {
   EXPECT_NE(output.find("collect: unknown behaviour 'wise'"), std::string::npos) << output;
   EXPECT_EQ(run(std::string(COLLECT_BIN) + " --task pendulum --episodes 0 --output x.bag", output),
             2);
-  EXPECT_NE(output.find("collect: --episodes must be an integer >= 1, got '0'"),
-            std::string::npos)
+  EXPECT_NE(output.find("collect: --episodes must be an integer >= 1, got '0'"), std::string::npos)
       << output;
-  EXPECT_EQ(run(std::string(COLLECT_BIN) + " --task pendulum --output /nonexistent/dir/x.bag",
-                output),
-            1);
+  EXPECT_EQ(
+      run(std::string(COLLECT_BIN) + " --task pendulum --output /nonexistent/dir/x.bag", output),
+      1);
   EXPECT_NE(output.find("collect: cannot write bag '/nonexistent/dir/x.bag'"), std::string::npos)
       << output;
 }

@@ -121,6 +121,7 @@ class SimNode {
   long control_steps_ = 0, episodes_done_ = 0, rejected_total_ = 0, episode_index_ = 0;
   long timeouts_ = 0;
   int service_steps_ = 0;
+  ros::WallTime last_reject_warning_, last_timeout_warning_;
 
   // messages (preallocated)
   adr_imitation::Observation observation_msg_;
