@@ -547,6 +547,16 @@ TEST(SimEnvironment, StepAllocatesNothing) {
   }
 }
 
+TEST(SimEnvironment, CommentedTemplateParses) {
+  const auto parsed =
+      parse_task_spec_file(std::string(ADR_SOURCE_DIR) + "/config/sim_task_template.yaml");
+  ASSERT_TRUE(parsed.ok()) << parsed.error;
+  EXPECT_EQ(parsed.spec->observation.size(), 11u);
+  EXPECT_EQ(parsed.spec->reward.size(), 7u);
+  EXPECT_EQ(parsed.spec->healthy.size(), 3u);
+  EXPECT_EQ(parsed.spec->targets.size(), 2u);
+}
+
 TEST(SimEnvironment, BuiltinTaskPath) {
   EXPECT_EQ(builtin_task_path("pendulum"), builtin_tasks_dir() + "/pendulum/task.yaml");
   EXPECT_TRUE(std::filesystem::exists(builtin_task_path("pendulum")));

@@ -1,0 +1,46 @@
+# Parameters of the simulator node (sim_node), loaded into its private namespace by
+# launch/sim.launch. Every value shown is the default.
+
+# Task: a built-in name (pendulum, cartpole, reacher) or the path of a task YAML, which names
+# its MJCF (see tasks/*/task.yaml and config/sim_task_template.yaml).
+task: pendulum
+
+# lockstep: publish an observation, wait for the action that answers it, then step. Evaluation
+#           is deterministic: the same policy and seed give the same episode.
+# realtime: step at a fixed wall rate (control period / real_time_factor) with the latest action
+#           held (zero-order hold); the measured factor is published on adr/sim/real_time_factor.
+mode: lockstep
+
+# lockstep: wall seconds to wait for an answer before warning and publishing the observation
+# again (the simulation never steps without an answer).
+lockstep_timeout: 1.0
+
+# realtime: simulated seconds per wall second.
+real_time_factor: 1.0
+
+# Start the next episode as soon as one ends; when false the node waits for ~reset.
+auto_reset: true
+
+# Episode i (counted from node start) is reset with seed + i; ~reset can give its own seed.
+seed: 0
+
+# Overrides the task's max_episode_steps when > 0.
+max_episode_steps: 0
+
+# Stop after this many finished episodes / control steps (0 = run until shutdown).
+max_episodes: 0
+max_control_steps: 0
+
+# Start paused (~unpause or ~step to go on).
+start_paused: false
+
+# Publish tf (world -> every body) every N control steps and the geom markers every N control
+# steps (0 = never).
+tf_every: 1
+markers_every: 10
+
+# Written into EpisodeResult.behaviour.
+behaviour_label: policy
+
+# Not a private parameter: set /use_sim_time true (launch/sim.launch does) to have the node
+# publish /clock in simulated time, monotonic across resets, and stamp everything with it.
