@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   g++ make cmake pkg-config
   ros-core-dev libtf2-ros-dev libtf2-geometry-msgs-dev
-  libmujoco-dev libqhull-dev libgl-dev
+  libmujoco-dev libqhull-dev libgl-dev libmujoco-samples
   libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libyaml-cpp-dev
   libdiagnostic-updater-dev libvisualization-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
   python3-rostest rosbash python3-tf2-msgs python3-rosbag python3-rostopic python3-rosservice
