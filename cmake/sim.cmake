@@ -78,3 +78,11 @@ add_executable(sim_benchmark bench/sim_benchmark.cpp)
 target_link_libraries(sim_benchmark adr_sim_ros)
 target_compile_definitions(sim_benchmark PRIVATE RESPONDER_BIN="$<TARGET_FILE:sim_responder>")
 add_dependencies(sim_benchmark sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  # the node answered with Float64MultiArray, auto_reset off, reset continuing the seed sequence
+  add_rostest_gtest(sim_command_rostest test/sim/sim_command.test test/sim/sim_command_rostest.cpp)
+  target_link_libraries(sim_command_rostest ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(sim_command_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(sim_command_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
