@@ -1,1 +1,88 @@
 # MuJoCo simulator core, its tools and tests (see issue 3).
+
+# --- Layer 2: the ROS-free simulator core (MuJoCo + Eigen + yaml-cpp) ---
+add_library(adr_sim
+  src/sim/mujoco_handles.cpp
+  src/sim/task_spec.cpp
+  src/sim/environment.cpp
+  src/sim/behaviour.cpp
+  src/sim/rollout.cpp
+  src/sim/builtin_tasks.cpp)
+target_include_directories(adr_sim PUBLIC include ${EIGEN3_INCLUDE_DIR})
+target_compile_definitions(adr_sim PRIVATE ADR_SIM_TASKS_DIR="${PROJECT_SOURCE_DIR}/tasks")
+target_link_libraries(adr_sim PUBLIC mujoco::mujoco yaml-cpp)
+
+# measures reference returns and behaviour scores of a task (tasks/*/task.yaml)
+add_executable(sim_reference_returns src/tools/collect_reference_returns.cpp)
+target_link_libraries(sim_reference_returns adr_sim)
+
+if(CATKIN_ENABLE_TESTING)
+  # plain gtests of the simulator core (no roscore)
+  catkin_add_gtest(sim_environment_test test/sim/sim_environment_test.cpp)
+  target_link_libraries(sim_environment_test adr_sim GTest::gtest_main)
+  target_compile_definitions(sim_environment_test PRIVATE ADR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catkin_add_gtest(sim_tasks_test test/sim/sim_tasks_test.cpp)
+  target_link_libraries(sim_tasks_test adr_sim GTest::gtest_main)
+endif()
+
+# --- ROS side: message helpers and the SimNode adapter (needs the generated messages) ---
+add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp)
+target_include_directories(adr_sim_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(adr_sim_ros adr_sim ${catkin_LIBRARIES})
+add_dependencies(adr_sim_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# the simulator node (thin main)
+add_executable(sim_node src/nodes/sim_node.cpp)
+target_link_libraries(sim_node adr_sim_ros)
+add_dependencies(sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# collect bags from the simulator without a roscore
+add_executable(collect src/tools/collect.cpp)
+target_link_libraries(collect adr_sim_ros)
+add_dependencies(collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# a constant-action C++ policy for the rostests and the benchmark
+add_executable(sim_responder test/sim/sim_responder.cpp)
+target_include_directories(sim_responder PRIVATE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(sim_responder ${catkin_LIBRARIES})
+add_dependencies(sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  # the collect CLI end to end (no roscore): bag contents, stamps, `rosbag info`
+  catkin_add_gtest(sim_collect_test test/sim/sim_collect_test.cpp)
+  target_link_libraries(sim_collect_test adr_sim ${catkin_LIBRARIES} GTest::gtest_main)
+  target_include_directories(sim_collect_test PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(sim_collect_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
+  add_dependencies(sim_collect_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # the node in lockstep against the responder: episodes, NaN counting, tf, clock, services
+  add_rostest_gtest(sim_node_rostest test/sim/sim_node.test test/sim/sim_node_rostest.cpp)
+  target_link_libraries(sim_node_rostest adr_sim ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(sim_node_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(sim_node_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # the node in real time: rate, measured real-time factor, bad commands
+  add_rostest_gtest(sim_realtime_rostest test/sim/sim_realtime.test test/sim/sim_realtime_rostest.cpp)
+  target_link_libraries(sim_realtime_rostest ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(sim_realtime_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(sim_realtime_rostest sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+# benchmark: Environment::step vs bare mj_step, and lockstep steps/s through ROS
+add_executable(sim_benchmark bench/sim_benchmark.cpp)
+target_link_libraries(sim_benchmark adr_sim_ros)
+target_compile_definitions(sim_benchmark PRIVATE RESPONDER_BIN="$<TARGET_FILE:sim_responder>")
+add_dependencies(sim_benchmark sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  # the node answered with Float64MultiArray, auto_reset off, reset continuing the seed sequence
+  add_rostest_gtest(sim_command_rostest test/sim/sim_command.test test/sim/sim_command_rostest.cpp)
+  target_link_libraries(sim_command_rostest ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(sim_command_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(sim_command_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
