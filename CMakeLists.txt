@@ -30,7 +30,7 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES adr_core adr_sim
+  LIBRARIES adr_core adr_sim adr_ingest
   CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs geometry_msgs message_runtime
   DEPENDS EIGEN3)
 

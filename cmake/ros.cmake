@@ -1,1 +1,19 @@
-# ROS adapters, nodes and tools.
+# ROS adapters, nodes and tools of the offline trainer (issue 4).
+
+# --- Layer 3: bag ingestion, data spec, observation composer, the training job ---
+# (the composer is shared with the policy server: link adr_ingest to reuse it)
+add_library(adr_ingest
+  src/ingest/data_spec.cpp
+  src/ingest/observation_composer.cpp
+  src/ingest/bag_check.cpp
+  src/ingest/bag_ingest.cpp
+  src/ingest/training_job.cpp)
+target_include_directories(adr_ingest PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(adr_ingest PUBLIC adr_core yaml-cpp ${catkin_LIBRARIES})
+target_compile_options(adr_ingest PRIVATE -O2)
+add_dependencies(adr_ingest ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# the training CLI (no roscore): bags -> model file
+add_executable(adr_train src/tools/train.cpp)
+target_link_libraries(adr_train adr_ingest)
+add_dependencies(adr_train ${${PROJECT_NAME}_EXPORTED_TARGETS})

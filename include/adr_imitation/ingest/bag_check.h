@@ -1,0 +1,46 @@
+// A structural check of a rosbag (format 2.0) file, run before the rosbag C++ API touches it:
+// that API trusts the file and may crash or allocate without bound on a corrupted bag
+// (ros1_on_debian.md, trap 13). Also a bounds check of serialized message bytes, so that a
+// corrupted array length cannot make deserialisation allocate gigabytes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "adr_imitation/ingest/data_spec.h"
+
+namespace adr_imitation::ingest {
+
+/// Checks the record structure of the bag at `path`: the "#ROSBAG V2.0" line, every record's
+/// header and data lengths against the file size, the header fields each record kind needs, the
+/// records nested in uncompressed chunks, that every index entry points at a message record of
+/// its connection inside its chunk, that every chunk-info record points at a chunk, the
+/// connection records and the bag header's index position and counts. Returns "" when the
+/// structure is sound, otherwise a message starting with "bag '<path>': " that says what is
+/// wrong and where ("truncated: ...", "corrupted: ...", "not a rosbag ...", "cannot open ...",
+/// "unindexed ...").
+/// Compressed chunks (bz2, lz4) are checked from the outside only.
+std::string check_bag_structure(const std::string& path);
+
+/// The message kinds whose serialized form check_message_bytes() understands: the observation
+/// and action types of MessageType plus std_msgs/Float64 and adr_imitation/EpisodeResult.
+enum class WireType {
+  kJointState,
+  kObservation,
+  kFloat64MultiArray,
+  kPoseStamped,
+  kPointStamped,
+  kTwistStamped,
+  kAction,
+  kFloat64,
+  kEpisodeResult
+};
+
+WireType wire_type_of(MessageType type);
+
+/// True when `size` bytes are exactly one well-formed serialized message of `type` (every array
+/// and string length fits in the bytes that follow it).
+bool check_message_bytes(WireType type, const std::uint8_t* data, std::size_t size);
+
+}  // namespace adr_imitation::ingest

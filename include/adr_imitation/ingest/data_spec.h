@@ -1,0 +1,149 @@
+// The data spec: how recorded topics become observation and action vectors, how they are
+// paired in time, where episodes end and where rewards come from. Parsed from YAML (see
+// config/data_spec_template.yaml, the manual), stored verbatim in the model file so that the
+// policy server composes observations exactly as training did.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace adr_imitation::ingest {
+
+/// Message types an observation source or the action may have.
+enum class MessageType {
+  kJointState,         ///< sensor_msgs/JointState
+  kObservation,        ///< adr_imitation/Observation
+  kFloat64MultiArray,  ///< std_msgs/Float64MultiArray
+  kPoseStamped,        ///< geometry_msgs/PoseStamped
+  kPointStamped,       ///< geometry_msgs/PointStamped
+  kTwistStamped,       ///< geometry_msgs/TwistStamped
+  kAction,             ///< adr_imitation/Action
+};
+
+/// The ROS type name ("sensor_msgs/JointState", ...).
+const char* message_type_name(MessageType type);
+/// Parses a ROS type name of message_type_name(); false when unsupported.
+bool parse_message_type(const std::string& name, MessageType* type);
+/// True for the types that carry a std_msgs/Header.
+bool has_header(MessageType type);
+
+/// Which time a message is placed at.
+enum class StampSource {
+  kHeader,           ///< header.stamp (default for types with a header)
+  kReceive,          ///< the time the bag (or the live subscriber) received it
+  kObservationStamp  ///< adr_imitation/Action only: the stamp of the observation it answers
+};
+
+const char* stamp_source_name(StampSource source);
+
+/// One observation source: a topic whose chosen values form a contiguous slice of the vector.
+struct ObservationSource {
+  std::string topic;
+  MessageType type = MessageType::kObservation;
+  /// JointState: joint names (in this order); required.
+  std::vector<std::string> joints;
+  /// JointState: any of "position", "velocity", "effort" (default position, velocity),
+  /// emitted field-major (all positions, then all velocities, ...).
+  /// Pose/Point/Twist: components, e.g. "position", "orientation", "position.x", "point",
+  /// "linear", "angular.z" (default: every component of the type).
+  std::vector<std::string> fields;
+  /// Observation / Float64MultiArray: indices into data to keep (empty = all of it).
+  std::vector<int> indices;
+  /// Observation / Float64MultiArray without indices: expected length; 0 = fixed by the first
+  /// message (a later change of length is then an error: "dimension changed mid-bag").
+  int dim = 0;
+  StampSource stamp = StampSource::kHeader;
+  double time_offset = 0.0;  ///< seconds added to the message time before pairing
+
+  /// Number of values this source contributes, or 0 when it is only known from the first
+  /// message (array types without `dim` and `indices`).
+  int declared_dimension() const;
+};
+
+/// Names of the values a source contributes, in order: "hinge.position", "position.x",
+/// "data[3]"; for array sources without `indices` "data[0]".."data[dim-1]" (empty when dim is
+/// 0, i.e. only known from the first message).
+std::vector<std::string> value_names(const ObservationSource& source);
+
+/// The action topic.
+struct ActionSource {
+  std::string topic;
+  MessageType type = MessageType::kAction;  ///< kAction or kFloat64MultiArray
+  std::vector<int> indices;                 ///< entries of data to keep (empty = all)
+  int dim = 0;                              ///< expected length; 0 = fixed by the first message
+  StampSource stamp = StampSource::kHeader;
+  double time_offset = 0.0;
+};
+
+/// Where episodes end.
+enum class EpisodeSplit {
+  kPerBag,  ///< one episode per bag
+  kTopic,   ///< a message on `topic` (any type; adr_imitation/EpisodeResult typically) ends one
+  kTimeGap  ///< a gap between consecutive actions longer than `gap` seconds starts a new one
+};
+
+struct EpisodeSpec {
+  EpisodeSplit split = EpisodeSplit::kPerBag;
+  std::string topic;   ///< kTopic: the marker topic (placed at bag receive time)
+  double gap = 1.0;    ///< kTimeGap: seconds
+  int min_length = 1;  ///< episodes with fewer pairs are dropped (counted in the report)
+};
+
+/// Where per-sample rewards come from (they enable BC-top-x%).
+enum class RewardSource {
+  kNone,
+  kTopic,          ///< std_msgs/Float64 on `topic`: each reward is added to the newest pair at
+                   ///< or before its (receive + offset) time
+  kEpisodeReturn,  ///< adr_imitation/EpisodeResult on the episode topic: its episode_return is
+                   ///< spread evenly over the episode's pairs (so the episode sums to it)
+};
+
+struct RewardSpec {
+  RewardSource source = RewardSource::kNone;
+  std::string topic;
+  double time_offset = 0.0;
+};
+
+/// The whole spec.
+struct DataSpec {
+  std::vector<ObservationSource> observation;
+  ActionSource action;
+  double max_slop = 0.05;  ///< seconds an observation may be older than the action it pairs with
+  EpisodeSpec episodes;
+  RewardSpec reward;
+  /// Share of actions whose pair may be dropped (slop, NaN, dimension, ...) before ingestion
+  /// fails; per bag and overall.
+  double max_dropped_fraction = 0.1;
+  /// Optional bag lists (the CLI and the retrain service add to them).
+  std::vector<std::string> demonstration_bags;
+  std::vector<std::string> suboptimal_bags;
+
+  /// Every topic read from a bag (observation sources, action, episode, reward), unique.
+  std::vector<std::string> topics() const;
+};
+
+/// Outcome of parse_data_spec(): `ok`, or an error naming the key ("observation[1].joints:
+/// must be a non-empty list of joint names").
+struct DataSpecResult {
+  bool ok = false;
+  std::string error;
+  DataSpec spec;
+};
+
+/// Parses a data spec from YAML text. Unknown keys are errors (typos must not be silently
+/// ignored). Missing keys take the defaults of DataSpec.
+DataSpecResult parse_data_spec(const std::string& yaml_text);
+
+/// Reads and parses a data-spec file; errors are prefixed with the path.
+DataSpecResult load_data_spec(const std::string& path);
+
+/// The spec re-emitted as YAML in normal form (every key explicit); parse_data_spec() of it
+/// gives the same spec. This is what the model file stores.
+std::string to_yaml(const DataSpec& spec);
+
+/// The simulator's bags as written by `collect` (config/sim_topics.yaml): observation
+/// /adr/observation (adr_imitation/Observation), action /adr/action (adr_imitation/Action),
+/// episodes split at /adr/episode_result, rewards from its episode_return, slop 0.05 s.
+DataSpec default_data_spec();
+
+}  // namespace adr_imitation::ingest

@@ -1,0 +1,508 @@
+#include "adr_imitation/ingest/bag_check.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+namespace adr_imitation::ingest {
+
+namespace {
+
+constexpr char kVersionLine[] = "#ROSBAG V2.0\n";
+constexpr std::size_t kVersionLength = sizeof(kVersionLine) - 1;
+
+constexpr std::uint8_t kOpMessage = 0x02;
+constexpr std::uint8_t kOpBagHeader = 0x03;
+constexpr std::uint8_t kOpIndex = 0x04;
+constexpr std::uint8_t kOpChunk = 0x05;
+constexpr std::uint8_t kOpChunkInfo = 0x06;
+constexpr std::uint8_t kOpConnection = 0x07;
+
+// a record header is a set of name=value fields
+using Fields = std::map<std::string, std::string>;
+
+struct Problem {
+  std::string text;
+};
+
+[[noreturn]] void fail(const std::string& text) {
+  throw Problem{text};
+}
+
+std::uint32_t read_u32(const std::uint8_t* p) {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+
+std::uint64_t read_u64(const std::uint8_t* p) {
+  return static_cast<std::uint64_t>(read_u32(p)) |
+         (static_cast<std::uint64_t>(read_u32(p + 4)) << 32);
+}
+
+// parses the fields of a header of `length` bytes; `where` describes the record for messages
+Fields parse_fields(const std::uint8_t* data, std::size_t length, const std::string& where) {
+  Fields fields;
+  std::size_t pos = 0;
+  while (pos < length) {
+    if (length - pos < 4)
+      fail("corrupted: " + where + " has a header field cut short");
+    const std::uint32_t field_length = read_u32(data + pos);
+    pos += 4;
+    if (field_length > length - pos)
+      fail("corrupted: " + where + " has a header field of " + std::to_string(field_length) +
+           " bytes in a header with " + std::to_string(length - pos) + " bytes left");
+    const char* text = reinterpret_cast<const char*>(data + pos);
+    const void* equals = std::memchr(text, '=', field_length);
+    if (equals == nullptr)
+      fail("corrupted: " + where + " has a header field without '='");
+    const std::size_t name_length = static_cast<const char*>(equals) - text;
+    fields[std::string(text, name_length)] =
+        std::string(text + name_length + 1, field_length - name_length - 1);
+    pos += field_length;
+  }
+  return fields;
+}
+
+const std::string& field(const Fields& fields, const char* name, std::size_t size,
+                         const std::string& where) {
+  auto it = fields.find(name);
+  if (it == fields.end())
+    fail("corrupted: " + where + " lacks its '" + name + "' field");
+  if (size > 0 && it->second.size() != size)
+    fail("corrupted: " + where + " has a '" + name + "' field of " +
+         std::to_string(it->second.size()) + " bytes instead of " + std::to_string(size));
+  return it->second;
+}
+
+std::uint32_t field_u32(const Fields& fields, const char* name, const std::string& where) {
+  return read_u32(reinterpret_cast<const std::uint8_t*>(field(fields, name, 4, where).data()));
+}
+
+std::uint64_t field_u64(const Fields& fields, const char* name, const std::string& where) {
+  return read_u64(reinterpret_cast<const std::uint8_t*>(field(fields, name, 8, where).data()));
+}
+
+std::uint8_t record_op(const Fields& fields, const std::string& where) {
+  return static_cast<std::uint8_t>(field(fields, "op", 1, where)[0]);
+}
+
+// the file, read with pread
+class File {
+ public:
+  explicit File(int fd, std::uint64_t size) : fd_(fd), size_(size) {}
+  ~File() { ::close(fd_); }
+  std::uint64_t size() const { return size_; }
+  void read(std::uint64_t offset, std::size_t length, std::vector<std::uint8_t>& out) const {
+    out.resize(length);
+    std::size_t done = 0;
+    while (done < length) {
+      const ssize_t n = ::pread(fd_, out.data() + done, length - done, offset + done);
+      if (n <= 0)
+        fail(std::string("read error at byte ") + std::to_string(offset + done) + ": " +
+             (n == 0 ? "unexpected end of file" : std::strerror(errno)));
+      done += static_cast<std::size_t>(n);
+    }
+  }
+
+ private:
+  int fd_;
+  std::uint64_t size_;
+};
+
+struct Record {
+  std::uint64_t position = 0;  // of the header length
+  Fields fields;
+  std::uint64_t data_position = 0;
+  std::uint32_t data_length = 0;
+  std::uint64_t end = 0;
+};
+
+// reads the record at `position` of the file (headers bounded by the remaining bytes)
+Record read_record(const File& file, std::uint64_t position, std::vector<std::uint8_t>& buffer) {
+  Record record;
+  record.position = position;
+  const std::string where = "record at byte " + std::to_string(position);
+  const std::uint64_t remaining = file.size() - position;
+  if (remaining < 4)
+    fail("truncated: " + where + " is cut short (" + std::to_string(remaining) +
+         " bytes left, the file ends at byte " + std::to_string(file.size()) + ")");
+  file.read(position, 4, buffer);
+  const std::uint32_t header_length = read_u32(buffer.data());
+  if (header_length > remaining - 4)
+    fail("truncated or corrupted: " + where + " declares a " + std::to_string(header_length) +
+         "-byte header but the file ends " + std::to_string(remaining - 4) + " bytes later");
+  if (header_length == 0)
+    fail("corrupted: " + where + " has an empty header");
+  file.read(position + 4, header_length, buffer);
+  record.fields = parse_fields(buffer.data(), header_length, where);
+  const std::uint64_t length_position = position + 4 + header_length;
+  if (file.size() - length_position < 4)
+    fail("truncated: " + where + " ends before its data length (the file ends at byte " +
+         std::to_string(file.size()) + ")");
+  file.read(length_position, 4, buffer);
+  record.data_length = read_u32(buffer.data());
+  record.data_position = length_position + 4;
+  if (record.data_length > file.size() - record.data_position)
+    fail("truncated or corrupted: " + where + " declares " + std::to_string(record.data_length) +
+         " data bytes but the file ends " + std::to_string(file.size() - record.data_position) +
+         " bytes later");
+  record.end = record.data_position + record.data_length;
+  return record;
+}
+
+void check_connection_header(const std::uint8_t* data, std::size_t length,
+                             const std::string& where) {
+  const Fields fields = parse_fields(data, length, where + " (connection header)");
+  field(fields, "type", 0, where + " (connection header)");
+  field(fields, "md5sum", 0, where + " (connection header)");
+}
+
+struct Chunk {
+  std::uint64_t position = 0;
+  bool compressed = false;
+  // offsets (in the uncompressed data) of message records -> connection id
+  std::unordered_map<std::uint32_t, std::uint32_t> messages;
+  std::set<std::uint32_t> connections_used;
+};
+
+// the records nested in an uncompressed chunk's data
+void check_chunk_data(const std::uint8_t* data, std::size_t length, Chunk& chunk,
+                      std::set<std::uint32_t>& chunk_connections) {
+  std::size_t pos = 0;
+  while (pos < length) {
+    const std::string where = "record at offset " + std::to_string(pos) + " of the chunk at byte " +
+                              std::to_string(chunk.position);
+    if (length - pos < 4)
+      fail("corrupted: " + where + " is cut short");
+    const std::uint32_t header_length = read_u32(data + pos);
+    if (header_length == 0 || header_length > length - pos - 4)
+      fail("corrupted: " + where + " declares a " + std::to_string(header_length) +
+           "-byte header beyond the end of its chunk");
+    const Fields fields = parse_fields(data + pos + 4, header_length, where);
+    const std::size_t length_pos = pos + 4 + header_length;
+    if (length - length_pos < 4)
+      fail("corrupted: " + where + " ends before its data length");
+    const std::uint32_t data_length = read_u32(data + length_pos);
+    if (data_length > length - length_pos - 4)
+      fail("corrupted: " + where + " declares " + std::to_string(data_length) +
+           " data bytes beyond the end of its chunk");
+    const std::uint8_t op = record_op(fields, where);
+    if (op == kOpMessage) {
+      const std::uint32_t connection = field_u32(fields, "conn", where);
+      field_u64(fields, "time", where);
+      chunk.messages[static_cast<std::uint32_t>(pos)] = connection;
+      chunk.connections_used.insert(connection);
+    } else if (op == kOpConnection) {
+      chunk_connections.insert(field_u32(fields, "conn", where));
+      field(fields, "topic", 0, where);
+      check_connection_header(data + length_pos + 4, data_length, where);
+    } else {
+      fail("corrupted: " + where + " has op " + std::to_string(op) +
+           " (a chunk holds only messages and connections)");
+    }
+    pos = length_pos + 4 + data_length;
+  }
+}
+
+void check_structure(const File& file) {
+  std::vector<std::uint8_t> buffer;
+  if (file.size() < kVersionLength)
+    fail("not a rosbag (the file has only " + std::to_string(file.size()) + " bytes)");
+  file.read(0, kVersionLength, buffer);
+  const std::string version(buffer.begin(), buffer.end());
+  if (version != kVersionLine) {
+    if (version.rfind("#ROSBAG V", 0) == 0)
+      fail("unsupported bag format '" + version.substr(1, version.find('\n') - 1) +
+           "' (only V2.0 is supported)");
+    fail("not a rosbag (no '#ROSBAG V2.0' line at the start)");
+  }
+
+  std::uint64_t index_position = 0;
+  std::uint32_t connection_count = 0, chunk_count = 0;
+  std::set<std::uint64_t> record_starts;
+  std::map<std::uint64_t, std::unique_ptr<Chunk>> chunks;
+  Chunk* current_chunk = nullptr;
+  std::set<std::uint32_t> connections, chunk_connections;
+  std::uint32_t chunk_infos = 0;
+  bool first = true;
+
+  std::uint64_t position = kVersionLength;
+  while (position < file.size()) {
+    const Record record = read_record(file, position, buffer);
+    record_starts.insert(position);
+    const std::string where = "record at byte " + std::to_string(position);
+    const std::uint8_t op = record_op(record.fields, where);
+    if (first && op != kOpBagHeader)
+      fail("corrupted: the first record (byte " + std::to_string(position) +
+           ") is not the bag header");
+    switch (op) {
+      case kOpBagHeader:
+        if (!first)
+          fail("corrupted: a second bag header at byte " + std::to_string(position));
+        index_position = field_u64(record.fields, "index_pos", where);
+        connection_count = field_u32(record.fields, "conn_count", where);
+        chunk_count = field_u32(record.fields, "chunk_count", where);
+        if (index_position == 0)
+          fail(
+              "unindexed (the recording did not finish; `rosbag reindex` may recover it, or the "
+              "file was truncated)");
+        if (index_position >= file.size())
+          fail("truncated: the bag header places the index at byte " +
+               std::to_string(index_position) + " but the file has " + std::to_string(file.size()) +
+               " bytes");
+        break;
+      case kOpChunk: {
+        const std::string& compression = field(record.fields, "compression", 0, where);
+        const std::uint32_t size = field_u32(record.fields, "size", where);
+        auto chunk = std::make_unique<Chunk>();
+        chunk->position = position;
+        if (compression == "none") {
+          if (size != record.data_length)
+            fail("corrupted: uncompressed chunk at byte " + std::to_string(position) +
+                 " declares " + std::to_string(size) + " bytes but holds " +
+                 std::to_string(record.data_length));
+          file.read(record.data_position, record.data_length, buffer);
+          check_chunk_data(buffer.data(), record.data_length, *chunk, chunk_connections);
+        } else if (compression == "bz2" || compression == "lz4") {
+          chunk->compressed = true;
+          if (size > (1u << 30))
+            fail("corrupted: compressed chunk at byte " + std::to_string(position) + " declares " +
+                 std::to_string(size) + " uncompressed bytes");
+        } else {
+          fail("corrupted: chunk at byte " + std::to_string(position) +
+               " has unknown compression '" + compression + "'");
+        }
+        current_chunk = chunk.get();
+        chunks[position] = std::move(chunk);
+        break;
+      }
+      case kOpIndex: {
+        if (current_chunk == nullptr)
+          fail("corrupted: index record at byte " + std::to_string(position) + " before any chunk");
+        const std::uint32_t version_field = field_u32(record.fields, "ver", where);
+        const std::uint32_t connection = field_u32(record.fields, "conn", where);
+        const std::uint32_t count = field_u32(record.fields, "count", where);
+        if (version_field != 1)
+          fail("corrupted: index record at byte " + std::to_string(position) + " has version " +
+               std::to_string(version_field));
+        if (static_cast<std::uint64_t>(count) * 12 != record.data_length)
+          fail("corrupted: index record at byte " + std::to_string(position) + " counts " +
+               std::to_string(count) + " entries in " + std::to_string(record.data_length) +
+               " bytes");
+        if (!current_chunk->compressed) {
+          file.read(record.data_position, record.data_length, buffer);
+          for (std::uint32_t k = 0; k < count; ++k) {
+            const std::uint32_t offset = read_u32(buffer.data() + 12 * k + 8);
+            auto it = current_chunk->messages.find(offset);
+            if (it == current_chunk->messages.end() || it->second != connection)
+              fail("corrupted: index record at byte " + std::to_string(position) +
+                   " points at offset " + std::to_string(offset) +
+                   ", which is not a message of connection " + std::to_string(connection) +
+                   " in the chunk at byte " + std::to_string(current_chunk->position));
+          }
+        }
+        current_chunk->connections_used.insert(connection);
+        break;
+      }
+      case kOpConnection: {
+        connections.insert(field_u32(record.fields, "conn", where));
+        field(record.fields, "topic", 0, where);
+        file.read(record.data_position, record.data_length, buffer);
+        check_connection_header(buffer.data(), record.data_length, where);
+        break;
+      }
+      case kOpChunkInfo: {
+        const std::uint32_t version_field = field_u32(record.fields, "ver", where);
+        const std::uint64_t chunk_position = field_u64(record.fields, "chunk_pos", where);
+        field_u64(record.fields, "start_time", where);
+        field_u64(record.fields, "end_time", where);
+        const std::uint32_t count = field_u32(record.fields, "count", where);
+        if (version_field != 1)
+          fail("corrupted: chunk-info record at byte " + std::to_string(position) +
+               " has version " + std::to_string(version_field));
+        if (static_cast<std::uint64_t>(count) * 8 != record.data_length)
+          fail("corrupted: chunk-info record at byte " + std::to_string(position) + " counts " +
+               std::to_string(count) + " connections in " + std::to_string(record.data_length) +
+               " bytes");
+        if (!chunks.count(chunk_position))
+          fail("corrupted: chunk-info record at byte " + std::to_string(position) +
+               " points at byte " + std::to_string(chunk_position) + ", which is not a chunk");
+        file.read(record.data_position, record.data_length, buffer);
+        for (std::uint32_t k = 0; k < count; ++k)
+          chunk_connections.insert(read_u32(buffer.data() + 8 * k));
+        ++chunk_infos;
+        break;
+      }
+      case kOpMessage:
+        fail("corrupted: a message record outside any chunk at byte " + std::to_string(position));
+      default:
+        fail("corrupted: " + where + " has unknown op " + std::to_string(op));
+    }
+    first = false;
+    position = record.end;
+  }
+  if (first)
+    fail("truncated: the file ends after the version line");
+  if (!record_starts.count(index_position))
+    fail("corrupted: the bag header places the index at byte " + std::to_string(index_position) +
+         ", which is not the start of a record");
+  if (chunks.size() != chunk_count || chunk_infos != chunk_count)
+    fail("corrupted or truncated: the bag header announces " + std::to_string(chunk_count) +
+         " chunks; found " + std::to_string(chunks.size()) + " chunks and " +
+         std::to_string(chunk_infos) + " chunk-info records");
+  if (connections.size() != connection_count)
+    fail("corrupted or truncated: the bag header announces " + std::to_string(connection_count) +
+         " connections; the index holds " + std::to_string(connections.size()));
+  for (const auto& [chunk_position, chunk] : chunks) {
+    for (std::uint32_t connection : chunk->connections_used) {
+      if (!connections.count(connection))
+        fail("corrupted: the chunk at byte " + std::to_string(chunk_position) +
+             " uses connection " + std::to_string(connection) + ", which the index lacks");
+    }
+  }
+  for (std::uint32_t connection : chunk_connections) {
+    if (!connections.count(connection))
+      fail("corrupted: connection " + std::to_string(connection) +
+           " is used in a chunk but missing from the index");
+  }
+}
+
+// bounds-checked walk over serialized bytes
+class Wire {
+ public:
+  Wire(const std::uint8_t* data, std::size_t size) : data_(data), left_(size) {}
+  bool skip(std::size_t bytes) {
+    if (bytes > left_)
+      return false;
+    data_ += bytes;
+    left_ -= bytes;
+    return true;
+  }
+  bool u32(std::uint32_t* value) {
+    if (left_ < 4)
+      return false;
+    *value = read_u32(data_);
+    return skip(4);
+  }
+  bool string() {
+    std::uint32_t length = 0;
+    return u32(&length) && skip(length);
+  }
+  bool array(std::size_t element) {
+    std::uint32_t count = 0;
+    return u32(&count) && static_cast<std::uint64_t>(count) * element <= left_ &&
+           skip(static_cast<std::size_t>(count) * element);
+  }
+  bool strings() {
+    std::uint32_t count = 0;
+    if (!u32(&count) || count > left_ / 4)
+      return false;
+    for (std::uint32_t i = 0; i < count; ++i) {
+      if (!string())
+        return false;
+    }
+    return true;
+  }
+  bool header() { return skip(4) && skip(8) && string(); }
+  bool done() const { return left_ == 0; }
+
+ private:
+  const std::uint8_t* data_;
+  std::size_t left_;
+};
+
+}  // namespace
+
+std::string check_bag_structure(const std::string& path) {
+  const std::string prefix = "bag '" + path + "': ";
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    return prefix + "cannot open: " + std::strerror(errno);
+  struct stat info;
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
+    ::close(fd);
+    return prefix + "not a regular file";
+  }
+  File file(fd, static_cast<std::uint64_t>(info.st_size));
+  try {
+    check_structure(file);
+  } catch (const Problem& problem) {
+    return prefix + problem.text;
+  } catch (const std::exception& e) {
+    return prefix + "cannot check the file: " + e.what();
+  }
+  return "";
+}
+
+WireType wire_type_of(MessageType type) {
+  switch (type) {
+    case MessageType::kJointState:
+      return WireType::kJointState;
+    case MessageType::kObservation:
+      return WireType::kObservation;
+    case MessageType::kFloat64MultiArray:
+      return WireType::kFloat64MultiArray;
+    case MessageType::kPoseStamped:
+      return WireType::kPoseStamped;
+    case MessageType::kPointStamped:
+      return WireType::kPointStamped;
+    case MessageType::kTwistStamped:
+      return WireType::kTwistStamped;
+    case MessageType::kAction:
+      return WireType::kAction;
+  }
+  return WireType::kObservation;
+}
+
+bool check_message_bytes(WireType type, const std::uint8_t* data, std::size_t size) {
+  Wire wire(data, size);
+  bool ok = true;
+  switch (type) {
+    case WireType::kJointState:
+      ok = wire.header() && wire.strings() && wire.array(8) && wire.array(8) && wire.array(8);
+      break;
+    case WireType::kObservation:
+      ok = wire.header() && wire.array(8);
+      break;
+    case WireType::kAction:
+      ok = wire.header() && wire.skip(8) && wire.array(8);
+      break;
+    case WireType::kFloat64MultiArray: {
+      // layout: MultiArrayDimension[] (string label, uint32 size, uint32 stride), data_offset
+      std::uint32_t dims = 0;
+      ok = wire.u32(&dims) && dims <= size / 12;
+      for (std::uint32_t i = 0; ok && i < dims; ++i)
+        ok = wire.string() && wire.skip(8);
+      ok = ok && wire.skip(4) && wire.array(8);
+      break;
+    }
+    case WireType::kPoseStamped:
+      ok = wire.header() && wire.skip(7 * 8);
+      break;
+    case WireType::kPointStamped:
+      ok = wire.header() && wire.skip(3 * 8);
+      break;
+    case WireType::kTwistStamped:
+      ok = wire.header() && wire.skip(6 * 8);
+      break;
+    case WireType::kFloat64:
+      ok = wire.skip(8);
+      break;
+    case WireType::kEpisodeResult:
+      ok = wire.header() && wire.string() && wire.skip(4 + 8 + 8 + 4) && wire.string() &&
+           wire.skip(8 + 4) && wire.string();
+      break;
+  }
+  return ok && wire.done();
+}
+
+}  // namespace adr_imitation::ingest

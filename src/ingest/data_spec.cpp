@@ -1,0 +1,599 @@
+#include "adr_imitation/ingest/data_spec.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace adr_imitation::ingest {
+
+namespace {
+
+struct TypeName {
+  MessageType type;
+  const char* name;
+  bool header;
+};
+
+constexpr TypeName kTypes[] = {
+    {MessageType::kJointState, "sensor_msgs/JointState", true},
+    {MessageType::kObservation, "adr_imitation/Observation", true},
+    {MessageType::kFloat64MultiArray, "std_msgs/Float64MultiArray", false},
+    {MessageType::kPoseStamped, "geometry_msgs/PoseStamped", true},
+    {MessageType::kPointStamped, "geometry_msgs/PointStamped", true},
+    {MessageType::kTwistStamped, "geometry_msgs/TwistStamped", true},
+    {MessageType::kAction, "adr_imitation/Action", true},
+};
+
+// the components of the geometry types, grouped
+struct Group {
+  const char* name;
+  std::vector<const char*> axes;
+};
+
+std::vector<Group> groups_of(MessageType type) {
+  switch (type) {
+    case MessageType::kPoseStamped:
+      return {{"position", {"x", "y", "z"}}, {"orientation", {"x", "y", "z", "w"}}};
+    case MessageType::kPointStamped:
+      return {{"point", {"x", "y", "z"}}};
+    case MessageType::kTwistStamped:
+      return {{"linear", {"x", "y", "z"}}, {"angular", {"x", "y", "z"}}};
+    default:
+      return {};
+  }
+}
+
+bool is_geometry(MessageType type) {
+  return type == MessageType::kPoseStamped || type == MessageType::kPointStamped ||
+         type == MessageType::kTwistStamped;
+}
+
+bool is_array(MessageType type) {
+  return type == MessageType::kObservation || type == MessageType::kFloat64MultiArray ||
+         type == MessageType::kAction;
+}
+
+// expands "position" to position.x, .y, .z; keeps "position.x"; "" when unknown
+bool expand_geometry_field(MessageType type, const std::string& field,
+                           std::vector<std::string>* out) {
+  for (const Group& group : groups_of(type)) {
+    if (field == group.name) {
+      for (const char* axis : group.axes)
+        out->push_back(std::string(group.name) + "." + axis);
+      return true;
+    }
+    for (const char* axis : group.axes) {
+      if (field == std::string(group.name) + "." + axis) {
+        out->push_back(field);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+// a parse error that names the key
+struct SpecError {
+  std::string text;
+};
+
+[[noreturn]] void fail(const std::string& key, const std::string& what) {
+  throw SpecError{key + ": " + what};
+}
+
+void check_keys(const YAML::Node& node, const std::string& where,
+                const std::set<std::string>& allowed) {
+  if (!node.IsMap())
+    fail(where.empty() ? "(top level)" : where, "must be a mapping");
+  for (const auto& item : node) {
+    const std::string key = item.first.as<std::string>();
+    if (!allowed.count(key)) {
+      std::string list;
+      for (const std::string& name : allowed)
+        list += (list.empty() ? "" : ", ") + name;
+      fail(where.empty() ? key : where + "." + key, "unknown key (allowed: " + list + ")");
+    }
+  }
+}
+
+std::string get_string(const YAML::Node& node, const std::string& key) {
+  if (!node.IsScalar())
+    fail(key, "must be a string");
+  return node.as<std::string>();
+}
+
+double get_double(const YAML::Node& node, const std::string& key) {
+  double value = 0.0;
+  try {
+    if (!node.IsScalar())
+      fail(key, "must be a number");
+    value = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(key, "must be a number, got '" + node.Scalar() + "'");
+  }
+  if (!std::isfinite(value))
+    fail(key, "must be finite");
+  return value;
+}
+
+int get_int(const YAML::Node& node, const std::string& key) {
+  try {
+    if (!node.IsScalar())
+      fail(key, "must be an integer");
+    return node.as<int>();
+  } catch (const YAML::Exception&) {
+    fail(key, "must be an integer, got '" + node.Scalar() + "'");
+  }
+}
+
+std::vector<std::string> get_strings(const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence())
+    fail(key, "must be a list of strings");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < node.size(); ++i)
+    out.push_back(get_string(node[i], key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+std::vector<int> get_indices(const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence())
+    fail(key, "must be a list of non-negative integers");
+  std::vector<int> out;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const int value = get_int(node[i], key + "[" + std::to_string(i) + "]");
+    if (value < 0)
+      fail(key + "[" + std::to_string(i) + "]", "must be >= 0");
+    out.push_back(value);
+  }
+  return out;
+}
+
+StampSource get_stamp(const YAML::Node& node, const std::string& key, MessageType type) {
+  const std::string text = get_string(node, key);
+  if (text == "header") {
+    if (!has_header(type)) {
+      fail(key, std::string(message_type_name(type)) +
+                    " has no header; use 'receive' (the bag's receive time)");
+    }
+    return StampSource::kHeader;
+  }
+  if (text == "receive")
+    return StampSource::kReceive;
+  if (text == "observation_stamp") {
+    if (type != MessageType::kAction)
+      fail(key, "'observation_stamp' exists only for adr_imitation/Action");
+    return StampSource::kObservationStamp;
+  }
+  fail(key, "must be 'header', 'receive' or 'observation_stamp', got '" + text + "'");
+}
+
+MessageType get_type(const YAML::Node& node, const std::string& key,
+                     const std::vector<MessageType>& allowed) {
+  const std::string text = get_string(node, key);
+  MessageType type;
+  const bool known = parse_message_type(text, &type);
+  if (!known || std::find(allowed.begin(), allowed.end(), type) == allowed.end()) {
+    std::string list;
+    for (MessageType t : allowed)
+      list += (list.empty() ? "" : ", ") + std::string(message_type_name(t));
+    fail(key, "unsupported type '" + text + "' (supported: " + list + ")");
+  }
+  return type;
+}
+
+ObservationSource parse_source(const YAML::Node& node, const std::string& where) {
+  check_keys(node, where,
+             {"topic", "type", "joints", "fields", "indices", "dim", "stamp", "time_offset"});
+  ObservationSource source;
+  if (!node["topic"])
+    fail(where + ".topic", "missing");
+  source.topic = get_string(node["topic"], where + ".topic");
+  if (source.topic.empty())
+    fail(where + ".topic", "must not be empty");
+  if (!node["type"])
+    fail(where + ".type", "missing");
+  source.type = get_type(
+      node["type"], where + ".type",
+      {MessageType::kJointState, MessageType::kObservation, MessageType::kFloat64MultiArray,
+       MessageType::kPoseStamped, MessageType::kPointStamped, MessageType::kTwistStamped});
+  source.stamp = has_header(source.type) ? StampSource::kHeader : StampSource::kReceive;
+  if (node["stamp"])
+    source.stamp = get_stamp(node["stamp"], where + ".stamp", source.type);
+  if (node["time_offset"])
+    source.time_offset = get_double(node["time_offset"], where + ".time_offset");
+
+  const bool array = is_array(source.type);
+  if (node["joints"]) {
+    if (source.type != MessageType::kJointState)
+      fail(where + ".joints", "only for sensor_msgs/JointState");
+    source.joints = get_strings(node["joints"], where + ".joints");
+  }
+  if (source.type == MessageType::kJointState) {
+    if (source.joints.empty())
+      fail(where + ".joints", "sensor_msgs/JointState needs a non-empty list of joint names");
+    std::set<std::string> unique(source.joints.begin(), source.joints.end());
+    if (unique.size() != source.joints.size())
+      fail(where + ".joints", "lists a joint twice");
+  }
+  if (node["fields"]) {
+    if (array)
+      fail(where + ".fields", "not for array types (use indices)");
+    source.fields = get_strings(node["fields"], where + ".fields");
+    if (source.fields.empty())
+      fail(where + ".fields", "must not be empty");
+  }
+  if (source.type == MessageType::kJointState) {
+    if (source.fields.empty())
+      source.fields = {"position", "velocity"};
+    for (std::size_t i = 0; i < source.fields.size(); ++i) {
+      const std::string& field = source.fields[i];
+      if (field != "position" && field != "velocity" && field != "effort") {
+        fail(where + ".fields[" + std::to_string(i) + "]",
+             "must be position, velocity or effort, got '" + field + "'");
+      }
+    }
+  } else if (is_geometry(source.type)) {
+    if (source.fields.empty()) {
+      for (const Group& group : groups_of(source.type))
+        source.fields.push_back(group.name);
+    }
+    for (std::size_t i = 0; i < source.fields.size(); ++i) {
+      std::vector<std::string> expanded;
+      if (!expand_geometry_field(source.type, source.fields[i], &expanded)) {
+        std::string list;
+        for (const Group& group : groups_of(source.type))
+          list += (list.empty() ? "" : ", ") + std::string(group.name) + "[.x|.y|...]";
+        fail(where + ".fields[" + std::to_string(i) + "]",
+             "unknown field '" + source.fields[i] + "' of " + message_type_name(source.type) +
+                 " (" + list + ")");
+      }
+    }
+  }
+  if (node["indices"]) {
+    if (!array)
+      fail(where + ".indices", "only for array types");
+    source.indices = get_indices(node["indices"], where + ".indices");
+  }
+  if (node["dim"]) {
+    if (!array)
+      fail(where + ".dim", "only for array types");
+    source.dim = get_int(node["dim"], where + ".dim");
+    if (source.dim < 0)
+      fail(where + ".dim", "must be >= 0");
+    for (int index : source.indices) {
+      if (source.dim > 0 && index >= source.dim)
+        fail(where + ".indices", "index " + std::to_string(index) + " >= dim");
+    }
+  }
+  if (std::set<std::string>(value_names(source).begin(), value_names(source).end()).size() !=
+      value_names(source).size())
+    fail(where, "selects a value twice");
+  return source;
+}
+
+ActionSource parse_action(const YAML::Node& node) {
+  check_keys(node, "action", {"topic", "type", "indices", "dim", "stamp", "time_offset"});
+  ActionSource action;
+  if (!node["topic"])
+    fail("action.topic", "missing");
+  action.topic = get_string(node["topic"], "action.topic");
+  if (action.topic.empty())
+    fail("action.topic", "must not be empty");
+  if (!node["type"])
+    fail("action.type", "missing");
+  action.type = get_type(node["type"], "action.type",
+                         {MessageType::kAction, MessageType::kFloat64MultiArray});
+  action.stamp = has_header(action.type) ? StampSource::kHeader : StampSource::kReceive;
+  if (node["stamp"])
+    action.stamp = get_stamp(node["stamp"], "action.stamp", action.type);
+  if (node["time_offset"])
+    action.time_offset = get_double(node["time_offset"], "action.time_offset");
+  if (node["indices"])
+    action.indices = get_indices(node["indices"], "action.indices");
+  if (node["dim"]) {
+    action.dim = get_int(node["dim"], "action.dim");
+    if (action.dim < 0)
+      fail("action.dim", "must be >= 0");
+  }
+  return action;
+}
+
+DataSpec parse(const YAML::Node& root) {
+  DataSpec spec;
+  if (!root || root.IsNull())
+    fail("(top level)", "the data spec is empty");
+  check_keys(
+      root, "",
+      {"observation", "action", "max_slop", "max_dropped_fraction", "episodes", "reward", "bags"});
+  if (!root["observation"])
+    fail("observation", "missing (a list of observation sources)");
+  const YAML::Node sources = root["observation"];
+  if (!sources.IsSequence() || sources.size() == 0)
+    fail("observation", "must be a non-empty list of sources");
+  for (std::size_t i = 0; i < sources.size(); ++i)
+    spec.observation.push_back(parse_source(sources[i], "observation[" + std::to_string(i) + "]"));
+  if (!root["action"])
+    fail("action", "missing");
+  spec.action = parse_action(root["action"]);
+  for (std::size_t i = 0; i < spec.observation.size(); ++i) {
+    if (spec.observation[i].topic == spec.action.topic)
+      fail("observation[" + std::to_string(i) + "].topic", "is the action topic");
+    for (std::size_t j = 0; j < i; ++j) {
+      if (spec.observation[j].topic == spec.observation[i].topic &&
+          spec.observation[j].type != spec.observation[i].type)
+        fail("observation[" + std::to_string(i) + "].type",
+             "topic " + spec.observation[i].topic + " is listed with two types");
+    }
+  }
+  if (root["max_slop"]) {
+    spec.max_slop = get_double(root["max_slop"], "max_slop");
+    if (spec.max_slop < 0)
+      fail("max_slop", "must be >= 0 seconds");
+  }
+  if (root["max_dropped_fraction"]) {
+    spec.max_dropped_fraction = get_double(root["max_dropped_fraction"], "max_dropped_fraction");
+    if (spec.max_dropped_fraction < 0 || spec.max_dropped_fraction > 1)
+      fail("max_dropped_fraction", "must be in [0, 1]");
+  }
+  if (root["episodes"]) {
+    const YAML::Node node = root["episodes"];
+    check_keys(node, "episodes", {"split", "topic", "gap", "min_length"});
+    if (node["split"]) {
+      const std::string split = get_string(node["split"], "episodes.split");
+      if (split == "per_bag")
+        spec.episodes.split = EpisodeSplit::kPerBag;
+      else if (split == "topic")
+        spec.episodes.split = EpisodeSplit::kTopic;
+      else if (split == "time_gap")
+        spec.episodes.split = EpisodeSplit::kTimeGap;
+      else
+        fail("episodes.split", "must be per_bag, topic or time_gap, got '" + split + "'");
+    }
+    if (node["topic"])
+      spec.episodes.topic = get_string(node["topic"], "episodes.topic");
+    if (node["gap"])
+      spec.episodes.gap = get_double(node["gap"], "episodes.gap");
+    if (node["min_length"])
+      spec.episodes.min_length = get_int(node["min_length"], "episodes.min_length");
+    if (spec.episodes.split == EpisodeSplit::kTopic && spec.episodes.topic.empty())
+      fail("episodes.topic", "split 'topic' needs the marker topic");
+    if (spec.episodes.split == EpisodeSplit::kTimeGap && !(spec.episodes.gap > 0))
+      fail("episodes.gap", "must be > 0 seconds");
+    if (spec.episodes.min_length < 1)
+      fail("episodes.min_length", "must be >= 1");
+  }
+  if (root["reward"]) {
+    const YAML::Node node = root["reward"];
+    check_keys(node, "reward", {"source", "topic", "time_offset"});
+    if (node["source"]) {
+      const std::string source = get_string(node["source"], "reward.source");
+      if (source == "none")
+        spec.reward.source = RewardSource::kNone;
+      else if (source == "topic")
+        spec.reward.source = RewardSource::kTopic;
+      else if (source == "episode_return")
+        spec.reward.source = RewardSource::kEpisodeReturn;
+      else
+        fail("reward.source", "must be none, topic or episode_return, got '" + source + "'");
+    }
+    if (node["topic"])
+      spec.reward.topic = get_string(node["topic"], "reward.topic");
+    if (node["time_offset"])
+      spec.reward.time_offset = get_double(node["time_offset"], "reward.time_offset");
+    if (spec.reward.source == RewardSource::kTopic && spec.reward.topic.empty())
+      fail("reward.topic", "source 'topic' needs a std_msgs/Float64 topic");
+    if (spec.reward.source == RewardSource::kEpisodeReturn &&
+        spec.episodes.split != EpisodeSplit::kTopic)
+      fail("reward.source",
+           "'episode_return' needs episodes.split 'topic' with an adr_imitation/EpisodeResult "
+           "topic");
+  }
+  if (root["bags"]) {
+    const YAML::Node node = root["bags"];
+    check_keys(node, "bags", {"demonstrations", "suboptimal"});
+    if (node["demonstrations"])
+      spec.demonstration_bags = get_strings(node["demonstrations"], "bags.demonstrations");
+    if (node["suboptimal"])
+      spec.suboptimal_bags = get_strings(node["suboptimal"], "bags.suboptimal");
+  }
+  return spec;
+}
+
+void emit_indices(std::ostringstream& out, const std::vector<int>& indices) {
+  out << "[";
+  for (std::size_t i = 0; i < indices.size(); ++i)
+    out << (i ? ", " : "") << indices[i];
+  out << "]";
+}
+
+void emit_strings(std::ostringstream& out, const std::vector<std::string>& values) {
+  out << "[";
+  for (std::size_t i = 0; i < values.size(); ++i)
+    out << (i ? ", " : "") << '"' << values[i] << '"';
+  out << "]";
+}
+
+std::string number(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+const char* message_type_name(MessageType type) {
+  for (const TypeName& entry : kTypes) {
+    if (entry.type == type)
+      return entry.name;
+  }
+  return "unknown";
+}
+
+bool parse_message_type(const std::string& name, MessageType* type) {
+  for (const TypeName& entry : kTypes) {
+    if (name == entry.name) {
+      *type = entry.type;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool has_header(MessageType type) {
+  for (const TypeName& entry : kTypes) {
+    if (entry.type == type)
+      return entry.header;
+  }
+  return false;
+}
+
+const char* stamp_source_name(StampSource source) {
+  switch (source) {
+    case StampSource::kHeader:
+      return "header";
+    case StampSource::kReceive:
+      return "receive";
+    case StampSource::kObservationStamp:
+      return "observation_stamp";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> value_names(const ObservationSource& source) {
+  std::vector<std::string> names;
+  if (source.type == MessageType::kJointState) {
+    for (const std::string& field : source.fields) {
+      for (const std::string& joint : source.joints)
+        names.push_back(joint + "." + field);
+    }
+  } else if (is_geometry(source.type)) {
+    for (const std::string& field : source.fields)
+      expand_geometry_field(source.type, field, &names);
+  } else if (!source.indices.empty()) {
+    for (int index : source.indices)
+      names.push_back("data[" + std::to_string(index) + "]");
+  } else {
+    for (int i = 0; i < source.dim; ++i)
+      names.push_back("data[" + std::to_string(i) + "]");
+  }
+  return names;
+}
+
+int ObservationSource::declared_dimension() const {
+  return static_cast<int>(value_names(*this).size());
+}
+
+std::vector<std::string> DataSpec::topics() const {
+  std::vector<std::string> out;
+  auto add = [&](const std::string& topic) {
+    if (!topic.empty() && std::find(out.begin(), out.end(), topic) == out.end())
+      out.push_back(topic);
+  };
+  for (const ObservationSource& source : observation)
+    add(source.topic);
+  add(action.topic);
+  if (episodes.split == EpisodeSplit::kTopic)
+    add(episodes.topic);
+  if (reward.source == RewardSource::kTopic)
+    add(reward.topic);
+  return out;
+}
+
+DataSpecResult parse_data_spec(const std::string& yaml_text) {
+  DataSpecResult result;
+  try {
+    result.spec = parse(YAML::Load(yaml_text));
+    result.ok = true;
+  } catch (const SpecError& e) {
+    result.error = "data spec: " + e.text;
+  } catch (const YAML::Exception& e) {
+    result.error = std::string("data spec: invalid YAML: ") + e.what();
+  }
+  return result;
+}
+
+DataSpecResult load_data_spec(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) {
+    DataSpecResult result;
+    result.error = "data spec '" + path + "': cannot read the file";
+    return result;
+  }
+  std::stringstream text;
+  text << file.rdbuf();
+  DataSpecResult result = parse_data_spec(text.str());
+  if (!result.ok)
+    result.error = "'" + path + "': " + result.error;
+  return result;
+}
+
+std::string to_yaml(const DataSpec& spec) {
+  std::ostringstream out;
+  out << "# data spec (normal form, written by adr_imitation)\n";
+  out << "observation:\n";
+  for (const ObservationSource& source : spec.observation) {
+    out << "  - topic: \"" << source.topic << "\"\n";
+    out << "    type: " << message_type_name(source.type) << "\n";
+    if (source.type == MessageType::kJointState) {
+      out << "    joints: ";
+      emit_strings(out, source.joints);
+      out << "\n";
+    }
+    if (!source.fields.empty()) {
+      out << "    fields: ";
+      emit_strings(out, source.fields);
+      out << "\n";
+    }
+    if (is_array(source.type)) {
+      out << "    indices: ";
+      emit_indices(out, source.indices);
+      out << "\n    dim: " << source.dim << "\n";
+    }
+    out << "    stamp: " << stamp_source_name(source.stamp) << "\n";
+    out << "    time_offset: " << number(source.time_offset) << "\n";
+  }
+  out << "action:\n";
+  out << "  topic: \"" << spec.action.topic << "\"\n";
+  out << "  type: " << message_type_name(spec.action.type) << "\n";
+  out << "  indices: ";
+  emit_indices(out, spec.action.indices);
+  out << "\n  dim: " << spec.action.dim << "\n";
+  out << "  stamp: " << stamp_source_name(spec.action.stamp) << "\n";
+  out << "  time_offset: " << number(spec.action.time_offset) << "\n";
+  out << "max_slop: " << number(spec.max_slop) << "\n";
+  out << "max_dropped_fraction: " << number(spec.max_dropped_fraction) << "\n";
+  const char* split = spec.episodes.split == EpisodeSplit::kPerBag  ? "per_bag"
+                      : spec.episodes.split == EpisodeSplit::kTopic ? "topic"
+                                                                    : "time_gap";
+  out << "episodes:\n  split: " << split << "\n  topic: \"" << spec.episodes.topic
+      << "\"\n  gap: " << number(spec.episodes.gap)
+      << "\n  min_length: " << spec.episodes.min_length << "\n";
+  const char* reward = spec.reward.source == RewardSource::kNone    ? "none"
+                       : spec.reward.source == RewardSource::kTopic ? "topic"
+                                                                    : "episode_return";
+  out << "reward:\n  source: " << reward << "\n  topic: \"" << spec.reward.topic
+      << "\"\n  time_offset: " << number(spec.reward.time_offset) << "\n";
+  return out.str();
+}
+
+DataSpec default_data_spec() {
+  DataSpec spec;
+  ObservationSource observation;
+  observation.topic = "/adr/observation";
+  observation.type = MessageType::kObservation;
+  spec.observation.push_back(observation);
+  spec.action.topic = "/adr/action";
+  spec.action.type = MessageType::kAction;
+  spec.max_slop = 0.05;
+  spec.episodes.split = EpisodeSplit::kTopic;
+  spec.episodes.topic = "/adr/episode_result";
+  spec.reward.source = RewardSource::kEpisodeReturn;
+  return spec;
+}
+
+}  // namespace adr_imitation::ingest

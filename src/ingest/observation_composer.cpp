@@ -1,0 +1,404 @@
+#include "adr_imitation/ingest/observation_composer.h"
+
+#include <cmath>
+
+namespace adr_imitation::ingest {
+
+namespace {
+
+// component code of a geometry value name ("position.x" -> 0, "orientation.w" -> 6, ...)
+int component_code(MessageType type, const std::string& name) {
+  static const char* const kPose[] = {"position.x",    "position.y",    "position.z",
+                                      "orientation.x", "orientation.y", "orientation.z",
+                                      "orientation.w"};
+  static const char* const kPoint[] = {"point.x", "point.y", "point.z"};
+  static const char* const kTwist[] = {"linear.x",  "linear.y",  "linear.z",
+                                       "angular.x", "angular.y", "angular.z"};
+  auto find = [&](const char* const* names, int count) {
+    for (int i = 0; i < count; ++i) {
+      if (name == names[i])
+        return i;
+    }
+    return -1;
+  };
+  switch (type) {
+    case MessageType::kPoseStamped:
+      return find(kPose, 7);
+    case MessageType::kPointStamped:
+      return find(kPoint, 3);
+    case MessageType::kTwistStamped:
+      return find(kTwist, 6);
+    default:
+      return -1;
+  }
+}
+
+bool all_finite(const double* values, int count) {
+  for (int i = 0; i < count; ++i) {
+    if (!std::isfinite(values[i]))
+      return false;
+  }
+  return true;
+}
+
+ValueStatus finite_status(const double* values, int count) {
+  return all_finite(values, count) ? ValueStatus::kOk : ValueStatus::kNonFinite;
+}
+
+}  // namespace
+
+const char* pair_status_name(PairStatus status) {
+  switch (status) {
+    case PairStatus::kOk:
+      return "ok";
+    case PairStatus::kBeforeFirstObservation:
+      return "before_first_observation";
+    case PairStatus::kSlopExceeded:
+      return "slop_exceeded";
+    case PairStatus::kNonFinite:
+      return "non_finite";
+    case PairStatus::kWrongDimension:
+      return "wrong_dimension";
+    case PairStatus::kNonMonotonic:
+      return "non_monotonic_stamps";
+    case PairStatus::kCount:
+      break;
+  }
+  return "unknown";
+}
+
+PairStatus pair_rule(bool have, double observation_time, ValueStatus value_status,
+                     double action_time, double max_slop) {
+  if (!have || observation_time > action_time)
+    return PairStatus::kBeforeFirstObservation;
+  if (value_status == ValueStatus::kWrongDimension)
+    return PairStatus::kWrongDimension;
+  if (value_status == ValueStatus::kNonFinite)
+    return PairStatus::kNonFinite;
+  // a tiny tolerance so that stamps equal up to rounding of the offsets still pair
+  if (action_time - observation_time > max_slop + 1e-9)
+    return PairStatus::kSlopExceeded;
+  return PairStatus::kOk;
+}
+
+ObservationComposer::ObservationComposer(const DataSpec& spec) : max_slop_(spec.max_slop) {
+  for (const ObservationSource& source : spec.observation) {
+    Slot slot;
+    slot.spec = source;
+    slot.dim = source.declared_dimension();
+    slot.fixed_dim = slot.dim > 0;
+    if (source.type == MessageType::kJointState)
+      slot.joint_indices.assign(source.joints.size(), -1);
+    for (const std::string& name : ingest::value_names(source)) {
+      const int code = component_code(source.type, name);
+      if (code >= 0)
+        slot.components.push_back(code);
+    }
+    slot.latest = Eigen::VectorXd::Zero(slot.dim);
+    sources_.push_back(std::move(slot));
+  }
+}
+
+std::vector<int> ObservationComposer::sources_of_topic(const std::string& topic) const {
+  std::vector<int> out;
+  for (int i = 0; i < num_sources(); ++i) {
+    if (sources_[i].spec.topic == topic)
+      out.push_back(i);
+  }
+  return out;
+}
+
+bool ObservationComposer::dimensions_known() const {
+  for (const Slot& slot : sources_) {
+    if (slot.dim == 0)
+      return false;
+  }
+  return true;
+}
+
+int ObservationComposer::dimension() const {
+  int total = 0;
+  for (const Slot& slot : sources_)
+    total += slot.dim;
+  return total;
+}
+
+int ObservationComposer::source_offset(int index) const {
+  int offset = 0;
+  for (int i = 0; i < index; ++i)
+    offset += sources_[i].dim;
+  return offset;
+}
+
+std::vector<std::string> ObservationComposer::value_names() const {
+  std::vector<std::string> names;
+  for (const Slot& slot : sources_) {
+    ObservationSource resolved = slot.spec;
+    if (resolved.indices.empty() && resolved.dim == 0)
+      resolved.dim = slot.dim;
+    for (const std::string& name : ingest::value_names(resolved))
+      names.push_back(slot.spec.topic + ":" + name);
+  }
+  return names;
+}
+
+bool ObservationComposer::array_dim(Slot& slot, std::size_t length) {
+  if (slot.dim == 0 && slot.spec.indices.empty()) {
+    if (length == 0)
+      return false;
+    slot.dim = static_cast<int>(length);
+  }
+  return true;
+}
+
+ValueStatus ObservationComposer::array_values(Slot& slot, const std::vector<double>& data,
+                                              double* out) {
+  if (!array_dim(slot, data.size()))
+    return ValueStatus::kWrongDimension;
+  if (!slot.spec.indices.empty()) {
+    if (slot.spec.dim > 0 && data.size() != static_cast<std::size_t>(slot.spec.dim))
+      return ValueStatus::kWrongDimension;
+    for (std::size_t k = 0; k < slot.spec.indices.size(); ++k) {
+      const auto index = static_cast<std::size_t>(slot.spec.indices[k]);
+      if (index >= data.size())
+        return ValueStatus::kWrongDimension;
+      out[k] = data[index];
+    }
+    return finite_status(out, slot.dim);
+  }
+  if (data.size() != static_cast<std::size_t>(slot.dim))
+    return ValueStatus::kWrongDimension;
+  for (int k = 0; k < slot.dim; ++k)
+    out[k] = data[k];
+  return finite_status(out, slot.dim);
+}
+
+ValueStatus ObservationComposer::extract(int index, const sensor_msgs::JointState& msg,
+                                         double* out) {
+  Slot& slot = sources_[index];
+  if (slot.spec.type != MessageType::kJointState)
+    return ValueStatus::kWrongDimension;
+  const std::vector<std::string>& joints = slot.spec.joints;
+  // re-map the joints when the cached indices do not match this message's names
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    int& cached = slot.joint_indices[j];
+    if (cached >= 0 && static_cast<std::size_t>(cached) < msg.name.size() &&
+        msg.name[cached] == joints[j])
+      continue;
+    cached = -1;
+    for (std::size_t k = 0; k < msg.name.size(); ++k) {
+      if (msg.name[k] == joints[j]) {
+        cached = static_cast<int>(k);
+        break;
+      }
+    }
+    if (cached < 0)
+      return ValueStatus::kWrongDimension;
+  }
+  int written = 0;
+  for (const std::string& field : slot.spec.fields) {
+    const std::vector<double>& values = field == "position"   ? msg.position
+                                        : field == "velocity" ? msg.velocity
+                                                              : msg.effort;
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      const auto k = static_cast<std::size_t>(slot.joint_indices[j]);
+      if (k >= values.size())
+        return ValueStatus::kWrongDimension;
+      out[written++] = values[k];
+    }
+  }
+  return finite_status(out, written);
+}
+
+ValueStatus ObservationComposer::extract(int index, const adr_imitation::Observation& msg,
+                                         double* out) {
+  Slot& slot = sources_[index];
+  if (slot.spec.type != MessageType::kObservation)
+    return ValueStatus::kWrongDimension;
+  return array_values(slot, msg.data, out);
+}
+
+ValueStatus ObservationComposer::extract(int index, const std_msgs::Float64MultiArray& msg,
+                                         double* out) {
+  Slot& slot = sources_[index];
+  if (slot.spec.type != MessageType::kFloat64MultiArray)
+    return ValueStatus::kWrongDimension;
+  return array_values(slot, msg.data, out);
+}
+
+ValueStatus ObservationComposer::extract(int index, const geometry_msgs::PoseStamped& msg,
+                                         double* out) {
+  Slot& slot = sources_[index];
+  if (slot.spec.type != MessageType::kPoseStamped)
+    return ValueStatus::kWrongDimension;
+  const auto& p = msg.pose.position;
+  const auto& q = msg.pose.orientation;
+  const double all[7] = {p.x, p.y, p.z, q.x, q.y, q.z, q.w};
+  for (std::size_t k = 0; k < slot.components.size(); ++k)
+    out[k] = all[slot.components[k]];
+  return finite_status(out, slot.dim);
+}
+
+ValueStatus ObservationComposer::extract(int index, const geometry_msgs::PointStamped& msg,
+                                         double* out) {
+  Slot& slot = sources_[index];
+  if (slot.spec.type != MessageType::kPointStamped)
+    return ValueStatus::kWrongDimension;
+  const double all[3] = {msg.point.x, msg.point.y, msg.point.z};
+  for (std::size_t k = 0; k < slot.components.size(); ++k)
+    out[k] = all[slot.components[k]];
+  return finite_status(out, slot.dim);
+}
+
+ValueStatus ObservationComposer::extract(int index, const geometry_msgs::TwistStamped& msg,
+                                         double* out) {
+  Slot& slot = sources_[index];
+  if (slot.spec.type != MessageType::kTwistStamped)
+    return ValueStatus::kWrongDimension;
+  const auto& l = msg.twist.linear;
+  const auto& a = msg.twist.angular;
+  const double all[6] = {l.x, l.y, l.z, a.x, a.y, a.z};
+  for (std::size_t k = 0; k < slot.components.size(); ++k)
+    out[k] = all[slot.components[k]];
+  return finite_status(out, slot.dim);
+}
+
+double ObservationComposer::message_time(int index, const std_msgs::Header* header,
+                                         const ros::Time& receive) const {
+  const ObservationSource& spec = sources_[index].spec;
+  const double base = (spec.stamp == StampSource::kHeader && header != nullptr)
+                          ? seconds_of(header->stamp)
+                          : seconds_of(receive);
+  return base + spec.time_offset;
+}
+
+template <typename Message>
+bool ObservationComposer::update_slot(int index, const Message& msg, const std_msgs::Header* header,
+                                      const ros::Time& receive) {
+  Slot& slot = sources_[index];
+  const double time = message_time(index, header, receive);
+  if (slot.have && time < slot.latest_time)
+    return false;
+  // an array source whose length is not known yet takes it from this message
+  if constexpr (std::is_same_v<Message, adr_imitation::Observation> ||
+                std::is_same_v<Message, std_msgs::Float64MultiArray>) {
+    array_dim(slot, msg.data.size());
+  }
+  if (slot.latest.size() != slot.dim)
+    slot.latest.resize(slot.dim);
+  slot.latest_status = extract(index, msg, slot.latest.data());
+  slot.latest_time = time;
+  slot.have = true;
+  return true;
+}
+
+bool ObservationComposer::update(int index, const sensor_msgs::JointState& msg,
+                                 const ros::Time& receive) {
+  return update_slot(index, msg, &msg.header, receive);
+}
+bool ObservationComposer::update(int index, const adr_imitation::Observation& msg,
+                                 const ros::Time& receive) {
+  return update_slot(index, msg, &msg.header, receive);
+}
+bool ObservationComposer::update(int index, const std_msgs::Float64MultiArray& msg,
+                                 const ros::Time& receive) {
+  return update_slot(index, msg, nullptr, receive);
+}
+bool ObservationComposer::update(int index, const geometry_msgs::PoseStamped& msg,
+                                 const ros::Time& receive) {
+  return update_slot(index, msg, &msg.header, receive);
+}
+bool ObservationComposer::update(int index, const geometry_msgs::PointStamped& msg,
+                                 const ros::Time& receive) {
+  return update_slot(index, msg, &msg.header, receive);
+}
+bool ObservationComposer::update(int index, const geometry_msgs::TwistStamped& msg,
+                                 const ros::Time& receive) {
+  return update_slot(index, msg, &msg.header, receive);
+}
+
+PairStatus ObservationComposer::compose(double action_time, double* out) const {
+  for (int i = 0; i < num_sources(); ++i) {
+    const Slot& slot = sources_[i];
+    const PairStatus status =
+        pair_rule(slot.have, slot.latest_time, slot.latest_status, action_time, max_slop_);
+    if (status != PairStatus::kOk) {
+      last_failed_source_ = i;
+      return status;
+    }
+  }
+  int offset = 0;
+  for (const Slot& slot : sources_) {
+    for (int k = 0; k < slot.dim; ++k)
+      out[offset + k] = slot.latest[k];
+    offset += slot.dim;
+  }
+  last_failed_source_ = -1;
+  return PairStatus::kOk;
+}
+
+void ObservationComposer::clear() {
+  for (Slot& slot : sources_) {
+    slot.have = false;
+    slot.latest_time = 0.0;
+    slot.latest_status = ValueStatus::kOk;
+  }
+}
+
+ActionExtractor::ActionExtractor(const ActionSource& spec) : spec_(spec) {
+  dim_ = !spec.indices.empty() ? static_cast<int>(spec.indices.size()) : spec.dim;
+  fixed_dim_ = dim_ > 0;
+}
+
+ValueStatus ActionExtractor::values(const std::vector<double>& data, double* out) {
+  if (!spec_.indices.empty()) {
+    if (spec_.dim > 0 && data.size() != static_cast<std::size_t>(spec_.dim))
+      return ValueStatus::kWrongDimension;
+    for (std::size_t k = 0; k < spec_.indices.size(); ++k) {
+      const auto index = static_cast<std::size_t>(spec_.indices[k]);
+      if (index >= data.size())
+        return ValueStatus::kWrongDimension;
+      out[k] = data[index];
+    }
+    return finite_status(out, dim_);
+  }
+  if (dim_ == 0) {
+    if (data.empty())
+      return ValueStatus::kWrongDimension;
+    dim_ = static_cast<int>(data.size());
+  }
+  if (data.size() != static_cast<std::size_t>(dim_))
+    return ValueStatus::kWrongDimension;
+  for (int k = 0; k < dim_; ++k)
+    out[k] = data[k];
+  return finite_status(out, dim_);
+}
+
+ValueStatus ActionExtractor::extract(const adr_imitation::Action& msg, double* out) {
+  if (spec_.type != MessageType::kAction)
+    return ValueStatus::kWrongDimension;
+  return values(msg.data, out);
+}
+
+ValueStatus ActionExtractor::extract(const std_msgs::Float64MultiArray& msg, double* out) {
+  if (spec_.type != MessageType::kFloat64MultiArray)
+    return ValueStatus::kWrongDimension;
+  return values(msg.data, out);
+}
+
+double ActionExtractor::message_time(const adr_imitation::Action& msg,
+                                     const ros::Time& receive) const {
+  double base = seconds_of(receive);
+  if (spec_.stamp == StampSource::kHeader)
+    base = seconds_of(msg.header.stamp);
+  else if (spec_.stamp == StampSource::kObservationStamp)
+    base = seconds_of(msg.observation_stamp);
+  return base + spec_.time_offset;
+}
+
+double ActionExtractor::message_time(const std_msgs::Float64MultiArray&,
+                                     const ros::Time& receive) const {
+  return seconds_of(receive) + spec_.time_offset;
+}
+
+}  // namespace adr_imitation::ingest

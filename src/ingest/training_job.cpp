@@ -1,0 +1,318 @@
+#include "adr_imitation/ingest/training_job.h"
+
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "adr_imitation/core/model_file.h"
+
+namespace adr_imitation::ingest {
+
+namespace {
+
+std::string scalar_text(const YAML::Node& node, const std::string& key, std::string* error) {
+  if (node.IsScalar())
+    return node.Scalar();
+  if (node.IsSequence()) {
+    std::string joined;
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      if (!node[i].IsScalar()) {
+        *error = "training config: " + key + ": must be a list of numbers";
+        return "";
+      }
+      joined += (i ? "," : "") + node[i].Scalar();
+    }
+    return joined;
+  }
+  *error = "training config: " + key + ": must be a value or a list";
+  return "";
+}
+
+// writes `text` to `path` through a temporary file and a rename
+bool write_file(const std::string& path, const std::string& text, std::string* error) {
+  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      *error = "cannot write '" + temporary + "'";
+      std::remove(temporary.c_str());
+      return false;
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    *error = "cannot rename '" + temporary + "' to '" + path + "'";
+    std::remove(temporary.c_str());
+    return false;
+  }
+  return true;
+}
+
+std::string format(const char* pattern, double value) {
+  char text[64];
+  std::snprintf(text, sizeof(text), pattern, value);
+  return text;
+}
+
+std::string csv_of_phase(const core::TrainingResult& result, const std::string& phase) {
+  // columns: step, then every metric name seen in this phase, in first-seen order
+  std::vector<std::string> names;
+  std::set<std::string> seen;
+  for (const core::LossRecord& record : result.history) {
+    if (record.phase != phase)
+      continue;
+    for (const auto& [name, value] : record.values) {
+      if (seen.insert(name).second)
+        names.push_back(name);
+    }
+  }
+  std::ostringstream out;
+  out.precision(9);
+  out << "step";
+  for (const std::string& name : names)
+    out << "," << name;
+  out << "\n";
+  for (const core::LossRecord& record : result.history) {
+    if (record.phase != phase)
+      continue;
+    out << record.step;
+    for (const std::string& name : names) {
+      out << ",";
+      for (const auto& [key, value] : record.values) {
+        if (key == name) {
+          out << value;
+          break;
+        }
+      }
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConfig& config,
+                         double total_seconds) {
+  std::ostringstream out;
+  const core::DatasetSummary& d = outcome.report.summary;
+  out << "summary\n";
+  out << "  algorithm " << core::algorithm_name(config.algorithm);
+  if (core::uses_density_models(config.algorithm))
+    out << " (weights " << core::weight_mode_name(config.weight_mode) << ")";
+  out << ", seed " << config.seed << "\n";
+  out << "  dataset: " << d.samples << " samples (demonstration " << d.demonstration_samples
+      << ", suboptimal " << d.suboptimal_samples << "), " << d.episodes << " episodes ("
+      << d.demonstration_episodes << " demonstration), observation dim " << d.observation_min.size()
+      << ", action dim " << d.action_min.size() << "\n";
+  out << "  ingestion: " << outcome.report.messages() << " messages, " << outcome.report.pairs()
+      << " pairs, " << outcome.report.dropped() << " dropped, "
+      << format("%.2f s", outcome.report.seconds) << "\n";
+  const core::TrainingResult& t = outcome.training;
+  if (t.has_weight_statistics) {
+    const core::WeightStatistics& w = t.weights;
+    out << "  weights: mean " << format("%.4g", w.mean) << ", std " << format("%.4g", w.std)
+        << ", min " << format("%.4g", w.min) << ", max " << format("%.4g", w.max)
+        << ", clipped high " << format("%.1f%%", 100 * w.fraction_clipped_high)
+        << ", demonstration mean " << format("%.4g", w.demonstration_mean) << ", suboptimal mean "
+        << format("%.4g", w.suboptimal_mean) << ", separation AUC "
+        << format("%.3f", w.separation_auc) << "\n";
+  }
+  for (const core::PhaseMetrics& phase : t.phases) {
+    out << "  phase " << phase.phase << ": " << phase.steps << " steps, "
+        << format("%.2f s", phase.seconds);
+    for (const auto& [name, value] : phase.final_losses)
+      out << ", " << name << " " << format("%.5g", value);
+    out << "\n";
+  }
+  out << "  total time " << format("%.2f s", total_seconds) << "\n";
+  if (!outcome.model_path.empty())
+    out << "  model " << outcome.model_path << "\n  report " << outcome.report_path << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+std::string parse_training_config(const std::string& yaml_text, core::TrainerConfig* config) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    return std::string("training config: invalid YAML: ") + e.what();
+  }
+  if (!root || root.IsNull())
+    return "";
+  if (!root.IsMap())
+    return "training config: must be a mapping of hyperparameter keys to values";
+  if (root["preset"]) {
+    const std::string preset = root["preset"].IsScalar() ? root["preset"].Scalar() : "";
+    if (!core::TrainerConfig::from_preset(preset, config))
+      return "training config: preset: unknown preset '" + preset + "' (default, reference, quick)";
+  }
+  for (const auto& item : root) {
+    const std::string key = item.first.as<std::string>();
+    if (key == "preset")
+      continue;
+    std::string error;
+    const std::string value = scalar_text(item.second, key, &error);
+    if (!error.empty())
+      return error;
+    error = config->set(key, value);
+    if (!error.empty())
+      return "training config: " + error;
+  }
+  return "";
+}
+
+std::string load_training_config(const std::string& path, core::TrainerConfig* config) {
+  std::ifstream file(path);
+  if (!file)
+    return "training config '" + path + "': cannot read the file";
+  std::stringstream text;
+  text << file.rdbuf();
+  const std::string error = parse_training_config(text.str(), config);
+  return error.empty() ? "" : "'" + path + "': " + error;
+}
+
+std::string apply_overrides(const std::vector<std::string>& overrides,
+                            core::TrainerConfig* config) {
+  for (const std::string& item : overrides) {
+    const auto equals = item.find('=');
+    if (equals == std::string::npos || equals == 0)
+      return "override '" + item + "': expected key=value";
+    if (item.substr(0, equals) == "preset") {
+      if (!core::TrainerConfig::from_preset(item.substr(equals + 1), config))
+        return "override '" + item + "': unknown preset (default, reference, quick)";
+      continue;
+    }
+    const std::string error = config->set(item.substr(0, equals), item.substr(equals + 1));
+    if (!error.empty())
+      return "override '" + item + "': " + error;
+  }
+  return "";
+}
+
+const char* job_status_name(JobStatus status) {
+  switch (status) {
+    case JobStatus::kSucceeded:
+      return "succeeded";
+    case JobStatus::kBadInput:
+      return "bad input";
+    case JobStatus::kTrainingFailed:
+      return "training failed";
+    case JobStatus::kCancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
+TrainingOutcome run_training_job(const TrainingRequest& request,
+                                 const core::ProgressCallback& progress,
+                                 const std::atomic<bool>* cancel, const LogCallback& log) {
+  const auto start = std::chrono::steady_clock::now();
+  TrainingOutcome outcome;
+  const auto fail = [&](JobStatus status, const std::string& message) {
+    outcome.status = status;
+    outcome.message = message;
+    return outcome;
+  };
+  const auto say = [&](const std::string& line) {
+    if (log)
+      log(line);
+  };
+
+  // the output path first: a typo there must not cost a training run
+  namespace fs = std::filesystem;
+  if (request.output_path.empty())
+    return fail(JobStatus::kBadInput, "no output path given for the model");
+  const fs::path output(request.output_path);
+  std::error_code ec;
+  const fs::path directory = output.has_parent_path() ? output.parent_path() : fs::path(".");
+  if (!fs::is_directory(directory, ec))
+    return fail(JobStatus::kBadInput,
+                "output directory '" + directory.string() + "' does not exist");
+  if (::access(directory.c_str(), W_OK) != 0)
+    return fail(JobStatus::kBadInput,
+                "output directory '" + directory.string() + "' is not writable");
+  if (fs::is_directory(output, ec))
+    return fail(JobStatus::kBadInput,
+                "output path '" + request.output_path + "' is a directory, not a file");
+  const std::string config_error = request.config.validate();
+  if (!config_error.empty())
+    return fail(JobStatus::kBadInput, "training config: " + config_error);
+
+  say("ingesting " + std::to_string(request.demonstration_bags.size()) + " demonstration and " +
+      std::to_string(request.suboptimal_bags.size()) + " suboptimal bags");
+  IngestionResult ingested =
+      ingest_bags(request.spec, request.demonstration_bags, request.suboptimal_bags, cancel);
+  outcome.report = ingested.report;
+  if (!ingested.ok) {
+    if (cancel != nullptr && cancel->load())
+      return fail(JobStatus::kCancelled, "cancelled during ingestion");
+    return fail(JobStatus::kBadInput, ingested.error);
+  }
+  say(ingested.report.to_text());
+
+  say("training " + std::string(core::algorithm_name(request.config.algorithm)) + " on " +
+      std::to_string(ingested.dataset.size()) + " samples");
+  core::TrainingResult result = core::train(ingested.dataset, request.config, progress, cancel);
+  for (const std::string& warning : result.warnings)
+    say("warning: " + warning);
+  switch (result.status) {
+    case core::TrainingStatus::kSucceeded:
+      break;
+    case core::TrainingStatus::kInvalidConfig:
+    case core::TrainingStatus::kInvalidData:
+      outcome.training = std::move(result);
+      return fail(JobStatus::kBadInput, outcome.training.message);
+    case core::TrainingStatus::kCancelled:
+      outcome.training = std::move(result);
+      return fail(JobStatus::kCancelled, outcome.training.message);
+    case core::TrainingStatus::kDiverged:
+      outcome.training = std::move(result);
+      return fail(JobStatus::kTrainingFailed,
+                  outcome.training.message + " (the existing model, if any, is untouched)");
+  }
+
+  core::Model model = std::move(result.model);
+  model.data_spec = to_yaml(ingested.resolved_spec);
+  for (const auto& metric : ingested.report.metrics())
+    model.metrics.push_back(metric);
+  outcome.metrics = model.metrics;
+  outcome.training = std::move(result);
+  if (cancel != nullptr && cancel->load())
+    return fail(JobStatus::kCancelled, "cancelled before saving");
+
+  say("saving " + request.output_path);
+  const core::FileStatus saved = core::save_model(request.output_path, model);
+  if (!saved.ok)
+    return fail(JobStatus::kTrainingFailed, "cannot write the model: " + saved.message);
+  outcome.model_path = request.output_path;
+
+  // the report and the metrics beside the model
+  std::string error;
+  outcome.report_path = request.output_path + ".report.txt";
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  outcome.summary = make_summary(outcome, request.config, seconds);
+  if (!write_file(outcome.report_path, ingested.report.to_text() + outcome.summary, &error))
+    say("warning: " + error);
+  for (const core::PhaseMetrics& phase : outcome.training.phases) {
+    const std::string path = request.output_path + "." + phase.phase + ".csv";
+    if (write_file(path, csv_of_phase(outcome.training, phase.phase), &error))
+      outcome.csv_paths.push_back(path);
+    else
+      say("warning: " + error);
+  }
+  outcome.message = "wrote " + request.output_path;
+  return outcome;
+}
+
+}  // namespace adr_imitation::ingest
