@@ -17,3 +17,12 @@ add_dependencies(adr_ingest ${${PROJECT_NAME}_EXPORTED_TARGETS})
 add_executable(adr_train src/tools/train.cpp)
 target_link_libraries(adr_train adr_ingest)
 add_dependencies(adr_train ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  # ingestion: collected bags, hand-written bags, every fault, corrupted bags, the composer
+  catkin_add_gtest(ingest_test test/ingest/ingest_test.cpp)
+  target_link_libraries(ingest_test adr_ingest GTest::gtest_main)
+  target_compile_definitions(ingest_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>"
+                             SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(ingest_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()

@@ -51,6 +51,12 @@ std::string format_time(double seconds) {
   return text;
 }
 
+std::string short_number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
+
 std::string percent(double fraction) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.1f%%", 100.0 * fraction);
@@ -518,7 +524,7 @@ std::string Ingestion::pair_and_split(const std::string& path, core::Source sour
                  std::to_string(report.dropped_no_episode_return);
     return prefix + ": " + std::to_string(dropped) + " of " + std::to_string(action_count) +
            " pairs dropped (" + percent(fraction) + ": " + reasons +
-           "), more than max_dropped_fraction " + format_time(spec_.max_dropped_fraction);
+           "), more than max_dropped_fraction " + short_number(spec_.max_dropped_fraction);
   }
 
   // per-pair rewards of this bag
@@ -734,7 +740,7 @@ IngestionResult ingest_bags(const DataSpec& spec,
       static_cast<double>(dropped) / static_cast<double>(actions) > spec.max_dropped_fraction) {
     result.error = "overall " + std::to_string(dropped) + " of " + std::to_string(actions) +
                    " pairs dropped (" + percent(static_cast<double>(dropped) / actions) +
-                   "), more than max_dropped_fraction " + format_time(spec.max_dropped_fraction);
+                   "), more than max_dropped_fraction " + short_number(spec.max_dropped_fraction);
     return result;
   }
 

@@ -269,8 +269,8 @@ ObservationSource parse_source(const YAML::Node& node, const std::string& where)
         fail(where + ".indices", "index " + std::to_string(index) + " >= dim");
     }
   }
-  if (std::set<std::string>(value_names(source).begin(), value_names(source).end()).size() !=
-      value_names(source).size())
+  const std::vector<std::string> names = value_names(source);
+  if (std::set<std::string>(names.begin(), names.end()).size() != names.size())
     fail(where, "selects a value twice");
   return source;
 }

@@ -1,0 +1,108 @@
+# Data spec: how rosbags become a training dataset (and, stored in the model file, how the policy
+# server composes observations from live topics exactly as training did).
+#
+# Used by `adr_train --data-spec FILE` and by the trainer node (~data_spec parameter or the
+# data_spec field of ~retrain). Without a data spec the trainer reads the simulator's bags as
+# written by `collect`: this file, minus the commented examples, is that default.
+#
+# Unknown keys are errors (a typo must not be silently ignored); every error names its key,
+# e.g. "data spec: observation[1].joints: sensor_msgs/JointState needs a non-empty list ...".
+
+# --- observation: the sources of the observation vector, concatenated in this order ---------
+# Each source reads one topic. Supported types and what they contribute:
+#   adr_imitation/Observation    data[] (all of it, or the entries listed in `indices`)
+#   std_msgs/Float64MultiArray   data[] (idem); no header, so `stamp: receive` is implied
+#   sensor_msgs/JointState       for each of `fields` (position, velocity, effort; default
+#                                position, velocity), the values of `joints` in the listed
+#                                order, matched by name (any order and extra joints in the
+#                                message are fine); field-major: all positions, then velocities
+#   geometry_msgs/PoseStamped    fields among position, orientation (x y z w), or single
+#                                components like position.x (default: position, orientation)
+#   geometry_msgs/PointStamped   point (x y z) or point.x ... (default: point)
+#   geometry_msgs/TwistStamped   linear, angular or linear.x ... (default: linear, angular)
+# Per source:
+#   stamp: header (default for types with a header) | receive (the bag's receive time; the
+#          time the live subscriber received it)
+#   time_offset: seconds added to the message time before pairing (sensor latency, clock skew)
+#   dim: array types: the expected length of data[]. With dim, messages of another length are
+#        dropped and counted ("wrong_dimension"); without it (0) the first message fixes the
+#        length and a later change is an error ("dimension changed mid-bag"). The model file
+#        always stores the resolved length.
+#   indices: array types: which entries of data[] to keep, in this order (default: all)
+observation:
+  - topic: /adr/observation
+    type: adr_imitation/Observation
+    stamp: header
+    time_offset: 0.0
+    dim: 0
+    indices: []
+  # - topic: /joint_states
+  #   type: sensor_msgs/JointState
+  #   joints: [shoulder, elbow]
+  #   fields: [position, velocity]
+  # - topic: /target_pose
+  #   type: geometry_msgs/PoseStamped
+  #   fields: [position]
+  #   time_offset: -0.004
+
+# --- action: the topic whose messages are the labels ------------------------------------------
+#   type: adr_imitation/Action (header + observation_stamp + data) or
+#         std_msgs/Float64MultiArray (the ros_control group-command convention; no header)
+#   stamp: header | observation_stamp (Action: the stamp of the observation it answers) |
+#          receive
+#   dim / indices / time_offset: as for observation sources
+# The policy learns actions in the units they were recorded in; the simulator's bags carry the
+# task's [-1, 1] convention.
+action:
+  topic: /adr/action
+  type: adr_imitation/Action
+  stamp: header
+  time_offset: 0.0
+  dim: 0
+  indices: []
+
+# --- pairing ------------------------------------------------------------------------------------
+# Every action pairs with the newest message of every observation source at or before its time,
+# if that message is at most max_slop seconds older. An action is dropped (and counted by reason
+# in the validation report) when a source has no message yet (before_first_observation), is too
+# old (slop_exceeded), has NaN/Inf values (non_finite) or the wrong size (wrong_dimension), or
+# when the action's stamp goes backwards (non_monotonic_stamps). Observation messages whose
+# stamp goes backwards are skipped and counted per topic.
+max_slop: 0.05
+
+# Ingestion fails when more than this share of a bag's actions (or of all actions) is dropped.
+max_dropped_fraction: 0.1
+
+# --- episodes -----------------------------------------------------------------------------------
+#   split: per_bag  - one episode per bag
+#          topic    - a message on `topic` (any type, placed at its bag receive time) ends the
+#                     episode: actions at or before it belong to it (adr_imitation/EpisodeResult
+#                     from the simulator, or any marker your robot publishes)
+#          time_gap - a gap of more than `gap` seconds between consecutive actions starts a new
+#                     episode
+#   min_length: episodes with fewer pairs are left out (counted in the report)
+episodes:
+  split: topic
+  topic: /adr/episode_result
+  gap: 1.0
+  min_length: 1
+
+# --- rewards (optional; needed by bc_top, reported as episode returns) --------------------------
+#   source: none
+#           topic          - std_msgs/Float64 on `topic`, placed at receive time + time_offset;
+#                            each reward is added to the newest pair at or before it
+#           episode_return - the episode_return of the adr_imitation/EpisodeResult on the
+#                            episode topic (needs split: topic), spread evenly over the
+#                            episode's pairs so that each episode sums to it; pairs after the
+#                            last EpisodeResult of a bag are dropped (no_episode_return)
+reward:
+  source: episode_return
+  topic: ""
+  time_offset: 0.0
+
+# --- bags (optional) ----------------------------------------------------------------------------
+# Added to the bags given on the command line / in the retrain request. Demonstrations are the
+# few expert runs (D*); suboptimal bags are ordinary logged operation of mixed quality (D^).
+# bags:
+#   demonstrations: [/data/teleop_1.bag, /data/teleop_2.bag]
+#   suboptimal: [/data/log_2024_05_01.bag]

@@ -1,0 +1,581 @@
+// Bag ingestion: collected sim bags, hand-written bags with two observation topics at different
+// rates (pairing checked against a hand computation and a brute-force one), one test per fault
+// with its exact message, truncated and byte-corrupted bags (never a crash), the data spec
+// parser and the live composer.
+#include <adr_imitation/Action.h>
+#include <adr_imitation/EpisodeResult.h>
+#include <adr_imitation/Observation.h>
+#include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <std_msgs/Float64.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "adr_imitation/ingest/bag_check.h"
+#include "adr_imitation/ingest/bag_ingest.h"
+#include "adr_imitation/ingest/data_spec.h"
+#include "adr_imitation/ingest/observation_composer.h"
+
+namespace adr_imitation::ingest {
+namespace {
+
+int run(const std::string& command, std::string& output) {
+  output.clear();
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe)
+    return -1;
+  std::array<char, 4096> buffer;
+  while (fgets(buffer.data(), buffer.size(), pipe))
+    output += buffer.data();
+  const int status = pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+adr_imitation::Observation observation(double t, std::vector<double> data) {
+  adr_imitation::Observation msg;
+  msg.header.stamp = ros::Time(t);
+  msg.data = std::move(data);
+  return msg;
+}
+
+adr_imitation::Action action(double t, std::vector<double> data) {
+  adr_imitation::Action msg;
+  msg.header.stamp = ros::Time(t);
+  msg.observation_stamp = ros::Time(t);
+  msg.data = std::move(data);
+  return msg;
+}
+
+// a simple sim-like bag: `steps` observation/action pairs at 50 Hz from t0 with obs dim 3,
+// action dim 1, and an episode result at the end
+void write_simple_bag(const std::string& path, int steps, double t0 = 1.0, double value = 0.1) {
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  for (int k = 0; k < steps; ++k) {
+    const double t = t0 + 0.02 * k;
+    bag.write("/adr/observation", ros::Time(t), observation(t, {k * 0.1, 1.0 + k, -k * 0.5}));
+    bag.write("/adr/action", ros::Time(t), action(t, {value * std::sin(k)}));
+  }
+  adr_imitation::EpisodeResult result;
+  result.header.stamp = ros::Time(t0 + 0.02 * steps);
+  result.episode_return = -3.0;
+  result.length = steps;
+  bag.write("/adr/episode_result", ros::Time(t0 + 0.02 * steps), result);
+  bag.close();
+}
+
+class Ingest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/adr_ingest_test_XXXXXX";
+    dir_ = mkdtemp(pattern);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+  std::string dir_;
+};
+
+TEST_F(Ingest, CollectedSimBagsWithDefaultSpec) {
+  std::string output;
+  ASSERT_EQ(run(std::string(COLLECT_BIN) +
+                    " --task pendulum --behaviour expert --episodes 2 --seed 3 "
+                    "--max-episode-steps 30 --output " +
+                    path("demo.bag"),
+                output),
+            0)
+      << output;
+  ASSERT_EQ(run(std::string(COLLECT_BIN) +
+                    " --task pendulum --behaviour random --episodes 3 --seed 9 "
+                    "--max-episode-steps 20 --output " +
+                    path("sub.bag"),
+                output),
+            0)
+      << output;
+  const IngestionResult result =
+      ingest_bags(default_data_spec(), {path("demo.bag")}, {path("sub.bag")});
+  ASSERT_TRUE(result.ok) << result.error;
+  const core::Dataset& d = result.dataset;
+  EXPECT_EQ(d.size(), 2 * 30 + 3 * 20);
+  EXPECT_EQ(d.action_dim(), 1);
+  EXPECT_EQ(d.indices_of(core::Source::kDemonstration).size(), 60u);
+  EXPECT_EQ(result.report.summary.episodes, 5);
+  EXPECT_EQ(result.report.bags[0].episode_lengths, (std::vector<std::int64_t>{30, 30}));
+  EXPECT_EQ(result.report.bags[1].episode_lengths, (std::vector<std::int64_t>{20, 20, 20}));
+  EXPECT_EQ(result.report.dropped(), 0);
+  ASSERT_TRUE(d.has_rewards());
+  // the per-episode sums of the rewards are the EpisodeResult returns
+  rosbag::Bag bag(path("sub.bag"));
+  rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{"/adr/episode_result"}));
+  std::vector<double> returns;
+  for (const auto& m : view)
+    returns.push_back(m.instantiate<adr_imitation::EpisodeResult>()->episode_return);
+  const auto sums = core::episode_returns(d);
+  ASSERT_EQ(sums.size(), 5u);
+  for (int e = 0; e < 3; ++e)
+    EXPECT_NEAR(sums[2 + e].second, returns[e], 1e-9);
+  // the resolved spec fixes the observation and action dims; it parses back to the same
+  const DataSpecResult again = parse_data_spec(to_yaml(result.resolved_spec));
+  ASSERT_TRUE(again.ok) << again.error;
+  EXPECT_EQ(again.spec.observation[0].dim, d.observation_dim());
+  EXPECT_EQ(again.spec.action.dim, 1);
+  EXPECT_EQ(to_yaml(again.spec), to_yaml(result.resolved_spec));
+  EXPECT_NE(result.report.to_text().find("pairs 60"), std::string::npos);
+}
+
+// two observation sources at different rates; actions as Float64MultiArray (receive time)
+TEST_F(Ingest, PairingMatchesHandComputation) {
+  {
+    rosbag::Bag bag(path("two.bag"), rosbag::bagmode::Write);
+    for (double t : {10.00, 10.10, 10.20, 10.30}) {
+      sensor_msgs::JointState js;
+      js.header.stamp = ros::Time(t);
+      js.name = {"other", "hinge"};
+      js.position = {99.0, t * 10};
+      js.velocity = {98.0, -t};
+      bag.write("/joint_states", ros::Time(t + 0.001), js);
+    }
+    for (double t : {10.05, 10.25}) {
+      geometry_msgs::PoseStamped pose;
+      pose.header.stamp = ros::Time(t);
+      pose.pose.position.x = t;
+      pose.pose.orientation.w = 1.0;
+      bag.write("/pose", ros::Time(t + 0.002), pose);
+    }
+    for (double t : {10.02, 10.12, 10.26, 10.31, 10.50}) {
+      std_msgs::Float64MultiArray command;
+      command.data = {t, -t};
+      bag.write("/command", ros::Time(t), command);
+    }
+  }
+  const DataSpecResult parsed = parse_data_spec(R"(
+observation:
+  - {topic: /joint_states, type: sensor_msgs/JointState, joints: [hinge], fields: [position, velocity]}
+  - {topic: /pose, type: geometry_msgs/PoseStamped, fields: [position.x, orientation.w]}
+action: {topic: /command, type: std_msgs/Float64MultiArray}
+max_slop: 0.1
+max_dropped_fraction: 0.5
+)");
+  ASSERT_TRUE(parsed.ok) << parsed.error;
+  const IngestionResult result = ingest_bags(parsed.spec, {path("two.bag")}, {});
+  ASSERT_TRUE(result.ok) << result.error;
+  // by hand: 10.02 has no pose yet; 10.12 -> js 10.10, pose 10.05; 10.26 -> js 10.20,
+  // pose 10.25; 10.31 -> js 10.30, pose 10.25; 10.50 -> js 10.30 is 0.2 s old
+  const core::Dataset& d = result.dataset;
+  ASSERT_EQ(d.size(), 3);
+  ASSERT_EQ(d.observation_dim(), 4);
+  const double expected[3][4] = {
+      {101.0, -10.10, 10.05, 1.0}, {102.0, -10.20, 10.25, 1.0}, {103.0, -10.30, 10.25, 1.0}};
+  const double actions[3] = {10.12, 10.26, 10.31};
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NEAR(d.observations(k, i), expected[i][k], 1e-9) << i << "," << k;
+    EXPECT_NEAR(d.actions(0, i), actions[i], 1e-9);
+    EXPECT_NEAR(d.actions(1, i), -actions[i], 1e-9);
+  }
+  const BagReport& bag = result.report.bags[0];
+  EXPECT_EQ(bag.dropped[static_cast<int>(PairStatus::kBeforeFirstObservation)], 1);
+  EXPECT_EQ(bag.dropped[static_cast<int>(PairStatus::kSlopExceeded)], 1);
+  EXPECT_EQ(bag.episode_lengths, (std::vector<std::int64_t>{3}));
+  EXPECT_FALSE(d.has_rewards());
+  EXPECT_EQ(result.report.observation_names[0], "/joint_states:hinge.position");
+  EXPECT_EQ(result.report.observation_names[3], "/pose:orientation.w");
+}
+
+// jittered rates, checked against a brute-force search
+TEST_F(Ingest, JitteredRatesMatchBruteForce) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.003, 0.003);
+  std::vector<double> fast, slow, acts;
+  for (int k = 0; k < 300; ++k)
+    fast.push_back(5.0 + 0.01 * k + jitter(rng));  // 100 Hz
+  for (int k = 0; k < 90; ++k)
+    slow.push_back(5.0 + 0.033 * k + jitter(rng));  // 30 Hz
+  for (int k = 0; k < 140; ++k)
+    acts.push_back(5.01 + 0.02 * k + jitter(rng));  // 50 Hz
+  {
+    rosbag::Bag bag(path("jitter.bag"), rosbag::bagmode::Write);
+    for (double t : fast)
+      bag.write("/fast", ros::Time(t), observation(t, {t}));
+    for (double t : slow)
+      bag.write("/slow", ros::Time(t), observation(t, {t, 2 * t}));
+    for (double t : acts)
+      bag.write("/act", ros::Time(t), action(t, {t}));
+  }
+  DataSpec spec;
+  spec.observation.resize(2);
+  spec.observation[0].topic = "/fast";
+  spec.observation[1].topic = "/slow";
+  spec.action.topic = "/act";
+  spec.max_slop = 0.03;
+  spec.max_dropped_fraction = 0.5;
+  const IngestionResult result = ingest_bags(spec, {path("jitter.bag")}, {});
+  ASSERT_TRUE(result.ok) << result.error;
+  std::vector<std::array<double, 4>> expected;
+  for (double a : acts) {
+    double f = -1, s = -1;
+    for (double t : fast)
+      if (t <= a)
+        f = std::max(f, t);
+    for (double t : slow)
+      if (t <= a)
+        s = std::max(s, t);
+    if (f < 0 || s < 0 || a - f > 0.03 || a - s > 0.03)
+      continue;
+    expected.push_back({f, s, 2 * s, a});
+  }
+  ASSERT_EQ(result.dataset.size(), static_cast<std::int64_t>(expected.size()));
+  ASSERT_GT(expected.size(), 50u);
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    for (int k = 0; k < 3; ++k)
+      EXPECT_DOUBLE_EQ(result.dataset.observations(k, i), expected[i][k]);
+    EXPECT_DOUBLE_EQ(result.dataset.actions(0, i), expected[i][3]);
+  }
+}
+
+TEST_F(Ingest, MissingFile) {
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("nope.bag")}, {});
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error, "bag '" + path("nope.bag") + "': cannot open: No such file or directory");
+}
+
+TEST_F(Ingest, NotABag) {
+  write_bytes(path("text.bag"), "hello, this is not a bag\n");
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("text.bag")}, {});
+  EXPECT_EQ(r.error,
+            "bag '" + path("text.bag") + "': not a rosbag (no '#ROSBAG V2.0' line at the start)");
+}
+
+TEST_F(Ingest, TruncatedBag) {
+  write_simple_bag(path("full.bag"), 50);
+  const std::string bytes = read_bytes(path("full.bag"));
+  for (std::size_t keep : {bytes.size() / 2, bytes.size() - 7, std::size_t{20}}) {
+    write_bytes(path("cut.bag"), bytes.substr(0, keep));
+    const IngestionResult r = ingest_bags(default_data_spec(), {path("cut.bag")}, {});
+    EXPECT_FALSE(r.ok);
+    EXPECT_EQ(r.error.rfind("bag '" + path("cut.bag") + "': truncated", 0), 0u) << r.error;
+  }
+}
+
+TEST_F(Ingest, ByteCorruptedBag) {
+  write_simple_bag(path("full.bag"), 50);
+  std::string bytes = read_bytes(path("full.bag"));
+  // the bag header record's header length
+  bytes[13] = bytes[14] = bytes[15] = bytes[16] = '\xff';
+  write_bytes(path("bad.bag"), bytes);
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("bad.bag")}, {});
+  EXPECT_EQ(r.error, "bag '" + path("bad.bag") +
+                         "': truncated or corrupted: record at byte 13 declares a "
+                         "4294967295-byte header but the file ends " +
+                         std::to_string(bytes.size() - 17) + " bytes later");
+}
+
+// random byte corruption: every copy gives an error or ingests; none crashes or allocates
+// without bound (each runs in a child process with a 2 GB address-space limit)
+TEST_F(Ingest, RandomlyCorruptedBagsNeverCrash) {
+  // ADR_FUZZ_COPIES raises the number of copies for a longer manual run
+  const int copies =
+      std::getenv("ADR_FUZZ_COPIES") ? std::atoi(std::getenv("ADR_FUZZ_COPIES")) : 60;
+  write_simple_bag(path("full.bag"), copies > 60 ? 3000 : 60);
+  const std::string original = read_bytes(path("full.bag"));
+  std::mt19937 rng(2024);
+  int errors = 0;
+  for (int copy = 0; copy < copies; ++copy) {
+    std::string bytes = original;
+    std::uniform_int_distribution<std::size_t> where(0, bytes.size() - 1);
+    std::uniform_int_distribution<int> byte(0, 255);
+    const int count = 1 + copy % (copy % 3 == 0 ? 300 : 20);
+    const std::size_t start = where(rng);
+    for (int k = 0; k < count; ++k)
+      bytes[(start + k * 7) % bytes.size()] = static_cast<char>(byte(rng));
+    const std::string file = path("corrupt" + std::to_string(copy) + ".bag");
+    write_bytes(file, bytes);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      struct rlimit limit = {2ul << 30, 2ul << 30};
+      setrlimit(RLIMIT_AS, &limit);
+      const IngestionResult r = ingest_bags(default_data_spec(), {file}, {});
+      _exit(r.ok ? 0 : (r.error.rfind("bag '" + file + "'", 0) == 0 ? 1 : 2));
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << "copy " << copy << " crashed (signal "
+                                   << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << ")";
+    ASSERT_NE(WEXITSTATUS(status), 2) << "copy " << copy << ": error does not name the bag";
+    errors += WEXITSTATUS(status) == 1;
+  }
+  EXPECT_GT(errors, 20);
+}
+
+TEST_F(Ingest, MissingTopic) {
+  {
+    rosbag::Bag bag(path("noobs.bag"), rosbag::bagmode::Write);
+    bag.write("/adr/action", ros::Time(1.0), action(1.0, {0.1}));
+    adr_imitation::EpisodeResult result;
+    bag.write("/adr/episode_result", ros::Time(2.0), result);
+  }
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("noobs.bag")}, {});
+  EXPECT_EQ(r.error, "bag '" + path("noobs.bag") +
+                         "': topic '/adr/observation' not found (the bag has: /adr/action, "
+                         "/adr/episode_result)");
+}
+
+TEST_F(Ingest, WrongMessageType) {
+  {
+    rosbag::Bag bag(path("type.bag"), rosbag::bagmode::Write);
+    std_msgs::Float64MultiArray array;
+    array.data = {1.0};
+    bag.write("/adr/observation", ros::Time(1.0), array);
+    bag.write("/adr/action", ros::Time(1.0), action(1.0, {0.1}));
+    bag.write("/adr/episode_result", ros::Time(2.0), adr_imitation::EpisodeResult());
+  }
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("type.bag")}, {});
+  EXPECT_EQ(r.error, "bag '" + path("type.bag") +
+                         "', topic '/adr/observation': wrong message type "
+                         "std_msgs/Float64MultiArray (the data spec expects "
+                         "adr_imitation/Observation)");
+}
+
+TEST_F(Ingest, NoDemonstrationData) {
+  write_simple_bag(path("sub.bag"), 10);
+  IngestionResult r = ingest_bags(default_data_spec(), {}, {path("sub.bag")});
+  EXPECT_EQ(r.error, "no demonstration data: no demonstration bags were given");
+}
+
+TEST_F(Ingest, DimensionChangingMidBag) {
+  {
+    rosbag::Bag bag(path("dim.bag"), rosbag::bagmode::Write);
+    for (int k = 0; k < 10; ++k) {
+      const double t = 1.0 + 0.02 * k;
+      bag.write("/adr/observation", ros::Time(t),
+                observation(t, k < 6 ? std::vector<double>{1, 2, 3} : std::vector<double>{1, 2}));
+      bag.write("/adr/action", ros::Time(t), action(t, {0.1}));
+    }
+    bag.write("/adr/episode_result", ros::Time(2.0), adr_imitation::EpisodeResult());
+  }
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("dim.bag")}, {});
+  EXPECT_EQ(r.error, "bag '" + path("dim.bag") +
+                         "', topic '/adr/observation': message 6 (t=1.120000) has 2 values, "
+                         "earlier messages had 3 (dimension changed mid-bag); set 'dim' in the "
+                         "data spec to drop such messages instead");
+}
+
+TEST_F(Ingest, AllPairsDropped) {
+  {
+    rosbag::Bag bag(path("late.bag"), rosbag::bagmode::Write);
+    for (int k = 0; k < 10; ++k) {
+      const double t = 1.0 + 0.02 * k;
+      bag.write("/adr/observation", ros::Time(t), observation(t, {1, 2, 3}));
+      bag.write("/adr/action", ros::Time(t + 0.5), action(t + 0.5, {0.1}));
+    }
+    bag.write("/adr/episode_result", ros::Time(2.0), adr_imitation::EpisodeResult());
+  }
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("late.bag")}, {});
+  EXPECT_EQ(r.error, "bag '" + path("late.bag") +
+                         "': all 10 pairs dropped (slop_exceeded 10); check the topics' stamps, "
+                         "max_slop and time offsets in the data spec");
+}
+
+TEST_F(Ingest, PartialFaultsAreCountedAndLimited) {
+  const auto write = [&](const std::string& file, int bad) {
+    rosbag::Bag bag(file, rosbag::bagmode::Write);
+    for (int k = 0; k < 20; ++k) {
+      const double t = 1.0 + 0.02 * k;
+      bag.write("/adr/observation", ros::Time(t), observation(t, {1.0 * k, 2, 3}));
+      const double value = k < bad ? std::nan("") : 0.1 * k;
+      bag.write("/adr/action", ros::Time(t), action(t, {value}));
+    }
+    bag.write("/adr/episode_result", ros::Time(2.0), adr_imitation::EpisodeResult());
+  };
+  write(path("one.bag"), 1);
+  write(path("six.bag"), 6);
+  IngestionResult r = ingest_bags(default_data_spec(), {path("one.bag")}, {});
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.dataset.size(), 19);
+  EXPECT_EQ(r.report.bags[0].dropped[static_cast<int>(PairStatus::kNonFinite)], 1);
+  EXPECT_NE(r.report.to_text().find("non_finite 1"), std::string::npos);
+  r = ingest_bags(default_data_spec(), {path("six.bag")}, {});
+  EXPECT_EQ(r.error, "bag '" + path("six.bag") +
+                         "': 6 of 20 pairs dropped (30.0%: non_finite 6), more than "
+                         "max_dropped_fraction 0.1");
+}
+
+TEST_F(Ingest, NonMonotonicAndWrongDimensionAreCounted) {
+  {
+    rosbag::Bag bag(path("mixed.bag"), rosbag::bagmode::Write);
+    for (int k = 0; k < 20; ++k) {
+      const double t = 1.0 + 0.02 * k;
+      // observation 5 is stamped in the past (skipped), action 9 too (dropped), action 12 has
+      // the wrong length (dropped, the spec fixes dim 1)
+      bag.write("/adr/observation", ros::Time(t), observation(k == 5 ? 0.5 : t, {1.0 * k, 2}));
+      bag.write(
+          "/adr/action", ros::Time(t),
+          action(k == 9 ? 0.5 : t, k == 12 ? std::vector<double>{1, 2} : std::vector<double>{0.1}));
+    }
+    bag.write("/adr/episode_result", ros::Time(2.0), adr_imitation::EpisodeResult());
+  }
+  DataSpec spec = default_data_spec();
+  spec.action.dim = 1;
+  spec.max_dropped_fraction = 0.2;
+  const IngestionResult r = ingest_bags(spec, {path("mixed.bag")}, {});
+  ASSERT_TRUE(r.ok) << r.error;
+  const BagReport& bag = r.report.bags[0];
+  EXPECT_EQ(bag.dropped[static_cast<int>(PairStatus::kNonMonotonic)], 1);
+  EXPECT_EQ(bag.dropped[static_cast<int>(PairStatus::kWrongDimension)], 1);
+  EXPECT_EQ(bag.pairs, 18);
+  int observation_report = -1;
+  for (std::size_t i = 0; i < bag.topics.size(); ++i)
+    if (bag.topics[i].topic == "/adr/observation")
+      observation_report = static_cast<int>(i);
+  ASSERT_GE(observation_report, 0);
+  EXPECT_EQ(bag.topics[observation_report].non_monotonic, 1);
+  // the action at k = 5 pairs with observation 4 (observation 5 was skipped): 0.02 s old
+  EXPECT_DOUBLE_EQ(r.dataset.observations(0, 5), 4.0);
+}
+
+TEST_F(Ingest, RewardTopicAndTimeGapEpisodes) {
+  {
+    rosbag::Bag bag(path("reward.bag"), rosbag::bagmode::Write);
+    for (int k = 0; k < 20; ++k) {
+      const double t = 1.0 + 0.02 * k + (k >= 10 ? 5.0 : 0.0);  // a 5 s gap after 10 steps
+      bag.write("/adr/observation", ros::Time(t), observation(t, {1.0 * k, 2}));
+      bag.write("/adr/action", ros::Time(t), action(t, {0.1 * k}));
+      std_msgs::Float64 reward;
+      reward.data = k < 10 ? 1.0 : 2.0;
+      bag.write("/reward", ros::Time(t + 0.01), reward);
+    }
+  }
+  DataSpec spec = default_data_spec();
+  spec.episodes.split = EpisodeSplit::kTimeGap;
+  spec.episodes.gap = 1.0;
+  spec.reward.source = RewardSource::kTopic;
+  spec.reward.topic = "/reward";
+  const IngestionResult r = ingest_bags(spec, {path("reward.bag")}, {});
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.report.bags[0].episode_lengths, (std::vector<std::int64_t>{10, 10}));
+  const auto returns = core::episode_returns(r.dataset);
+  ASSERT_EQ(returns.size(), 2u);
+  EXPECT_DOUBLE_EQ(returns[0].second, 10.0);
+  EXPECT_DOUBLE_EQ(returns[1].second, 20.0);
+}
+
+TEST(DataSpec, ErrorsNameTheKey) {
+  const auto error = [](const std::string& text) { return parse_data_spec(text).error; };
+  EXPECT_EQ(error("observation: []\naction: {topic: /a, type: adr_imitation/Action}"),
+            "data spec: observation: must be a non-empty list of sources");
+  EXPECT_EQ(error("observation:\n  - {topic: /j, type: sensor_msgs/JointState}\n"
+                  "action: {topic: /a, type: adr_imitation/Action}"),
+            "data spec: observation[0].joints: sensor_msgs/JointState needs a non-empty list of "
+            "joint names");
+  EXPECT_EQ(error("observation:\n  - {topic: /o, type: std_msgs/Float64MultiArray, stamp: "
+                  "header}\naction: {topic: /a, type: adr_imitation/Action}"),
+            "data spec: observation[0].stamp: std_msgs/Float64MultiArray has no header; use "
+            "'receive' (the bag's receive time)");
+  EXPECT_EQ(error("observation:\n  - {topic: /o, type: sensor_msgs/Imu}\n"
+                  "action: {topic: /a, type: adr_imitation/Action}"),
+            "data spec: observation[0].type: unsupported type 'sensor_msgs/Imu' (supported: "
+            "sensor_msgs/JointState, adr_imitation/Observation, std_msgs/Float64MultiArray, "
+            "geometry_msgs/PoseStamped, geometry_msgs/PointStamped, geometry_msgs/TwistStamped)");
+  EXPECT_EQ(error("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                  "action: {topic: /a, type: adr_imitation/Action}\nmax_slop: -1"),
+            "data spec: max_slop: must be >= 0 seconds");
+  EXPECT_EQ(error("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                  "action: {topic: /a, type: adr_imitation/Action}\nmax_slopp: 1"),
+            "data spec: max_slopp: unknown key (allowed: action, bags, episodes, "
+            "max_dropped_fraction, max_slop, observation, reward)");
+  EXPECT_EQ(error("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                  "action: {topic: /a, type: adr_imitation/Action}\nreward: {source: "
+                  "episode_return}"),
+            "data spec: reward.source: 'episode_return' needs episodes.split 'topic' with an "
+            "adr_imitation/EpisodeResult topic");
+  EXPECT_EQ(error("observation: [\n"), error("observation: [\n"));
+  EXPECT_EQ(error("observation: [\n").rfind("data spec: invalid YAML", 0), 0u);
+}
+
+TEST(DataSpec, DefaultRoundTripsThroughYaml) {
+  const DataSpec spec = default_data_spec();
+  const DataSpecResult parsed = parse_data_spec(to_yaml(spec));
+  ASSERT_TRUE(parsed.ok) << parsed.error;
+  EXPECT_EQ(to_yaml(parsed.spec), to_yaml(spec));
+  EXPECT_EQ(parsed.spec.episodes.topic, "/adr/episode_result");
+}
+
+TEST(DataSpec, TemplateParses) {
+  const DataSpecResult parsed =
+      load_data_spec(std::string(SOURCE_DIR) + "/config/data_spec_template.yaml");
+  ASSERT_TRUE(parsed.ok) << parsed.error;
+}
+
+TEST(Composer, LiveUpdateAndCompose) {
+  const DataSpecResult parsed = parse_data_spec(R"(
+observation:
+  - {topic: /joint_states, type: sensor_msgs/JointState, joints: [b, a], fields: [position]}
+  - {topic: /obs, type: adr_imitation/Observation, dim: 2}
+action: {topic: /act, type: adr_imitation/Action}
+max_slop: 0.05
+)");
+  ASSERT_TRUE(parsed.ok) << parsed.error;
+  ObservationComposer composer(parsed.spec);
+  ASSERT_TRUE(composer.dimensions_known());
+  EXPECT_EQ(composer.dimension(), 4);
+  Eigen::VectorXd out = Eigen::VectorXd::Constant(4, -7);
+  EXPECT_EQ(composer.compose(1.0, out.data()), PairStatus::kBeforeFirstObservation);
+  sensor_msgs::JointState js;
+  js.header.stamp = ros::Time(1.0);
+  js.name = {"a", "b"};
+  js.position = {1.0, 2.0};
+  EXPECT_TRUE(composer.update(0, js, ros::Time(1.0)));
+  EXPECT_EQ(composer.compose(1.0, out.data()), PairStatus::kBeforeFirstObservation);
+  EXPECT_EQ(composer.last_failed_source(), 1);
+  EXPECT_TRUE(composer.update(1, observation(0.99, {5, 6}), ros::Time(1.0)));
+  ASSERT_EQ(composer.compose(1.01, out.data()), PairStatus::kOk);
+  EXPECT_EQ(out, (Eigen::Vector4d(2, 1, 5, 6)));
+  EXPECT_EQ(composer.compose(1.2, out.data()), PairStatus::kSlopExceeded);
+  js.header.stamp = ros::Time(1.1);
+  EXPECT_TRUE(composer.update(0, js, ros::Time(1.1)));
+  EXPECT_TRUE(composer.update(1, observation(1.1, {5, 6, 7}), ros::Time(1.1)));
+  EXPECT_EQ(composer.compose(1.1, out.data()), PairStatus::kWrongDimension);
+  EXPECT_FALSE(composer.update(1, observation(1.0, {5, 6}), ros::Time(1.1)));  // older
+  js.position[0] = std::nan("");
+  EXPECT_TRUE(composer.update(0, js, ros::Time(1.1)));
+  EXPECT_TRUE(composer.update(1, observation(1.1, {5, 6}), ros::Time(1.1)));
+  EXPECT_EQ(composer.compose(1.1, out.data()), PairStatus::kNonFinite);
+}
+
+TEST(BagCheck, SoundBagPassesAndMessageBytesAreBounded) {
+  char pattern[] = "/tmp/adr_bagcheck_XXXXXX";
+  const std::string dir = mkdtemp(pattern);
+  write_simple_bag(dir + "/ok.bag", 2000);  // more than one chunk
+  EXPECT_EQ(check_bag_structure(dir + "/ok.bag"), "");
+  std::filesystem::remove_all(dir);
+  // an Observation whose array length claims 2^31 doubles
+  std::vector<std::uint8_t> bytes(4 + 8 + 4 + 4, 0);
+  bytes[16] = 0x00;
+  bytes[17] = 0x00;
+  bytes[18] = 0x00;
+  bytes[19] = 0x80;
+  EXPECT_FALSE(check_message_bytes(WireType::kObservation, bytes.data(), bytes.size()));
+  bytes[19] = 0x00;
+  EXPECT_TRUE(check_message_bytes(WireType::kObservation, bytes.data(), bytes.size()));
+}
+
+}  // namespace
+}  // namespace adr_imitation::ingest
