@@ -26,3 +26,12 @@ if(CATKIN_ENABLE_TESTING)
                              SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(ingest_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # adr_train end to end: model produced, loads, beats random; failures leave the model intact
+  catkin_add_gtest(train_cli_test test/trainer/train_cli_test.cpp)
+  target_link_libraries(train_cli_test adr_ingest adr_sim GTest::gtest_main)
+  target_compile_definitions(train_cli_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>"
+                             TRAIN_BIN="$<TARGET_FILE:adr_train>" SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(train_cli_test collect adr_train ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()

@@ -1,0 +1,75 @@
+# Training config: every hyperparameter of the trainer. Used by `adr_train --config FILE` and by
+# the trainer node (~config parameter; ~retrain's config_overrides win over it).
+#
+# Order of application: the preset, then every key of this file, then command-line `--set
+# key=value` (or the service's overrides). Unknown keys are errors naming the key. Each
+# commented line below shows the key with its value in the `default` preset; uncomment a line to
+# change it. `adr_train --print-config [--preset NAME] [--config FILE]` prints the result.
+
+# default   - the product's defaults (the values below): stable clipped weights, 256x256
+#             networks, 3000 VAE steps, 5000 policy steps; minutes on a laptop CPU
+# reference - the paper's hyperparameters: weight_mode reference_batch_mean, vae_hidden
+#             750,750, vae_batch_size 64, vae_steps 100000, policy_batch_size 64, policy_steps
+#             500000, policy_learning_rate 1e-4, reference_weight_samples 1 (hours)
+# quick     - small and fast for smoke tests: vae_hidden 64,64, vae_steps 600, policy_hidden
+#             64,64, policy_steps 1500, batch sizes 128, stable_weight_samples 16, threads 1
+preset: default
+
+# --- what to train ---------------------------------------------------------------------------
+# algorithm: adr          # adr         - ADR: expert VAE (ELBO + ADE) and suboptimal VAE, density
+                          #               weights, weighted regression of the policy
+                          # adr_no_ade  - ablation: the expert VAE without ADE (lambda_adv = 0)
+                          # bc_demo     - behaviour cloning on the demonstrations only
+                          # bc_all      - behaviour cloning on demonstrations and suboptimal data
+                          # bc_top      - behaviour cloning on the top `top_fraction` of episodes
+                          #               by return (needs rewards: see the data spec's reward)
+# weight_mode: stable_clipped   # how density ratios become regression weights (adr variants):
+                          # stable_clipped       w = clip(log P* - log P^, 0, weight_clip),
+                          #                      computed once, normalised to mean 1
+                          # stable_exponential   w = exp((log P* - log P^) / weight_temperature),
+                          #                      self-normalised, clipped at weight_clip
+                          # reference_batch_mean loss = weight_lambda * mean(log P^ - log P*) * MSE
+                          #                      per batch (the paper's form (a))
+                          # reference_per_sample loss = sum weight_lambda * w_i |pi(s_i) - a_i|^2
+                          #                      per batch (the paper's form (b))
+# seed: 0                 # every random draw (init, batches, noise); same seed + data + threads
+                          # + build = same model
+# threads: 2              # Eigen/OpenMP threads of the batched products
+
+# --- density models (both conditional VAEs) ---------------------------------------------------
+# vae_hidden: 256,256     # hidden layer widths (a YAML list [256, 256] works too)
+# vae_latent_dim: 0       # latent size; 0 = 2 * action dimension
+# vae_beta: 0.5           # weight of the KL term in the ELBO
+# vae_learning_rate: 0.001
+# vae_batch_size: 256
+# vae_steps: 3000         # optimiser steps of each VAE
+# vae_log_std_min: -4     # clamp of the decoder's log standard deviation
+# vae_log_std_max: 15
+
+# --- adversarial density estimation (expert VAE) ----------------------------------------------
+# adversarial_weight: 1   # lambda_adv; 0 disables ADE (what adr_no_ade does)
+# ade_samples: 10         # importance samples L inside the ADE term
+
+# --- weights ----------------------------------------------------------------------------------
+# reference_weight_samples: 1   # importance samples of the reference modes (every batch)
+# stable_weight_samples: 64     # importance samples of the stable modes (computed once)
+# weight_lambda: 1        # lambda of the reference modes
+# weight_clip: 10         # upper bound of the stable weights
+# weight_temperature: 1   # T of stable_exponential
+
+# --- policy -----------------------------------------------------------------------------------
+# policy_hidden: 256,256
+# policy_learning_rate: 0.001
+# policy_batch_size: 256
+# policy_steps: 5000
+# policy_weight_decay: 0  # L2 added to the gradient (Adam weight decay)
+
+# --- baselines --------------------------------------------------------------------------------
+# top_fraction: 0.2       # share of episodes (by return) kept by bc_top
+
+# --- normalisation ----------------------------------------------------------------------------
+# action_margin: 0.05     # the data's action range is widened by this share before it is mapped
+                          # to [-1, 1]
+
+# --- reporting --------------------------------------------------------------------------------
+# progress_interval: 100  # steps between progress reports and loss-history rows (metrics CSVs)
