@@ -35,3 +35,24 @@ if(CATKIN_ENABLE_TESTING)
                              TRAIN_BIN="$<TARGET_FILE:adr_train>" SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(train_cli_test collect adr_train ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
+
+# --- the trainer node: ~retrain, ~cancel, ~progress, ~model_updates ---
+add_library(adr_trainer_ros src/ros/trainer_node.cpp)
+target_include_directories(adr_trainer_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(adr_trainer_ros adr_ingest ${catkin_LIBRARIES} Threads::Threads)
+add_dependencies(adr_trainer_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+add_executable(trainer_node src/nodes/trainer_node.cpp)
+target_link_libraries(trainer_node adr_trainer_ros)
+add_dependencies(trainer_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # the node through ROS: retrain + progress + model_updates, busy, cancel, bad requests
+  add_rostest_gtest(trainer_node_rostest test/trainer/trainer_node.test
+                    test/trainer/trainer_node_rostest.cpp)
+  target_link_libraries(trainer_node_rostest adr_core ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(trainer_node_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(trainer_node_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
+  add_dependencies(trainer_node_rostest trainer_node collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()

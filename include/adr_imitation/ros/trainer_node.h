@@ -1,0 +1,97 @@
+// TrainerNode: the ROS adapter of the offline trainer. Owns the services, publishers and one
+// worker thread; ingestion and training live in ingest::run_training_job().
+//
+// Parameters (private; see launch/train.launch):
+//   ~output_dir          directory of models written without an explicit output_path
+//                        (default $ROS_HOME/adr_models, i.e. ~/.ros/adr_models)
+//   ~data_spec           data-spec file (config/data_spec_template.yaml); "" = the simulator's
+//                        bags as written by `collect`
+//   ~preset              default | reference | quick (default "default")
+//   ~config              training-config file (config/training_template.yaml), applied after
+//                        the preset; "" = none
+//   ~config_overrides    list of "key=value" applied after ~config
+//   ~demonstration_bags  default bag lists of a request that gives none
+//   ~suboptimal_bags
+//   ~progress_rate       Hz of ~progress (default 2.0)
+// Bad parameters (unreadable spec or config, unknown keys, rate <= 0) are named by error().
+// Services: ~retrain (adr_imitation/Retrain), ~cancel (std_srvs/Trigger).
+// Topics: ~progress (adr_imitation/TrainingProgress, steady rate), ~model_updates
+//         (std_msgs/String, latched): the path of every model written, for the policy server.
+#pragma once
+
+#include <adr_imitation/Retrain.h>
+#include <adr_imitation/TrainingProgress.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "adr_imitation/core/trainer_config.h"
+#include "adr_imitation/ingest/data_spec.h"
+#include "adr_imitation/ingest/training_job.h"
+
+namespace adr_imitation::ros_trainer {
+
+class TrainerNode {
+ public:
+  /// Reads the parameters and advertises everything. Check ok() / error() before spin().
+  TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node);
+  /// Cancels a running training and joins the worker.
+  ~TrainerNode();
+
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+  /// Serves callbacks with several threads (a blocking ~retrain keeps the others answering)
+  /// until shutdown.
+  void spin();
+
+ private:
+  enum class State { kIdle, kIngesting, kTraining, kSaving, kSucceeded, kFailed, kCancelled };
+  static const char* state_name(State state);
+
+  bool on_retrain(adr_imitation::Retrain::Request& request,
+                  adr_imitation::Retrain::Response& response);
+  bool on_cancel(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  void on_progress_timer(const ros::WallTimerEvent& event);
+  void work(ingest::TrainingRequest request);
+  std::string default_output_path() const;
+
+  ros::NodeHandle node_, private_node_;
+  std::string error_;
+
+  // parameters
+  std::string output_dir_;
+  ingest::DataSpec spec_;
+  core::TrainerConfig config_;
+  std::vector<std::string> demonstration_bags_, suboptimal_bags_;
+  double progress_rate_ = 2.0;
+
+  // job state, guarded by mutex_
+  std::mutex mutex_;
+  std::condition_variable done_;
+  bool busy_ = false;
+  std::uint64_t job_id_ = 0, finished_id_ = 0;
+  State state_ = State::kIdle;
+  core::Progress progress_;
+  double phase_start_ = 0.0;
+  ros::WallTime started_;
+  bool has_weights_ = false;
+  core::WeightStatistics weights_;
+  bool weights_final_ = false;
+  std::string output_path_, message_;
+  ingest::TrainingOutcome outcome_;
+  std::atomic<bool> cancel_{false};
+  std::thread worker_;
+
+  ros::ServiceServer retrain_srv_, cancel_srv_;
+  ros::Publisher progress_pub_, model_pub_;
+  ros::WallTimer progress_timer_;
+};
+
+}  // namespace adr_imitation::ros_trainer

@@ -1,0 +1,339 @@
+#include "adr_imitation/ros/trainer_node.h"
+
+#include <std_msgs/String.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+
+namespace adr_imitation::ros_trainer {
+
+namespace {
+
+double now_seconds() {
+  return ros::WallTime::now().toSec();
+}
+
+// a request's data_spec: the path of an existing file, or YAML text
+ingest::DataSpecResult spec_from_text(const std::string& text) {
+  std::error_code ec;
+  if (text.find('\n') == std::string::npos && std::filesystem::is_regular_file(text, ec))
+    return ingest::load_data_spec(text);
+  return ingest::parse_data_spec(text);
+}
+
+}  // namespace
+
+const char* TrainerNode::state_name(State state) {
+  switch (state) {
+    case State::kIdle:
+      return "idle";
+    case State::kIngesting:
+      return "ingesting";
+    case State::kTraining:
+      return "training";
+    case State::kSaving:
+      return "saving";
+    case State::kSucceeded:
+      return "succeeded";
+    case State::kFailed:
+      return "failed";
+    case State::kCancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
+TrainerNode::TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node)
+    : node_(node), private_node_(private_node) {
+  // parameters; each problem names its parameter
+  std::string default_dir;
+  if (const char* ros_home = std::getenv("ROS_HOME"))
+    default_dir = std::string(ros_home) + "/adr_models";
+  else if (const char* home = std::getenv("HOME"))
+    default_dir = std::string(home) + "/.ros/adr_models";
+  else
+    default_dir = "adr_models";
+  private_node_.param<std::string>("output_dir", output_dir_, default_dir);
+
+  std::string spec_path;
+  private_node_.param<std::string>("data_spec", spec_path, "");
+  spec_ = ingest::default_data_spec();
+  if (!spec_path.empty()) {
+    const ingest::DataSpecResult loaded = ingest::load_data_spec(spec_path);
+    if (!loaded.ok) {
+      error_ = "parameter ~data_spec: " + loaded.error;
+      return;
+    }
+    spec_ = loaded.spec;
+  }
+
+  std::string preset, config_path;
+  private_node_.param<std::string>("preset", preset, "default");
+  if (!core::TrainerConfig::from_preset(preset, &config_)) {
+    error_ = "parameter ~preset: unknown preset '" + preset + "' (default, reference, quick)";
+    return;
+  }
+  private_node_.param<std::string>("config", config_path, "");
+  if (!config_path.empty()) {
+    const std::string problem = ingest::load_training_config(config_path, &config_);
+    if (!problem.empty()) {
+      error_ = "parameter ~config: " + problem;
+      return;
+    }
+  }
+  std::vector<std::string> overrides;
+  private_node_.param("config_overrides", overrides, std::vector<std::string>{});
+  std::string problem = ingest::apply_overrides(overrides, &config_);
+  if (problem.empty())
+    problem = config_.validate();
+  if (!problem.empty()) {
+    error_ = "parameter ~config_overrides: " + problem;
+    return;
+  }
+  private_node_.param("demonstration_bags", demonstration_bags_, std::vector<std::string>{});
+  private_node_.param("suboptimal_bags", suboptimal_bags_, std::vector<std::string>{});
+  demonstration_bags_.insert(demonstration_bags_.end(), spec_.demonstration_bags.begin(),
+                             spec_.demonstration_bags.end());
+  suboptimal_bags_.insert(suboptimal_bags_.end(), spec_.suboptimal_bags.begin(),
+                          spec_.suboptimal_bags.end());
+  private_node_.param("progress_rate", progress_rate_, 2.0);
+  if (!(progress_rate_ > 0.0) || !std::isfinite(progress_rate_)) {
+    error_ = "parameter ~progress_rate: must be > 0 Hz";
+    return;
+  }
+
+  progress_pub_ = private_node_.advertise<adr_imitation::TrainingProgress>("progress", 10);
+  model_pub_ = private_node_.advertise<std_msgs::String>("model_updates", 1, true);
+  retrain_srv_ = private_node_.advertiseService("retrain", &TrainerNode::on_retrain, this);
+  cancel_srv_ = private_node_.advertiseService("cancel", &TrainerNode::on_cancel, this);
+  progress_timer_ = node_.createWallTimer(ros::WallDuration(1.0 / progress_rate_),
+                                          &TrainerNode::on_progress_timer, this);
+  ROS_INFO("adr trainer: ready (preset %s, output_dir %s, progress %.1f Hz)", preset.c_str(),
+           output_dir_.c_str(), progress_rate_);
+}
+
+TrainerNode::~TrainerNode() {
+  cancel_.store(true);
+  if (worker_.joinable())
+    worker_.join();
+}
+
+void TrainerNode::spin() {
+  ros::MultiThreadedSpinner spinner(4);
+  spinner.spin();
+}
+
+std::string TrainerNode::default_output_path() const {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char name[64];
+  std::strftime(name, sizeof(name), "model_%Y%m%d_%H%M%S.adr", &local);
+  return output_dir_ + "/" + name;
+}
+
+bool TrainerNode::on_retrain(adr_imitation::Retrain::Request& request,
+                             adr_imitation::Retrain::Response& response) {
+  response.success = false;
+  // build the job from the node's defaults and the request
+  ingest::TrainingRequest job;
+  job.spec = spec_;
+  if (!request.data_spec.empty()) {
+    const ingest::DataSpecResult parsed = spec_from_text(request.data_spec);
+    if (!parsed.ok) {
+      response.message = "bad request: " + parsed.error;
+      return true;
+    }
+    job.spec = parsed.spec;
+  }
+  job.config = config_;
+  std::string problem = ingest::apply_overrides(request.config_overrides, &job.config);
+  if (problem.empty())
+    problem = job.config.validate();
+  if (!problem.empty()) {
+    response.message = "bad request: config_overrides: " + problem;
+    return true;
+  }
+  job.demonstration_bags =
+      request.demonstration_bags.empty() ? demonstration_bags_ : request.demonstration_bags;
+  job.suboptimal_bags =
+      request.suboptimal_bags.empty() ? suboptimal_bags_ : request.suboptimal_bags;
+  if (request.data_spec.empty()) {
+    // the node's spec already merged its bag lists into the defaults
+  } else {
+    job.demonstration_bags.insert(job.demonstration_bags.end(), job.spec.demonstration_bags.begin(),
+                                  job.spec.demonstration_bags.end());
+    job.suboptimal_bags.insert(job.suboptimal_bags.end(), job.spec.suboptimal_bags.begin(),
+                               job.spec.suboptimal_bags.end());
+  }
+  if (job.demonstration_bags.empty()) {
+    response.message =
+        "bad request: no demonstration bags (demonstration_bags is empty and so "
+        "is ~demonstration_bags)";
+    return true;
+  }
+  job.output_path = request.output_path;
+  if (job.output_path.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(output_dir_, ec);
+    job.output_path = default_output_path();
+  }
+
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (busy_) {
+    response.message = "busy: a training is running (" + std::string(state_name(state_)) +
+                       ", output " + output_path_ + ", started " +
+                       std::to_string(static_cast<int>((ros::WallTime::now() - started_).toSec())) +
+                       " s ago); call ~cancel or wait";
+    return true;
+  }
+  if (worker_.joinable())
+    worker_.join();  // the previous job has finished (busy_ is false)
+  busy_ = true;
+  cancel_.store(false);
+  const std::uint64_t id = ++job_id_;
+  state_ = State::kIngesting;
+  progress_ = core::Progress{};
+  has_weights_ = weights_final_ = false;
+  started_ = ros::WallTime::now();
+  output_path_ = job.output_path;
+  message_.clear();
+  ROS_INFO("adr trainer: retrain %s on %zu demonstration and %zu suboptimal bags -> %s",
+           core::algorithm_name(job.config.algorithm), job.demonstration_bags.size(),
+           job.suboptimal_bags.size(), job.output_path.c_str());
+  worker_ = std::thread(&TrainerNode::work, this, std::move(job));
+
+  response.model_path = output_path_;
+  if (request.return_immediately) {
+    response.success = true;
+    response.message = "started";
+    return true;
+  }
+  done_.wait(lock, [&] { return finished_id_ >= id || !ros::ok(); });
+  response.success = outcome_.ok();
+  response.message = outcome_.message;
+  response.model_path = outcome_.ok() ? outcome_.model_path : "";
+  for (const auto& [name, value] : outcome_.metrics) {
+    response.metric_names.push_back(name);
+    response.metric_values.push_back(value);
+  }
+  return true;
+}
+
+bool TrainerNode::on_cancel(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!busy_) {
+    response.success = false;
+    response.message = "nothing to cancel: no training is running";
+    return true;
+  }
+  cancel_.store(true);
+  response.success = true;
+  response.message = "cancelling the training of " + output_path_ + "; no model will be written";
+  return true;
+}
+
+void TrainerNode::work(ingest::TrainingRequest request) {
+  const auto on_progress = [this](const core::Progress& p) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    state_ = State::kTraining;
+    if (p.phase != progress_.phase)
+      phase_start_ = now_seconds();
+    progress_ = p;
+    if (p.phase == core::kPhaseWeights) {
+      for (const auto& [name, value] : p.losses) {
+        if (name == "weight_mean")
+          weights_.mean = value;
+        else if (name == "separation_auc")
+          weights_.separation_auc = value;
+      }
+      has_weights_ = true;
+    }
+  };
+  const auto on_log = [this](const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (line.rfind("training ", 0) == 0)
+      state_ = State::kTraining;
+    else if (line.rfind("saving ", 0) == 0)
+      state_ = State::kSaving;
+    if (line.rfind("warning: ", 0) == 0)
+      ROS_WARN("adr trainer: %s", line.substr(9).c_str());
+    else if (line.find('\n') == std::string::npos)
+      ROS_INFO("adr trainer: %s", line.c_str());
+    else
+      ROS_DEBUG("adr trainer:\n%s", line.c_str());
+  };
+  ingest::TrainingOutcome outcome =
+      ingest::run_training_job(request, on_progress, &cancel_, on_log);
+
+  if (outcome.ok()) {
+    ROS_INFO("adr trainer: %s\n%s", outcome.message.c_str(), outcome.summary.c_str());
+    std_msgs::String path;
+    path.data = outcome.model_path;
+    model_pub_.publish(path);
+  } else {
+    ROS_ERROR("adr trainer: %s: %s", ingest::job_status_name(outcome.status),
+              outcome.message.c_str());
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_ = outcome.ok()                                      ? State::kSucceeded
+           : outcome.status == ingest::JobStatus::kCancelled ? State::kCancelled
+                                                             : State::kFailed;
+  message_ = outcome.message;
+  if (outcome.training.has_weight_statistics) {
+    weights_ = outcome.training.weights;
+    has_weights_ = weights_final_ = true;
+  }
+  outcome_ = std::move(outcome);
+  busy_ = false;
+  finished_id_ = job_id_;
+  done_.notify_all();
+}
+
+void TrainerNode::on_progress_timer(const ros::WallTimerEvent&) {
+  adr_imitation::TrainingProgress msg;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    msg.state = state_name(state_);
+    msg.output_path = output_path_;
+    msg.message = message_;
+    const double nan = std::nan("");
+    msg.eta = nan;
+    msg.weight_mean = msg.weight_std = msg.weight_min = msg.weight_max = nan;
+    msg.weight_separation_auc = nan;
+    if (state_ == State::kTraining || state_ == State::kSaving || !progress_.phase.empty()) {
+      msg.phase = progress_.phase;
+      msg.step = progress_.step;
+      msg.total = progress_.total;
+      msg.fraction =
+          progress_.total > 0 ? static_cast<double>(progress_.step) / progress_.total : 0.0;
+      for (const auto& [name, value] : progress_.losses) {
+        msg.loss_names.push_back(name);
+        msg.loss_values.push_back(value);
+      }
+      if (busy_ && progress_.step > 0) {
+        const double in_phase = now_seconds() - phase_start_;
+        msg.eta = in_phase / static_cast<double>(progress_.step) *
+                  static_cast<double>(progress_.total - progress_.step);
+      }
+    }
+    if (busy_ || state_ != State::kIdle)
+      msg.elapsed = (busy_ ? ros::WallTime::now() - started_ : ros::WallDuration(0)).toSec();
+    msg.has_weight_statistics = has_weights_;
+    if (has_weights_) {
+      msg.weight_mean = weights_.mean;
+      msg.weight_separation_auc = weights_.separation_auc;
+      if (weights_final_) {
+        msg.weight_std = weights_.std;
+        msg.weight_min = weights_.min;
+        msg.weight_max = weights_.max;
+      }
+    }
+  }
+  msg.header.stamp = ros::Time::now();
+  progress_pub_.publish(msg);
+}
+
+}  // namespace adr_imitation::ros_trainer
