@@ -56,3 +56,8 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(trainer_node_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
   add_dependencies(trainer_node_rostest trainer_node collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
+
+# benchmark: ingestion throughput on >= 1M messages, peak memory and phase times of training
+add_executable(adr_ingest_benchmark bench/ingest_benchmark.cpp)
+target_link_libraries(adr_ingest_benchmark adr_ingest)
+add_dependencies(adr_ingest_benchmark ${${PROJECT_NAME}_EXPORTED_TARGETS})
