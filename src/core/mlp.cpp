@@ -69,9 +69,11 @@ void multiply_by_derivative(Activation activation, Eigen::MatrixBase<Delta>& del
 
 template <typename Scalar>
 Mlp<Scalar>::Mlp(MlpShape shape) : shape_(std::move(shape)) {
-  if (shape_.sizes.size() < 2) throw std::invalid_argument("Mlp needs at least two layer sizes");
+  if (shape_.sizes.size() < 2)
+    throw std::invalid_argument("Mlp needs at least two layer sizes");
   for (int size : shape_.sizes) {
-    if (size <= 0) throw std::invalid_argument("Mlp layer sizes must be positive");
+    if (size <= 0)
+      throw std::invalid_argument("Mlp layer sizes must be positive");
   }
   Eigen::Index offset = 0;
   for (int layer = 0; layer < layer_count(); ++layer) {
@@ -99,7 +101,8 @@ void Mlp<Scalar>::initialize(Rng& rng) {
       }
     }
     auto b = bias(layer);
-    for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = static_cast<Scalar>(rng.uniform(-bound, bound));
+    for (Eigen::Index i = 0; i < b.size(); ++i)
+      b(i) = static_cast<Scalar>(rng.uniform(-bound, bound));
   }
 }
 
@@ -155,7 +158,8 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
     apply_activation(last ? shape_.output : shape_.hidden, out);
     current = &out;
   }
-  if (shape_.output_scale == 1.0) return outputs_.back();
+  if (shape_.output_scale == 1.0)
+    return outputs_.back();
   scaled_output_ = outputs_.back() * static_cast<Scalar>(shape_.output_scale);
   return scaled_output_;
 }
@@ -165,14 +169,16 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
   assert(input_ != nullptr && gradients_ != nullptr);
   const int last = layer_count() - 1;
   delta_ = output_gradient;
-  if (shape_.output_scale != 1.0) delta_ *= static_cast<Scalar>(shape_.output_scale);
+  if (shape_.output_scale != 1.0)
+    delta_ *= static_cast<Scalar>(shape_.output_scale);
   multiply_by_derivative(shape_.output, delta_, outputs_[last]);
   for (int layer = last; layer >= 0; --layer) {
     const Matrix& layer_input = layer == 0 ? *input_ : outputs_[layer - 1];
     weight_gradient(layer).noalias() += delta_ * layer_input.transpose();
     bias_gradient(layer) += delta_.rowwise().sum();
     if (layer == 0) {
-      if (input_gradient != nullptr) input_gradient->noalias() = weight(0).transpose() * delta_;
+      if (input_gradient != nullptr)
+        input_gradient->noalias() = weight(0).transpose() * delta_;
       break;
     }
     delta_next_.resize(shape_.sizes[layer], delta_.cols());
@@ -185,7 +191,8 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
 template <typename Scalar>
 std::vector<typename Mlp<Scalar>::Vector> Mlp<Scalar>::make_workspace() const {
   std::vector<Vector> work;
-  for (int layer = 0; layer < layer_count(); ++layer) work.emplace_back(shape_.sizes[layer + 1]);
+  for (int layer = 0; layer < layer_count(); ++layer)
+    work.emplace_back(shape_.sizes[layer + 1]);
   return work;
 }
 

@@ -42,6 +42,7 @@ bool uses_density_models(Algorithm algorithm) {
 TrainerConfig TrainerConfig::reference() {
   TrainerConfig config;
   config.weight_mode = WeightMode::kReferenceBatchMean;
+  config.adversarial_weight = 1.0;
   config.vae_hidden = {750, 750};
   config.vae_batch_size = 64;
   config.vae_steps = 100000;

@@ -9,13 +9,15 @@ namespace {
 constexpr double kLogTwoPi = 1.8378770664093454835606594728112;
 }
 
-double VaeConfig::decoder_sigma() const { return std::sqrt(beta / 4.0); }
+double VaeConfig::decoder_sigma() const {
+  return std::sqrt(beta / 4.0);
+}
 
 bool VaeConfig::operator==(const VaeConfig& other) const {
   return state_dim == other.state_dim && action_dim == other.action_dim &&
          resolved_latent_dim() == other.resolved_latent_dim() && hidden == other.hidden &&
-         beta == other.beta && max_action == other.max_action &&
-         log_std_min == other.log_std_min && log_std_max == other.log_std_max;
+         beta == other.beta && max_action == other.max_action && log_std_min == other.log_std_min &&
+         log_std_max == other.log_std_max;
 }
 
 template <typename Scalar>
@@ -23,13 +25,16 @@ ConditionalVae<Scalar>::ConditionalVae(const VaeConfig& config) : config_(config
   if (config.state_dim <= 0 || config.action_dim <= 0) {
     throw std::invalid_argument("ConditionalVae: state_dim and action_dim must be positive");
   }
-  if (config.hidden.empty()) throw std::invalid_argument("ConditionalVae: no hidden layers");
-  if (!(config.beta > 0.0)) throw std::invalid_argument("ConditionalVae: beta must be > 0");
+  if (config.hidden.empty())
+    throw std::invalid_argument("ConditionalVae: no hidden layers");
+  if (!(config.beta > 0.0))
+    throw std::invalid_argument("ConditionalVae: beta must be > 0");
   latent_dim_ = config.resolved_latent_dim();
 
   MlpShape encoder_shape;
   encoder_shape.sizes.push_back(config.state_dim + config.action_dim);
-  for (int width : config.hidden) encoder_shape.sizes.push_back(width);
+  for (int width : config.hidden)
+    encoder_shape.sizes.push_back(width);
   encoder_shape.hidden = Activation::kRelu;
   encoder_shape.output = Activation::kRelu;
   encoder_ = Mlp<Scalar>(encoder_shape);
@@ -41,7 +46,8 @@ ConditionalVae<Scalar>::ConditionalVae(const VaeConfig& config) : config_(config
 
   MlpShape decoder_shape;
   decoder_shape.sizes.push_back(config.state_dim + latent_dim_);
-  for (int width : config.hidden) decoder_shape.sizes.push_back(width);
+  for (int width : config.hidden)
+    decoder_shape.sizes.push_back(width);
   decoder_shape.sizes.push_back(config.action_dim);
   decoder_shape.hidden = Activation::kRelu;
   decoder_shape.output = Activation::kTanh;
@@ -149,7 +155,8 @@ ElboTerms ConditionalVae<Scalar>::elbo(const Matrix& states, const Matrix& actio
                                      .sum()) /
              latent_count;
   terms.loss = terms.reconstruction + config_.beta * terms.kl;
-  if (!accumulate_gradient) return terms;
+  if (!accumulate_gradient)
+    return terms;
 
   // reconstruction: d/du mean((u - a)^2)
   output_gradient_ = (decoded - actions) * static_cast<Scalar>(2.0 / action_count);
@@ -190,8 +197,7 @@ void ConditionalVae<Scalar>::log_density(const Matrix& states, const Matrix& act
   // z = mu + std * eps the last term is -0.5 |eps|^2 - sum log std - Z/2 log 2pi
   const double sigma = config_.decoder_sigma();
   const double inverse_variance = 1.0 / (sigma * sigma);
-  const double decoder_constant =
-      -0.5 * config_.action_dim * (kLogTwoPi + std::log(sigma * sigma));
+  const double decoder_constant = -0.5 * config_.action_dim * (kLogTwoPi + std::log(sigma * sigma));
   log_weights_.resize(samples, batch);
   log_density.resize(batch);
   const double log_samples = std::log(static_cast<double>(samples));
@@ -200,7 +206,8 @@ void ConditionalVae<Scalar>::log_density(const Matrix& states, const Matrix& act
     double max_log_weight = -std::numeric_limits<double>::infinity();
     for (int l = 0; l < samples; ++l) {
       const Eigen::Index column = i * samples + l;
-      const double residual = static_cast<double>((actions.col(i) - decoded.col(column)).squaredNorm());
+      const double residual =
+          static_cast<double>((actions.col(i) - decoded.col(column)).squaredNorm());
       const double log_weight = decoder_constant - 0.5 * inverse_variance * residual -
                                 0.5 * static_cast<double>(latent_.col(column).squaredNorm()) +
                                 0.5 * static_cast<double>(noise.col(column).squaredNorm()) +
@@ -297,7 +304,8 @@ double ConditionalVae<Scalar>::ade(const Matrix& sub_states, const Matrix& sub_a
                                            (1.0 - sigmoid) * density);
     }
     loss += sign * adversarial_weight * mean_sigmoid / batch;
-    if (accumulate_gradient) log_density_backward(coefficient);
+    if (accumulate_gradient)
+      log_density_backward(coefficient);
   };
   one_batch(sub_states, sub_actions, sub_noise, +1.0);
   one_batch(demo_states, demo_actions, demo_noise, -1.0);

@@ -44,12 +44,14 @@ int main(int argc, char** argv) {
     const char* label;
     Algorithm algorithm;
     WeightMode mode;
+    double adversarial_weight = -1.0;  // < 0: the config's value
   };
   const std::vector<Variant> variants = {
       {"ADR stable_clipped", Algorithm::kAdr, WeightMode::kStableClipped},
       {"ADR stable_exponential", Algorithm::kAdr, WeightMode::kStableExponential},
       {"ADR reference_batch_mean", Algorithm::kAdr, WeightMode::kReferenceBatchMean},
       {"ADR reference_per_sample", Algorithm::kAdr, WeightMode::kReferencePerSample},
+      {"ADR stable_clipped, ADE 1", Algorithm::kAdr, WeightMode::kStableClipped, 1.0},
       {"ADR-noADE stable_clipped", Algorithm::kAdrNoAde, WeightMode::kStableClipped},
       {"BC demo", Algorithm::kBcDemo, WeightMode::kStableClipped},
       {"BC all", Algorithm::kBcAll, WeightMode::kStableClipped},
@@ -73,6 +75,8 @@ int main(int argc, char** argv) {
       TrainerConfig config = base;
       config.algorithm = variant.algorithm;
       config.weight_mode = variant.mode;
+      if (variant.adversarial_weight >= 0.0)
+        config.adversarial_weight = variant.adversarial_weight;
       config.seed = seed;
       const TrainingResult result = train(problem.dataset, config);
       if (!result.ok()) {

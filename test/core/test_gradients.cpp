@@ -91,8 +91,7 @@ VaeConfig small_vae_config() {
 }
 
 struct VaeFixture {
-  explicit VaeFixture(VaeConfig config, double parameter_scale = 1.0)
-      : vae(config), rng(11) {
+  explicit VaeFixture(VaeConfig config, double parameter_scale = 1.0) : vae(config), rng(11) {
     vae.initialize(rng);
     vae.parameters() *= parameter_scale;
     states = random_matrix(rng, config.state_dim, batch);

@@ -55,7 +55,8 @@ class Rng {
       return spare_normal_;
     }
     double u1 = uniform();
-    while (u1 <= 0.0) u1 = uniform();
+    while (u1 <= 0.0)
+      u1 = uniform();
     const double u2 = uniform();
     const double radius = std::sqrt(-2.0 * std::log(u1));
     const double angle = 6.283185307179586476925 * u2;

@@ -45,8 +45,11 @@ struct TrainerConfig {
   double vae_log_std_max = 15.0;
 
   // adversarial density estimation on the expert VAE
-  double adversarial_weight = 1.0;  ///< lambda_adv; 0 disables ADE (also set by kAdrNoAde)
-  int ade_samples = 10;             ///< importance samples L inside ADE
+  /// lambda_adv; 0 disables ADE (as kAdrNoAde does). The paper uses 1 (reference preset); the
+  /// product default is 0.01 because lambda_adv = 1 pushes P* down on the expert-quality part of
+  /// D^ as well and measurably ruins the weights (README, "ADE strength").
+  double adversarial_weight = 0.01;
+  int ade_samples = 10;  ///< importance samples L inside ADE
 
   // weights
   int reference_weight_samples = 1;  ///< L of the reference modes (recomputed every batch)
