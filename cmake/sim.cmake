@@ -86,3 +86,11 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(sim_command_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
   add_dependencies(sim_command_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
+
+# --- In-process experiments: datasets from behaviours, training, closed-loop evaluation ---
+add_library(adr_eval src/eval/experiment.cpp)
+target_include_directories(adr_eval PUBLIC include)
+target_link_libraries(adr_eval adr_core adr_sim)
+
+add_executable(adr_benchmark src/tools/benchmark.cpp)
+target_link_libraries(adr_benchmark adr_eval)

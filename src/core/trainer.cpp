@@ -391,9 +391,12 @@ class Pipeline {
     result_.has_weight_statistics = true;
     if (is_stable(config_.weight_mode)) {
       bool degenerate = false;
-      const Eigen::VectorXd raw =
-          stable_weights(log_ratio, config_.weight_mode, config_.weight_clip,
-                         config_.weight_temperature, &degenerate);
+      Eigen::VectorXd centred = log_ratio;
+      if (config_.weight_baseline_actions > 0) {
+        centred -= state_baseline(samples, rng);
+      }
+      const Eigen::VectorXd raw = stable_weights(centred, config_.weight_mode, config_.weight_clip,
+                                                 config_.weight_temperature, &degenerate);
       if (degenerate) {
         result_.warnings.push_back(
             "every density ratio log P* - log P^ is <= 0: the weights fall back to uniform "
@@ -417,6 +420,32 @@ class Pipeline {
     }
     runner.finish();
     return true;
+  }
+
+  // log Z(s) = log mean_k exp(d(s, a_k) / T) * T for K actions a_k ~ P^(.|s) per sample
+  Eigen::VectorXd state_baseline(int samples, Rng& rng) {
+    const int actions_per_state = config_.weight_baseline_actions;
+    const Eigen::Index count = states_.cols();
+    const Eigen::Index expanded = count * actions_per_state;
+    Eigen::MatrixXf states(states_.rows(), expanded);
+    for (Eigen::Index i = 0; i < count; ++i) {
+      for (int k = 0; k < actions_per_state; ++k)
+        states.col(i * actions_per_state + k) = states_.col(i);
+    }
+    Eigen::MatrixXf latent(suboptimal_vae_.latent_dim(), expanded);
+    rng.fill_normal(latent);
+    const Eigen::MatrixXf actions = suboptimal_vae_.decode(states, latent);
+    const Eigen::VectorXd ratio = log_density_of(expert_vae_, states, actions, samples, rng) -
+                                  log_density_of(suboptimal_vae_, states, actions, samples, rng);
+    const double temperature = config_.weight_temperature;
+    Eigen::VectorXd baseline(count);
+    for (Eigen::Index i = 0; i < count; ++i) {
+      const Eigen::ArrayXd scaled =
+          ratio.segment(i * actions_per_state, actions_per_state).array() / temperature;
+      const double top = scaled.maxCoeff();
+      baseline(i) = temperature * (top + std::log((scaled - top).exp().mean()));
+    }
+    return baseline;
   }
 
   bool train_policy() {

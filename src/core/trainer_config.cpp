@@ -50,6 +50,7 @@ TrainerConfig TrainerConfig::reference() {
   config.policy_steps = 500000;
   config.policy_learning_rate = 1e-4;
   config.reference_weight_samples = 1;
+  config.weight_baseline_actions = 0;
   return config;
 }
 
@@ -196,6 +197,7 @@ const std::vector<Field>& fields() {
       integer_field("ade_samples", &TrainerConfig::ade_samples),
       integer_field("reference_weight_samples", &TrainerConfig::reference_weight_samples),
       integer_field("stable_weight_samples", &TrainerConfig::stable_weight_samples),
+      integer_field("weight_baseline_actions", &TrainerConfig::weight_baseline_actions),
       real_field("weight_lambda", &TrainerConfig::weight_lambda),
       real_field("weight_clip", &TrainerConfig::weight_clip),
       real_field("weight_temperature", &TrainerConfig::weight_temperature),

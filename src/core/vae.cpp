@@ -228,6 +228,15 @@ void ConditionalVae<Scalar>::log_density(const Matrix& states, const Matrix& act
 }
 
 template <typename Scalar>
+const typename ConditionalVae<Scalar>::Matrix& ConditionalVae<Scalar>::decode(
+    const Matrix& states, const Matrix& latent) {
+  decoder_input_.resize(config_.state_dim + latent_dim_, states.cols());
+  decoder_input_.topRows(config_.state_dim) = states;
+  decoder_input_.bottomRows(latent_dim_) = latent;
+  return decoder_.forward(decoder_input_);
+}
+
+template <typename Scalar>
 void ConditionalVae<Scalar>::log_density_backward(const Vector& coefficient) {
   const Matrix& actions = *density_actions_;
   const Matrix& noise = *density_noise_;

@@ -54,9 +54,15 @@ struct TrainerConfig {
   // weights
   int reference_weight_samples = 1;  ///< L of the reference modes (recomputed every batch)
   int stable_weight_samples = 64;    ///< L of the stable modes (computed once)
-  double weight_lambda = 1.0;        ///< lambda of the reference modes
-  double weight_clip = 10.0;         ///< upper bound of the stable weights
-  double weight_temperature = 1.0;   ///< T of kStableExponential
+  /// K actions drawn from P^(.|s) per sample give each state a baseline log Z(s) =
+  /// log mean_k exp(d(s, a_k) / T) that the stable weights are measured against, so that states
+  /// outside the demonstrations' support (where P* is low for every action) are not dropped as a
+  /// whole. 0 (the default) turns it off: on the synthetic problem it cost accuracy (0.0130 vs
+  /// 0.0111 MSE, 3 seeds) and on the pendulum it did not rescue stable_clipped.
+  int weight_baseline_actions = 0;
+  double weight_lambda = 1.0;       ///< lambda of the reference modes
+  double weight_clip = 10.0;        ///< upper bound of the stable weights
+  double weight_temperature = 1.0;  ///< T of kStableExponential
 
   // policy
   std::vector<int> policy_hidden = {256, 256};

@@ -74,6 +74,10 @@ class ConditionalVae {
   void log_density(const Matrix& states, const Matrix& actions, const Matrix& noise, int samples,
                    Vector& log_density);
 
+  /// Decoder means max_action * tanh(dec([s, z])) for the columns of states and latents: with
+  /// z ~ N(0, I) these are samples of the model's actions (without the decoder noise).
+  const Matrix& decode(const Matrix& states, const Matrix& latent);
+
   /// Adds sum_i coefficient(i) * d log_density(i) / d parameters to gradients(), for the
   /// last log_density() call (whose inputs must still be alive).
   void log_density_backward(const Vector& coefficient);

@@ -1,0 +1,39 @@
+// In-process experiments on the simulator's tasks (no ROS): datasets from scripted behaviours,
+// training, and closed-loop evaluation of trained models with the same environment code the
+// simulator node runs.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "adr_imitation/core/dataset.h"
+#include "adr_imitation/core/model.h"
+#include "adr_imitation/sim/environment.h"
+#include "adr_imitation/sim/rollout.h"
+
+namespace adr_imitation::eval {
+
+/// Data regimes of the benchmark: what the auxiliary set D^ is made of.
+///   "medium"         degraded expert episodes only
+///   "replay"         the simulator's replay-like mixture (noisy expert, degraded, random)
+///   "medium_expert"  half degraded, half noisy expert
+const std::vector<std::string>& regime_names();
+
+/// Rolls out `episodes` episodes of `behaviour` (seeds first_seed, first_seed + 1, ...) and
+/// appends every (observation, action, reward) with a fresh episode id and `source`.
+void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
+                     std::uint64_t first_seed, core::Source source, core::Dataset& dataset);
+
+/// Demonstrations (noisy expert) plus the auxiliary data of `regime`. Returns false with
+/// `error` set for an unknown regime or a task without an expert.
+bool make_task_dataset(sim::Environment& env, const std::string& regime, int demo_episodes,
+                       int suboptimal_episodes, std::uint64_t seed, core::Dataset& dataset,
+                       std::string& error);
+
+/// Closed-loop deterministic episodes of a model's policy (seeds first_seed...). The policy's
+/// actions are clamped to the env's action range.
+sim::EvaluationSummary evaluate_model(sim::Environment& env, const core::Model& model, int episodes,
+                                      std::uint64_t first_seed);
+
+}  // namespace adr_imitation::eval

@@ -1,0 +1,108 @@
+#include "adr_imitation/eval/experiment.h"
+
+#include <algorithm>
+#include <memory>
+
+#include "adr_imitation/core/policy_runtime.h"
+#include "adr_imitation/sim/behaviour.h"
+
+namespace adr_imitation::eval {
+
+const std::vector<std::string>& regime_names() {
+  static const std::vector<std::string> names = {"medium", "replay", "medium_expert"};
+  return names;
+}
+
+void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
+                     std::uint64_t first_seed, core::Source source, core::Dataset& dataset) {
+  std::int64_t episode_id = 0;
+  for (std::int64_t id : dataset.episode_ids)
+    episode_id = std::max(episode_id, id + 1);
+  std::vector<Eigen::VectorXd> observations, actions;
+  std::vector<double> rewards;
+  for (int episode = 0; episode < episodes; ++episode, ++episode_id) {
+    observations.clear();
+    actions.clear();
+    rewards.clear();
+    sim::run_episode(env, behaviour, first_seed + episode,
+                     [&](const sim::Environment&, const Eigen::VectorXd& observation,
+                         const Eigen::VectorXd& action, const sim::StepResult& result) {
+                       observations.push_back(observation);
+                       actions.push_back(action);
+                       rewards.push_back(result.reward);
+                     });
+    const std::int64_t old_size = dataset.size();
+    const std::int64_t added = static_cast<std::int64_t>(observations.size());
+    if (old_size == 0) {
+      dataset.observations.resize(env.observation_dim(), 0);
+      dataset.actions.resize(env.action_dim(), 0);
+    }
+    dataset.observations.conservativeResize(env.observation_dim(), old_size + added);
+    dataset.actions.conservativeResize(env.action_dim(), old_size + added);
+    for (std::int64_t k = 0; k < added; ++k) {
+      dataset.observations.col(old_size + k) = observations[k];
+      dataset.actions.col(old_size + k) = actions[k];
+      dataset.episode_ids.push_back(episode_id);
+      dataset.sources.push_back(source);
+      dataset.rewards.push_back(rewards[k]);
+    }
+  }
+}
+
+bool make_task_dataset(sim::Environment& env, const std::string& regime, int demo_episodes,
+                       int suboptimal_episodes, std::uint64_t seed, core::Dataset& dataset,
+                       std::string& error) {
+  const auto behaviour = [&](const char* name) {
+    std::unique_ptr<sim::Behaviour> made = sim::make_behaviour(name, env, error);
+    return made;
+  };
+  auto demonstrator = behaviour("noisy_expert");
+  if (!demonstrator)
+    return false;
+  dataset = core::Dataset{};
+  // seeds: demonstrations and auxiliary episodes never share an initial state
+  const std::uint64_t base = seed * 100000;
+  append_rollouts(env, *demonstrator, demo_episodes, base, core::Source::kDemonstration, dataset);
+  const std::uint64_t aux = base + 50000;
+  if (regime == "medium") {
+    auto degraded = behaviour("degraded");
+    if (!degraded)
+      return false;
+    append_rollouts(env, *degraded, suboptimal_episodes, aux, core::Source::kSuboptimal, dataset);
+  } else if (regime == "replay") {
+    auto mixture = behaviour("mixture");
+    if (!mixture)
+      return false;
+    append_rollouts(env, *mixture, suboptimal_episodes, aux, core::Source::kSuboptimal, dataset);
+  } else if (regime == "medium_expert") {
+    auto degraded = behaviour("degraded");
+    auto expert = behaviour("noisy_expert");
+    if (!degraded || !expert)
+      return false;
+    const int half = suboptimal_episodes / 2;
+    append_rollouts(env, *degraded, suboptimal_episodes - half, aux, core::Source::kSuboptimal,
+                    dataset);
+    append_rollouts(env, *expert, half, aux + 20000, core::Source::kSuboptimal, dataset);
+  } else {
+    error = "unknown data regime '" + regime + "' (medium, replay, medium_expert)";
+    return false;
+  }
+  return true;
+}
+
+sim::EvaluationSummary evaluate_model(sim::Environment& env, const core::Model& model, int episodes,
+                                      std::uint64_t first_seed) {
+  const core::PolicyRuntime runtime(model);
+  const bool normalized = env.normalized_actions();
+  const Eigen::VectorXd low =
+      normalized ? Eigen::VectorXd::Constant(env.action_dim(), -1.0) : env.ctrl_low();
+  const Eigen::VectorXd high =
+      normalized ? Eigen::VectorXd::Constant(env.action_dim(), 1.0) : env.ctrl_high();
+  const sim::Policy policy = [&](const Eigen::VectorXd& observation, Eigen::VectorXd& action) {
+    runtime.act(observation, action);
+    action = action.cwiseMax(low).cwiseMin(high);
+  };
+  return sim::evaluate(env, policy, episodes, first_seed);
+}
+
+}  // namespace adr_imitation::eval

@@ -1,0 +1,230 @@
+// The in-process benchmark table: for every task, data regime and demonstration count, trains
+// every algorithm for several seeds and evaluates the final policy in closed loop (same
+// environment code as the simulator node, no ROS). Writes results.csv and results.md.
+//   adr_benchmark [--tasks pendulum,cartpole,reacher] [--regimes medium,replay,medium_expert]
+//                 [--demos 1,5] [--seeds 3] [--suboptimal-episodes 40] [--eval-episodes 10]
+//                 [--algorithms adr:stable_clipped,...] [--preset default] [--set key=value]...
+//                 [--output DIR]
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "adr_imitation/core/trainer.h"
+#include "adr_imitation/eval/experiment.h"
+#include "adr_imitation/sim/builtin_tasks.h"
+
+using namespace adr_imitation;
+
+namespace {
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    if (!item.empty())
+      items.push_back(item);
+  }
+  return items;
+}
+
+// "algorithm[:weight_mode]" -> config
+bool apply_variant(const std::string& variant, core::TrainerConfig& config, std::string& error) {
+  const std::size_t colon = variant.find(':');
+  const std::string algorithm = variant.substr(0, colon);
+  if (!core::parse_algorithm(algorithm, &config.algorithm)) {
+    error = "unknown algorithm '" + algorithm + "'";
+    return false;
+  }
+  if (colon != std::string::npos &&
+      !core::parse_weight_mode(variant.substr(colon + 1), &config.weight_mode)) {
+    error = "unknown weight mode '" + variant.substr(colon + 1) + "'";
+    return false;
+  }
+  return true;
+}
+
+struct Cell {
+  std::vector<double> seed_scores;
+};
+
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v)
+    s += x / v.size();
+  return v.empty() ? std::nan("") : s;
+}
+
+double stddev(const std::vector<double>& v) {
+  const double m = mean(v);
+  double s = 0.0;
+  for (double x : v)
+    s += (x - m) * (x - m) / v.size();
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> tasks = {"pendulum", "cartpole", "reacher"};
+  std::vector<std::string> regimes = eval::regime_names();
+  std::vector<std::string> demos = {"1", "5"};
+  std::vector<std::string> algorithms = {"adr:stable_clipped",
+                                         "adr:stable_exponential",
+                                         "adr:reference_batch_mean",
+                                         "adr:reference_per_sample",
+                                         "adr_no_ade:stable_clipped",
+                                         "bc_demo",
+                                         "bc_all",
+                                         "bc_top"};
+  int seeds = 3, suboptimal_episodes = 40, eval_episodes = 10;
+  std::string output = "benchmark_results";
+  core::TrainerConfig base;
+  core::KeyValues overrides;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (flag == "--tasks" && has_value)
+      tasks = split(argv[++i]);
+    else if (flag == "--regimes" && has_value)
+      regimes = split(argv[++i]);
+    else if (flag == "--demos" && has_value)
+      demos = split(argv[++i]);
+    else if (flag == "--algorithms" && has_value)
+      algorithms = split(argv[++i]);
+    else if (flag == "--seeds" && has_value)
+      seeds = std::atoi(argv[++i]);
+    else if (flag == "--suboptimal-episodes" && has_value)
+      suboptimal_episodes = std::atoi(argv[++i]);
+    else if (flag == "--eval-episodes" && has_value)
+      eval_episodes = std::atoi(argv[++i]);
+    else if (flag == "--output" && has_value)
+      output = argv[++i];
+    else if (flag == "--preset" && has_value) {
+      if (!core::TrainerConfig::from_preset(argv[++i], &base)) {
+        std::fprintf(stderr, "unknown preset '%s' (default, quick, reference)\n", argv[i]);
+        return 2;
+      }
+    } else if (flag == "--set" && has_value) {
+      const std::string kv = argv[++i];
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "--set needs key=value, got '%s'\n", kv.c_str());
+        return 2;
+      }
+      overrides.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    } else {
+      std::fprintf(stderr,
+                   "unknown or incomplete argument '%s' (see the header of benchmark.cpp)\n",
+                   flag.c_str());
+      return 2;
+    }
+  }
+  const std::string config_error = base.apply(overrides);
+  if (!config_error.empty()) {
+    std::fprintf(stderr, "%s\n", config_error.c_str());
+    return 2;
+  }
+  ::mkdir(output.c_str(), 0755);
+  std::ofstream csv(output + "/results.csv");
+  csv << "task,regime,demos,algorithm,seed,mean_return,normalized_score,weight_auc,train_seconds\n";
+
+  // (task, regime, demos, algorithm) -> per-seed scores
+  std::map<std::vector<std::string>, Cell> cells;
+  for (const std::string& task : tasks) {
+    auto loaded = sim::Environment::load(sim::builtin_task_path(task));
+    if (!loaded.ok()) {
+      std::fprintf(stderr, "%s\n", loaded.error.c_str());
+      return 2;
+    }
+    sim::Environment& env = *loaded.env;
+    for (const std::string& regime : regimes) {
+      for (const std::string& demo_text : demos) {
+        const int demo_episodes = std::atoi(demo_text.c_str());
+        for (int seed = 0; seed < seeds; ++seed) {
+          core::Dataset dataset;
+          std::string error;
+          if (!eval::make_task_dataset(env, regime, demo_episodes, suboptimal_episodes, seed + 1,
+                                       dataset, error)) {
+            std::fprintf(stderr, "%s\n", error.c_str());
+            return 2;
+          }
+          for (const std::string& algorithm : algorithms) {
+            core::TrainerConfig config = base;
+            if (!apply_variant(algorithm, config, error)) {
+              std::fprintf(stderr, "%s\n", error.c_str());
+              return 2;
+            }
+            config.seed = static_cast<std::uint64_t>(seed);
+            const core::TrainingResult result = core::train(dataset, config);
+            double seconds = 0.0;
+            for (const auto& phase : result.phases)
+              seconds += phase.seconds;
+            double score = std::nan(""), mean_return = std::nan("");
+            if (result.ok()) {
+              const sim::EvaluationSummary summary =
+                  eval::evaluate_model(env, result.model, eval_episodes, 900000 + 100 * seed);
+              score = summary.mean_score;
+              mean_return = summary.mean_return;
+            } else {
+              std::fprintf(stderr, "%s/%s/LfD(%d)/%s seed %d: %s\n", task.c_str(), regime.c_str(),
+                           demo_episodes, algorithm.c_str(), seed, result.message.c_str());
+            }
+            cells[{task, regime, demo_text, algorithm}].seed_scores.push_back(score);
+            csv << task << "," << regime << "," << demo_episodes << "," << algorithm << "," << seed
+                << "," << mean_return << "," << score << ","
+                << (result.has_weight_statistics ? result.weights.separation_auc : std::nan(""))
+                << "," << seconds << "\n";
+            csv.flush();
+            std::printf("%-9s %-13s LfD(%d) %-26s seed %d  score %7.1f  (%.1f s)", task.c_str(),
+                        regime.c_str(), demo_episodes, algorithm.c_str(), seed, score, seconds);
+            if (result.has_weight_statistics) {
+              const core::WeightStatistics& w = result.weights;
+              std::printf("  weights: demo %.2f sub %.2f low %.2f high %.2f auc %.3f",
+                          w.demonstration_mean, w.suboptimal_mean, w.fraction_clipped_low,
+                          w.fraction_clipped_high, w.separation_auc);
+            }
+            std::printf("\n");
+            std::fflush(stdout);
+          }
+        }
+      }
+    }
+  }
+
+  // the Markdown table: one row per (task, regime, demos), one column per algorithm
+  std::ostringstream table;
+  table << "| task | regime | demos |";
+  for (const auto& algorithm : algorithms)
+    table << " " << algorithm << " |";
+  table << "\n|---|---|---|";
+  for (std::size_t i = 0; i < algorithms.size(); ++i)
+    table << "---|";
+  table << "\n";
+  for (const std::string& task : tasks) {
+    for (const std::string& regime : regimes) {
+      for (const std::string& demo_text : demos) {
+        table << "| " << task << " | " << regime << " | LfD(" << demo_text << ") |";
+        for (const auto& algorithm : algorithms) {
+          const auto& scores = cells[{task, regime, demo_text, algorithm}].seed_scores;
+          char text[64];
+          std::snprintf(text, sizeof(text), " %.1f ± %.1f |", mean(scores), stddev(scores));
+          table << text;
+        }
+        table << "\n";
+      }
+    }
+  }
+  std::ofstream(output + "/results.md") << table.str();
+  std::printf(
+      "\nnormalised score (final policy), mean ± std over %d training seeds, %d "
+      "evaluation episodes each:\n\n%s",
+      seeds, eval_episodes, table.str().c_str());
+  return 0;
+}
