@@ -13,6 +13,7 @@
 
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/policy.h"
+#include "adr_imitation/core/threading.h"
 #include "adr_imitation/core/vae.h"
 
 using namespace adr_imitation::core;
@@ -70,7 +71,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  Eigen::setNbThreads(threads);
+  configure_threads(threads);
   std::printf("adr_core_benchmark  threads=%d  S=%d A=%d batch=%d latent=%d hidden=750/256\n",
               Eigen::nbThreads(), state_dim, action_dim, batch, 2 * action_dim);
 

@@ -7,6 +7,7 @@ add_library(adr_core
   src/core/policy.cpp
   src/core/policy_runtime.cpp
   src/core/synthetic.cpp
+  src/core/threading.cpp
   src/core/trainer.cpp
   src/core/trainer_config.cpp
   src/core/vae.cpp

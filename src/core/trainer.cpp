@@ -9,6 +9,7 @@
 
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/policy.h"
+#include "adr_imitation/core/threading.h"
 #include "adr_imitation/core/vae.h"
 
 namespace adr_imitation::core {
@@ -252,7 +253,7 @@ class Pipeline {
     }
     if (!select_policy_pool())
       return false;
-    Eigen::setNbThreads(config_.threads);
+    configure_threads(config_.threads);
     normalizer_ = Normalizer::fit(dataset_, config_.action_margin, &result_.warnings);
     states_ = normalizer_.normalize_states(dataset_.observations);
     actions_ = normalizer_.normalize_actions(dataset_.actions);

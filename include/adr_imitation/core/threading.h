@@ -1,0 +1,12 @@
+// Thread and floating-point setup of the training hot loops.
+#pragma once
+
+namespace adr_imitation::core {
+
+/// Sets the number of threads of Eigen's matrix products and turns on flush-to-zero and
+/// denormals-are-zero in the calling thread and in every OpenMP worker. Tiny gradients (the
+/// ADE coefficient sigmoid'(e) * e of low-density samples) otherwise produce denormal floats
+/// that slow every product they enter by an order of magnitude.
+void configure_threads(int threads);
+
+}  // namespace adr_imitation::core
