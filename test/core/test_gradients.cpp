@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "adr_imitation/core/mlp.h"
+#include "adr_imitation/core/policy.h"
 #include "adr_imitation/core/vae.h"
 #include "gradient_check.h"
 
@@ -77,6 +78,37 @@ TEST(MlpSingleSample, MatchesBatchedForward) {
     net.forward_single(input.col(col).data(), single.data(), work);
     EXPECT_LT((single - batched.col(col)).norm(), 1e-12);
   }
+}
+
+TEST(PolicyGradient, WeightedRegressionMatchesFiniteDifferences) {
+  // per-sample weights and a scalar factor (the reference batch-mean mode's lambda * mean(w))
+  Policy<double> policy(policy_shape(3, 2, {6, 5}, 1.0));
+  Rng rng(8);
+  policy.initialize(rng);
+  const Matrix states = random_matrix(rng, 3, 7);
+  const Matrix actions = random_matrix(rng, 2, 7, 0.5);
+  Vector weights(7);
+  weights << 0.0, 0.5, 1.0, 2.0, 0.1, 3.0, -0.7;  // negative like the reference per-sample mode
+  const Vector* no_weights = nullptr;
+  const Vector* with_weights = &weights;
+  for (const Vector* w : {no_weights, with_weights}) {
+    for (double factor : {1.0, 14.0, -0.3}) {
+      policy.zero_gradients();
+      policy.weighted_squared_error(states, actions, w, factor, true);
+      const Vector analytic = policy.gradients();
+      const auto loss = [&] {
+        return policy.weighted_squared_error(states, actions, w, factor, false);
+      };
+      EXPECT_LT(max_gradient_error(policy.parameters(), analytic, loss), kTolerance)
+          << "weights " << (w != nullptr) << " factor " << factor;
+    }
+  }
+  // the loss itself against its definition
+  const Matrix residual = policy.forward(states) - actions;
+  const double expected =
+      2.0 / 14.0 * (residual.colwise().squaredNorm().transpose().cwiseProduct(weights)).sum();
+  EXPECT_NEAR(policy.weighted_squared_error(states, actions, &weights, 2.0, false), expected,
+              1e-12);
 }
 
 VaeConfig small_vae_config() {
