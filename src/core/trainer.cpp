@@ -406,7 +406,8 @@ class Pipeline {
       const double low = config_.weight_mode == WeightMode::kStableClipped ? 0.0 : -1.0;
       result_.weights = weight_statistics(raw, dataset_.sources, low, config_.weight_clip);
       // normalised to mean 1 so the learning rate means the same as in BC
-      sample_weights_ = (raw / raw.mean()).cast<float>();
+      const Eigen::VectorXd floored = raw.array() + config_.weight_floor;
+      sample_weights_ = (floored / floored.mean()).cast<float>();
     } else {
       // reference modes recompute weights per batch; these statistics describe w = -log ratio
       const Eigen::VectorXd reference = -log_ratio;

@@ -201,6 +201,7 @@ const std::vector<Field>& fields() {
       real_field("weight_lambda", &TrainerConfig::weight_lambda),
       real_field("weight_clip", &TrainerConfig::weight_clip),
       real_field("weight_temperature", &TrainerConfig::weight_temperature),
+      real_field("weight_floor", &TrainerConfig::weight_floor),
       sizes_field("policy_hidden", &TrainerConfig::policy_hidden),
       real_field("policy_learning_rate", &TrainerConfig::policy_learning_rate),
       integer_field("policy_batch_size", &TrainerConfig::policy_batch_size),

@@ -63,6 +63,9 @@ struct TrainerConfig {
   double weight_lambda = 1.0;       ///< lambda of the reference modes
   double weight_clip = 10.0;        ///< upper bound of the stable weights
   double weight_temperature = 1.0;  ///< T of kStableExponential
+  /// Added to every stable weight before the mean normalisation: a floor that keeps samples the
+  /// density ratio rejects in the regression at a small share (states only D^ visits keep data).
+  double weight_floor = 0.0;
 
   // policy
   std::vector<int> policy_hidden = {256, 256};
