@@ -1,6 +1,8 @@
 #include "adr_imitation/eval/experiment.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <fstream>
 #include <memory>
 
 #include "adr_imitation/core/policy_runtime.h"
@@ -103,6 +105,34 @@ sim::EvaluationSummary evaluate_model(sim::Environment& env, const core::Model& 
     action = action.cwiseMax(low).cwiseMin(high);
   };
   return sim::evaluate(env, policy, episodes, first_seed);
+}
+
+bool write_episodes_csv(const std::string& path, const std::string& label, const std::string& task,
+                        const sim::EvaluationSummary& summary, std::string& error) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary);
+    if (!out) {
+      error = "cannot write '" + temporary + "'";
+      return false;
+    }
+    out << "label,task,episode,seed,return,normalized_score,length,termination,rejected_actions\n";
+    for (std::size_t i = 0; i < summary.episodes.size(); ++i) {
+      const sim::EpisodeSummary& e = summary.episodes[i];
+      out << label << "," << task << "," << i << "," << e.seed << "," << e.episode_return << ","
+          << e.normalized_score << "," << e.length << "," << sim::termination_reason_name(e.reason)
+          << "," << e.rejected_actions << "\n";
+    }
+    if (!out.flush()) {
+      error = "cannot write '" + temporary + "'";
+      return false;
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    error = "cannot rename '" + temporary + "' to '" + path + "'";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace adr_imitation::eval

@@ -36,4 +36,9 @@ bool make_task_dataset(sim::Environment& env, const std::string& regime, int dem
 sim::EvaluationSummary evaluate_model(sim::Environment& env, const core::Model& model, int episodes,
                                       std::uint64_t first_seed);
 
+/// Writes one CSV row per episode (label, task, episode, seed, return, normalized_score, length,
+/// termination, rejected_actions) with a header, atomically. False with `error` on failure.
+bool write_episodes_csv(const std::string& path, const std::string& label, const std::string& task,
+                        const sim::EvaluationSummary& summary, std::string& error);
+
 }  // namespace adr_imitation::eval

@@ -1,0 +1,45 @@
+// EvaluatorNode: collects the simulator's episode results for one evaluation run, prints the
+// score table and writes it as CSV, then shuts the node down (launch it with required="true"
+// so that the whole evaluation launch ends with it).
+//
+// Parameters (private):
+//   ~episodes   number of episode results to collect (default 10)
+//   ~output     CSV path for the per-episode rows (default "": no file)
+//   ~label      what is evaluated, first CSV column and table title (default "policy")
+//   ~timeout    wall seconds without a new result before giving up with an error (default 120)
+// Topics: in adr/episode_result (adr_imitation/EpisodeResult).
+#pragma once
+
+#include <adr_imitation/EpisodeResult.h>
+#include <ros/ros.h>
+
+#include <string>
+
+#include "adr_imitation/sim/rollout.h"
+
+namespace adr_imitation::ros_eval {
+
+class EvaluatorNode {
+ public:
+  EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node);
+
+  /// Spins until the episodes are collected (true) or the timeout passes (false).
+  bool run();
+
+  const sim::EvaluationSummary& summary() const { return summary_; }
+
+ private:
+  void on_result(const adr_imitation::EpisodeResult& result);
+  bool finish();
+
+  ros::Subscriber subscriber_;
+  int episodes_ = 10;
+  std::string output_;
+  std::string label_;
+  double timeout_ = 120.0;
+  std::string task_;
+  sim::EvaluationSummary summary_;
+  ros::WallTime last_result_;
+};
+
+}  // namespace adr_imitation::ros_eval

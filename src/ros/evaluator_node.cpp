@@ -1,0 +1,93 @@
+#include "adr_imitation/ros/evaluator_node.h"
+
+#include <fstream>
+
+#include "adr_imitation/eval/experiment.h"
+
+namespace adr_imitation::ros_eval {
+
+namespace {
+
+sim::TerminationReason parse_reason(const std::string& name) {
+  for (sim::TerminationReason reason :
+       {sim::TerminationReason::kTruncated, sim::TerminationReason::kUnhealthy,
+        sim::TerminationReason::kNonFinite, sim::TerminationReason::kMujocoWarning}) {
+    if (name == sim::termination_reason_name(reason))
+      return reason;
+  }
+  return sim::TerminationReason::kNone;
+}
+
+sim::EpisodeSummary to_summary(const adr_imitation::EpisodeResult& result) {
+  sim::EpisodeSummary episode;
+  episode.seed = result.seed;
+  episode.episode_return = result.episode_return;
+  episode.normalized_score = result.normalized_score;
+  episode.length = static_cast<int>(result.length);
+  episode.reason = parse_reason(result.termination_reason);
+  episode.rejected_actions = static_cast<int>(result.rejected_actions);
+  episode.behaviour = result.behaviour;
+  return episode;
+}
+
+}  // namespace
+
+EvaluatorNode::EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node) {
+  private_node.param("episodes", episodes_, 10);
+  private_node.param<std::string>("output", output_, "");
+  private_node.param<std::string>("label", label_, "policy");
+  private_node.param("timeout", timeout_, 120.0);
+  if (episodes_ < 1) {
+    ROS_WARN("adr evaluator: ~episodes must be >= 1 (got %d); using 1", episodes_);
+    episodes_ = 1;
+  }
+  subscriber_ = node.subscribe("adr/episode_result", 100, &EvaluatorNode::on_result, this,
+                               ros::TransportHints().tcpNoDelay());
+}
+
+void EvaluatorNode::on_result(const adr_imitation::EpisodeResult& result) {
+  if (static_cast<int>(summary_.episodes.size()) >= episodes_)
+    return;
+  summary_.episodes.push_back(to_summary(result));
+  task_ = result.task;
+  last_result_ = ros::WallTime::now();
+  ROS_INFO("adr evaluator: episode %zu/%d  seed %lu  return %.2f  score %.1f  (%s)",
+           summary_.episodes.size(), episodes_, static_cast<unsigned long>(result.seed),
+           result.episode_return, result.normalized_score, result.termination_reason.c_str());
+}
+
+bool EvaluatorNode::run() {
+  last_result_ = ros::WallTime::now();
+  ros::WallRate rate(100.0);
+  while (ros::ok()) {
+    ros::spinOnce();
+    if (static_cast<int>(summary_.episodes.size()) >= episodes_)
+      return finish();
+    if ((ros::WallTime::now() - last_result_).toSec() > timeout_) {
+      ROS_ERROR(
+          "adr evaluator: no episode result for %.0f s (%zu of %d collected); is the "
+          "simulator running and the policy answering?",
+          timeout_, summary_.episodes.size(), episodes_);
+      return false;
+    }
+    rate.sleep();
+  }
+  return false;
+}
+
+bool EvaluatorNode::finish() {
+  sim::summarize(summary_);
+  std::printf("%s", sim::format_summary(summary_, task_, label_).c_str());
+  std::fflush(stdout);
+  if (!output_.empty()) {
+    std::string error;
+    if (!eval::write_episodes_csv(output_, label_, task_, summary_, error)) {
+      ROS_ERROR("adr evaluator: %s", error.c_str());
+      return false;
+    }
+    ROS_INFO("adr evaluator: wrote %s", output_.c_str());
+  }
+  return true;
+}
+
+}  // namespace adr_imitation::ros_eval

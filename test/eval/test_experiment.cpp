@@ -1,0 +1,92 @@
+// Datasets from simulator behaviours, CSV output and closed-loop evaluation of trained models.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "adr_imitation/core/trainer.h"
+#include "adr_imitation/eval/experiment.h"
+#include "adr_imitation/sim/builtin_tasks.h"
+
+namespace adr_imitation::eval {
+namespace {
+
+std::unique_ptr<sim::Environment> pendulum() {
+  auto loaded = sim::Environment::load(sim::builtin_task_path("pendulum"));
+  EXPECT_TRUE(loaded.ok()) << loaded.error;
+  return std::move(loaded.env);
+}
+
+TEST(TaskDataset, DemonstrationsAndAuxiliaryEpisodesAreTaggedAndComplete) {
+  auto env = pendulum();
+  core::Dataset dataset;
+  std::string error;
+  ASSERT_TRUE(make_task_dataset(*env, "medium_expert", 2, 4, 1, dataset, error)) << error;
+  const int steps = env->max_episode_steps();
+  EXPECT_EQ(dataset.size(), 6 * steps);
+  EXPECT_EQ(dataset.indices_of(core::Source::kDemonstration).size(), 2u * steps);
+  EXPECT_EQ(std::set<std::int64_t>(dataset.episode_ids.begin(), dataset.episode_ids.end()).size(),
+            6u);
+  EXPECT_EQ(dataset.rewards.size(), dataset.episode_ids.size());
+  EXPECT_TRUE(core::validate(dataset).ok());
+  // the same seed gives the same data, another seed other data
+  core::Dataset again, other;
+  ASSERT_TRUE(make_task_dataset(*env, "medium_expert", 2, 4, 1, again, error));
+  ASSERT_TRUE(make_task_dataset(*env, "medium_expert", 2, 4, 2, other, error));
+  EXPECT_EQ(dataset.observations, again.observations);
+  EXPECT_NE(dataset.observations, other.observations);
+}
+
+TEST(TaskDataset, UnknownRegimeIsNamed) {
+  auto env = pendulum();
+  core::Dataset dataset;
+  std::string error;
+  EXPECT_FALSE(make_task_dataset(*env, "expert_only", 1, 1, 1, dataset, error));
+  EXPECT_EQ(error, "unknown data regime 'expert_only' (medium, replay, medium_expert)");
+}
+
+TEST(Evaluation, BehaviourCloningOfTheNoisyExpertBeatsRandomInClosedLoop) {
+  auto env = pendulum();
+  core::Dataset dataset;
+  std::string error;
+  ASSERT_TRUE(make_task_dataset(*env, "medium_expert", 10, 10, 3, dataset, error)) << error;
+  core::TrainerConfig config = core::TrainerConfig::quick();
+  config.algorithm = core::Algorithm::kBcDemo;
+  config.policy_hidden = {128, 128};
+  config.policy_steps = 3000;
+  const core::TrainingResult result = core::train(dataset, config);
+  ASSERT_TRUE(result.ok()) << result.message;
+  const sim::EvaluationSummary summary = evaluate_model(*env, result.model, 5, 777);
+  ASSERT_EQ(summary.episodes.size(), 5u);
+  std::printf("  BC on 10 noisy-expert demos: normalised score %.1f +- %.1f\n", summary.mean_score,
+              summary.std_score);
+  // uniform random scores 0 by definition; the cloned expert must be far above it
+  EXPECT_GT(summary.mean_score, 40.0);
+}
+
+TEST(Evaluation, EpisodesCsvHasOneRowPerEpisode) {
+  sim::EvaluationSummary summary;
+  summary.episodes.resize(2);
+  summary.episodes[0].seed = 5;
+  summary.episodes[0].episode_return = 1.5;
+  summary.episodes[0].normalized_score = 50.0;
+  summary.episodes[0].length = 300;
+  summary.episodes[0].reason = sim::TerminationReason::kTruncated;
+  summary.episodes[1].seed = 6;
+  const std::string path = ::testing::TempDir() + "/episodes.csv";
+  std::string error;
+  ASSERT_TRUE(write_episodes_csv(path, "adr", "pendulum", summary, error)) << error;
+  std::ifstream file(path);
+  std::stringstream contents;
+  contents << file.rdbuf();
+  EXPECT_EQ(contents.str(),
+            "label,task,episode,seed,return,normalized_score,length,termination,rejected_actions\n"
+            "adr,pendulum,0,5,1.5,50,300,truncated,0\n"
+            "adr,pendulum,1,6,0,0,0,,0\n");
+  EXPECT_FALSE(write_episodes_csv("/no/such/dir/x.csv", "a", "b", summary, error));
+  EXPECT_EQ(error, "cannot write '/no/such/dir/x.csv.tmp'");
+}
+
+}  // namespace
+}  // namespace adr_imitation::eval
