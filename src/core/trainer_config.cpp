@@ -42,6 +42,7 @@ bool uses_density_models(Algorithm algorithm) {
 TrainerConfig TrainerConfig::reference() {
   TrainerConfig config;
   config.weight_mode = WeightMode::kReferenceBatchMean;
+  config.adversarial_weight = 1.0;
   config.vae_hidden = {750, 750};
   config.vae_batch_size = 64;
   config.vae_steps = 100000;
@@ -49,6 +50,7 @@ TrainerConfig TrainerConfig::reference() {
   config.policy_steps = 500000;
   config.policy_learning_rate = 1e-4;
   config.reference_weight_samples = 1;
+  config.weight_baseline_actions = 0;
   return config;
 }
 
@@ -195,9 +197,11 @@ const std::vector<Field>& fields() {
       integer_field("ade_samples", &TrainerConfig::ade_samples),
       integer_field("reference_weight_samples", &TrainerConfig::reference_weight_samples),
       integer_field("stable_weight_samples", &TrainerConfig::stable_weight_samples),
+      integer_field("weight_baseline_actions", &TrainerConfig::weight_baseline_actions),
       real_field("weight_lambda", &TrainerConfig::weight_lambda),
       real_field("weight_clip", &TrainerConfig::weight_clip),
       real_field("weight_temperature", &TrainerConfig::weight_temperature),
+      real_field("weight_floor", &TrainerConfig::weight_floor),
       sizes_field("policy_hidden", &TrainerConfig::policy_hidden),
       real_field("policy_learning_rate", &TrainerConfig::policy_learning_rate),
       integer_field("policy_batch_size", &TrainerConfig::policy_batch_size),

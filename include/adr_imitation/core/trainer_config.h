@@ -45,15 +45,27 @@ struct TrainerConfig {
   double vae_log_std_max = 15.0;
 
   // adversarial density estimation on the expert VAE
-  double adversarial_weight = 1.0;  ///< lambda_adv; 0 disables ADE (also set by kAdrNoAde)
-  int ade_samples = 10;             ///< importance samples L inside ADE
+  /// lambda_adv; 0 disables ADE (as kAdrNoAde does). The paper uses 1 (reference preset); the
+  /// product default is 0.01 because lambda_adv = 1 pushes P* down on the expert-quality part of
+  /// D^ as well and measurably ruins the weights (README, "ADE strength").
+  double adversarial_weight = 0.01;
+  int ade_samples = 10;  ///< importance samples L inside ADE
 
   // weights
   int reference_weight_samples = 1;  ///< L of the reference modes (recomputed every batch)
   int stable_weight_samples = 64;    ///< L of the stable modes (computed once)
-  double weight_lambda = 1.0;        ///< lambda of the reference modes
-  double weight_clip = 10.0;         ///< upper bound of the stable weights
-  double weight_temperature = 1.0;   ///< T of kStableExponential
+  /// K actions drawn from P^(.|s) per sample give each state a baseline log Z(s) =
+  /// log mean_k exp(d(s, a_k) / T) that the stable weights are measured against, so that states
+  /// outside the demonstrations' support (where P* is low for every action) are not dropped as a
+  /// whole. 0 (the default) turns it off: on the synthetic problem it cost accuracy (0.0130 vs
+  /// 0.0111 MSE, 3 seeds) and on the pendulum it did not rescue stable_clipped.
+  int weight_baseline_actions = 0;
+  double weight_lambda = 1.0;       ///< lambda of the reference modes
+  double weight_clip = 10.0;        ///< upper bound of the stable weights
+  double weight_temperature = 1.0;  ///< T of kStableExponential
+  /// Added to every stable weight before the mean normalisation: a floor that keeps samples the
+  /// density ratio rejects in the regression at a small share (states only D^ visits keep data).
+  double weight_floor = 0.0;
 
   // policy
   std::vector<int> policy_hidden = {256, 256};
