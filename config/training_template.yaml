@@ -8,9 +8,9 @@
 
 # default   - the product's defaults (the values below): stable clipped weights, 256x256
 #             networks, 3000 VAE steps, 5000 policy steps; minutes on a laptop CPU
-# reference - the paper's hyperparameters: weight_mode reference_batch_mean, vae_hidden
-#             750,750, vae_batch_size 64, vae_steps 100000, policy_batch_size 64, policy_steps
-#             500000, policy_learning_rate 1e-4, reference_weight_samples 1 (hours)
+# reference - the paper's hyperparameters: weight_mode reference_batch_mean, adversarial_weight
+#             1, vae_hidden 750,750, vae_batch_size 64, vae_steps 100000, policy_batch_size 64,
+#             policy_steps 500000, policy_learning_rate 1e-4, reference_weight_samples 1 (hours)
 # quick     - small and fast for smoke tests: vae_hidden 64,64, vae_steps 600, policy_hidden
 #             64,64, policy_steps 1500, batch sizes 128, stable_weight_samples 16, threads 1
 preset: default
@@ -47,12 +47,19 @@ preset: default
 # vae_log_std_max: 15
 
 # --- adversarial density estimation (expert VAE) ----------------------------------------------
-# adversarial_weight: 1   # lambda_adv; 0 disables ADE (what adr_no_ade does)
+# adversarial_weight: 0.01  # lambda_adv; 0 disables ADE (what adr_no_ade does). The paper (and
+                          # the reference preset) use 1; 1 also pushes P* down on the
+                          # expert-quality part of D^ and ruins the weights (README, "ADE
+                          # strength")
 # ade_samples: 10         # importance samples L inside the ADE term
 
 # --- weights ----------------------------------------------------------------------------------
 # reference_weight_samples: 1   # importance samples of the reference modes (every batch)
 # stable_weight_samples: 64     # importance samples of the stable modes (computed once)
+# weight_baseline_actions: 0   # K actions drawn from P^(.|s) give each state a baseline the
+                          # stable weights are measured against (0 = off)
+# weight_floor: 0         # added to every stable weight before the mean normalisation, so that
+                          # samples the density ratio rejects keep a small share
 # weight_lambda: 1        # lambda of the reference modes
 # weight_clip: 10         # upper bound of the stable weights
 # weight_temperature: 1   # T of stable_exponential

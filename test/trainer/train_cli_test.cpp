@@ -113,8 +113,8 @@ TEST_F(TrainCli, TrainsAModelThatBeatsRandom) {
   ASSERT_TRUE(random) << error;
   const double random_return = sim::evaluate(*env.env, *random, 5, 5000).mean_return;
   const double policy_return = evaluate_model(model, 5);
-  // (measured: ADR quick seed 1 about -128, random about -158, the expert about -18)
-  EXPECT_GT(policy_return, random_return + 0.1 * std::abs(random_return))
+  // (measured: ADR quick seed 1 about -80, random about -158, the expert about -18)
+  EXPECT_GT(policy_return, random_return + 0.25 * std::abs(random_return))
       << "policy " << policy_return << " random " << random_return;
 }
 
