@@ -10,7 +10,10 @@ adr_setup_main() {
   repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
   ws="${ADR_WS:-$repo/.ws}"
 
-  "$repo/scripts/install_deps.sh" "$@" || return 1
+  # ADR_SKIP_BUILD=1: only source an existing workspace (used by tests that run the scripts)
+  if [[ "${ADR_SKIP_BUILD:-0}" != 1 ]]; then
+    "$repo/scripts/install_deps.sh" "$@" || return 1
+  fi
 
   # Debian's python must win over pyenv's (ros1_on_debian.md, trap 1).
   export PATH="/usr/sbin:/usr/bin:/sbin:/bin:$PATH"
@@ -18,7 +21,7 @@ adr_setup_main() {
   if [[ ! -e "$ws/src/adr_imitation" ]]; then
     ln -s "$repo" "$ws/src/adr_imitation"
   fi
-  (
+  [[ "${ADR_SKIP_BUILD:-0}" == 1 && -f "$ws/devel/setup.bash" ]] || (
     set -e
     cd "$ws"
     # one build at a time per workspace

@@ -1,0 +1,42 @@
+<!-- Closed-loop evaluation through ROS: the simulator in lockstep with sim time, the policy
+     server serving a model, and the evaluator, which collects `episodes` episode results,
+     prints the score table, writes `output` (CSV) and ends the launch. Episode i uses seed
+     seed + i, exactly like `adr_evaluate -\-seed`, so the two scores agree. Example:
+       roslaunch adr_imitation evaluate.launch model:=/data/pendulum.adr task:=pendulum -->
+<launch>
+  <arg name="model"/>
+  <arg name="task" default="pendulum"/>
+  <arg name="episodes" default="10"/>
+  <arg name="seed" default="900000"/>
+  <arg name="output" default=""/>
+  <arg name="label" default="policy"/>
+  <!-- tf and markers for rviz cost throughput; turn them on to watch (tf_every:=1) -->
+  <arg name="tf_every" default="0"/>
+  <arg name="markers_every" default="0"/>
+  <arg name="rviz" default="false"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log">
+    <rosparam command="load" file="$(find adr_imitation)/config/sim_node.yaml"/>
+    <param name="task" value="$(arg task)"/>
+    <param name="mode" value="lockstep"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="max_episodes" value="$(arg episodes)"/>
+    <param name="behaviour_label" value="$(arg label)"/>
+    <param name="tf_every" value="$(arg tf_every)"/>
+    <param name="markers_every" value="$(arg markers_every)"/>
+  </node>
+  <node pkg="adr_imitation" type="policy_server_node" name="adr_policy_server" output="log">
+    <param name="model_path" value="$(arg model)"/>
+    <!-- one answer per observation: the Action message (the simulator matches its stamp) -->
+    <param name="publish_command" value="false"/>
+  </node>
+  <node pkg="adr_imitation" type="evaluator_node" name="adr_evaluator" output="screen"
+        required="true">
+    <param name="episodes" value="$(arg episodes)"/>
+    <param name="output" value="$(arg output)"/>
+    <param name="label" value="$(arg label)"/>
+  </node>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find adr_imitation)/config/sim.rviz"/>
+</launch>

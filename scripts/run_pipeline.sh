@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The whole product on one task, the way a robotics engineer uses it:
+#   1. collect  demonstration and suboptimal rosbags from the simulator with scripted behaviours
+#   2. train    ADR and the baselines from the bags (adr_train, no roscore), several seeds
+#   3. evaluate every model in closed loop THROUGH ROS: sim_node (lockstep, sim time) +
+#               policy_server_node + evaluator_node (launch/evaluate.launch), on a private master
+#   4. report   the score table (Markdown + CSV) and PNG plots (gnuplot), and check that one model's
+#               ROS-loop score equals its in-process score on the same seeds
+# Settings (environment variables, defaults in brackets):
+#   ADR_TASK [pendulum]  ADR_DEMOS [5]  ADR_SUBOPTIMAL [40]  ADR_SUBOPTIMAL_BEHAVIOUR [mixture]
+#   ADR_SEEDS [3]  ADR_EPISODES [10]  ADR_PRESET [default]
+#   ADR_ALGORITHMS ["adr:stable_clipped adr:stable_exponential adr_no_ade:stable_clipped bc_demo bc_all bc_top"]
+#   ADR_OUTPUT [<repo>/output/<task>]
+set -eo pipefail
+repo="$(cd "$(dirname "$0")/.." && pwd)"
+source "$repo/scripts/setup.sh"
+set -u
+
+task="${ADR_TASK:-pendulum}"
+demos="${ADR_DEMOS:-5}"
+suboptimal="${ADR_SUBOPTIMAL:-40}"
+suboptimal_behaviour="${ADR_SUBOPTIMAL_BEHAVIOUR:-mixture}"
+seeds="${ADR_SEEDS:-3}"
+episodes="${ADR_EPISODES:-10}"
+preset="${ADR_PRESET:-default}"
+algorithms="${ADR_ALGORITHMS:-adr:stable_clipped adr:stable_exponential adr_no_ade:stable_clipped bc_demo bc_all bc_top}"
+out="${ADR_OUTPUT:-$repo/output/$task}"
+bin="$ADR_WS/devel/lib/adr_imitation"
+eval_seed=900000
+mkdir -p "$out/bags" "$out/models" "$out/eval"
+log() { printf '\n== %s\n' "$*"; }
+
+log "1/4 collect: $demos noisy-expert demonstrations, $suboptimal $suboptimal_behaviour episodes ($task)"
+"$bin/collect" --task "$task" --behaviour noisy_expert --episodes "$demos" --seed 1 \
+  --output "$out/bags/demo.bag" | tail -n 2
+"$bin/collect" --task "$task" --behaviour "$suboptimal_behaviour" --episodes "$suboptimal" \
+  --seed 50001 --output "$out/bags/suboptimal.bag" | tail -n 2
+
+log "2/4 train: $(echo "$algorithms" | wc -w) algorithms x $seeds seeds, preset $preset"
+for algorithm in $algorithms; do
+  name="${algorithm/:/_}"
+  mode_args=()
+  [[ "$algorithm" == *:* ]] && mode_args=(--weight-mode "${algorithm#*:}")
+  for ((seed = 0; seed < seeds; ++seed)); do
+    start=$(date +%s%N)
+    "$bin/adr_train" --demo-bags "$out/bags/demo.bag" --suboptimal-bags "$out/bags/suboptimal.bag" \
+      --preset "$preset" --algorithm "${algorithm%%:*}" "${mode_args[@]}" --seed "$seed" \
+      --output "$out/models/${name}_seed$seed.adr" --progress none --quiet > "$out/models/${name}_seed$seed.log"
+    awk -v a="$algorithm" -v s="$seed" -v t0="$start" -v t1="$(date +%s%N)" \
+      'BEGIN { printf "  %-28s seed %d  trained in %5.1f s\n", a, s, (t1 - t0) / 1e9 }'
+  done
+done
+
+log "3/4 evaluate through ROS: $episodes episodes per model (seeds $eval_seed...)"
+port=$((20000 + RANDOM % 20000))
+export ROS_MASTER_URI="http://localhost:$port"
+roscore -p "$port" > "$out/eval/roscore.log" 2>&1 &
+roscore_pid=$!
+trap 'kill $roscore_pid 2>/dev/null || true; wait $roscore_pid 2>/dev/null || true' EXIT
+for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
+for model in "$out"/models/*.adr; do
+  name="$(basename "$model" .adr)"
+  roslaunch --wait adr_imitation evaluate.launch model:="$model" task:="$task" \
+    episodes:="$episodes" seed:="$eval_seed" label:="$name" output:="$out/eval/$name.csv" \
+    > "$out/eval/$name.log" 2>&1 || { tail -n 30 "$out/eval/$name.log" >&2; exit 1; }
+  awk -F, 'NR > 1 { s += $6; n++ } END { printf "  %-36s score %7.1f (%d episodes)\n", name, s / n, n }' \
+    name="$name" "$out/eval/$name.csv"
+done
+
+log "4/4 report"
+first_model="$(ls "$out"/models/*.adr | head -n 1)"
+ros_score=$(awk -F, 'NR > 1 { s += $6; n++ } END { printf "%.6f", s / n }' "$out/eval/$(basename "$first_model" .adr).csv")
+inprocess_score=$("$bin/adr_evaluate" --task "$task" --episodes "$episodes" --seed "$eval_seed" "$first_model" \
+  | awk '/normalised score/ { print $4 }')
+echo "  ROS loop vs in-process, $(basename "$first_model"): $ros_score vs $inprocess_score"
+if ! awk -v a="$ros_score" -v b="$inprocess_score" 'BEGIN { d = a - b; exit !(d < 0.5 && d > -0.5) }'; then
+  echo "pipeline: the ROS-loop score and the in-process score of the same model disagree" >&2
+  exit 1
+fi
+"$repo/scripts/report_scores.sh" "$out" "$task" "$demos" "$suboptimal" "$suboptimal_behaviour" "$episodes"
