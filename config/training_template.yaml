@@ -23,11 +23,12 @@ preset: default
                           # bc_all      - behaviour cloning on demonstrations and suboptimal data
                           # bc_top      - behaviour cloning on the top `top_fraction` of episodes
                           #               by return (needs rewards: see the data spec's reward)
-# weight_mode: stable_clipped   # how density ratios become regression weights (adr variants):
+# weight_mode: stable_exponential   # how density ratios become regression weights (adr variants):
                           # stable_clipped       w = clip(log P* - log P^, 0, weight_clip),
                           #                      computed once, normalised to mean 1
                           # stable_exponential   w = exp((log P* - log P^) / weight_temperature),
-                          #                      self-normalised, clipped at weight_clip
+                          #                      self-normalised, clipped at weight_clip (the
+                          #                      default: best ADR mode of the benchmark table)
                           # reference_batch_mean loss = weight_lambda * mean(log P^ - log P*) * MSE
                           #                      per batch (the paper's form (a))
                           # reference_per_sample loss = sum weight_lambda * w_i |pi(s_i) - a_i|^2

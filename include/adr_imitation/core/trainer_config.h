@@ -30,7 +30,10 @@ using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
 struct TrainerConfig {
   Algorithm algorithm = Algorithm::kAdr;
-  WeightMode weight_mode = WeightMode::kStableClipped;
+  /// The default was chosen from the benchmark table (README, "Choosing the default weight
+  /// mode"): stable_exponential scored higher than stable_clipped in 17 of 18 task/regime/LfD
+  /// cells and tied it on the synthetic problem.
+  WeightMode weight_mode = WeightMode::kStableExponential;
   std::uint64_t seed = 0;
   int threads = 2;  ///< Eigen/OpenMP threads of the batched products
 
