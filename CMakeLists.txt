@@ -40,6 +40,7 @@ include(cmake/core.cmake)
 include(cmake/sim.cmake)
 # Layers 3 and 4: ROS adapters, nodes and command-line tools.
 include(cmake/ros.cmake)
+include(cmake/serve.cmake)
 
 if(CATKIN_ENABLE_TESTING)
   # Formatting is part of the test suite: a file that clang-format would change fails CI.

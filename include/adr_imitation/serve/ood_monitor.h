@@ -1,0 +1,50 @@
+// Out-of-distribution monitor: log P*(pi(s)|s) under the model's expert VAE, evaluated with
+// preallocated buffers and a fixed noise draw (deterministic, allocation-free), and a state
+// support score from the training data's observation range.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "adr_imitation/core/model.h"
+#include "adr_imitation/core/vae.h"
+
+namespace adr_imitation::serve {
+
+/// Metric names of the calibration quantiles the trainer stores in the model.
+inline constexpr const char* kDemoQuantile1 = "expert_log_density/demo_q1";
+inline constexpr const char* kDemoQuantile5 = "expert_log_density/demo_q5";
+inline constexpr const char* kDemoQuantile50 = "expert_log_density/demo_q50";
+
+/// Default threshold from the model's stored quantiles of log P*(a|s) on its demonstrations:
+/// q1 - margin * (q50 - q1). False (and `threshold` untouched) when the model has none.
+bool calibrated_threshold(const core::Model& model, double margin, double* threshold);
+
+class OodMonitor {
+ public:
+  /// `model` must have density models (has_density_models) and be consistent. `samples`
+  /// importance samples (>= 1) with noise drawn once from `seed`.
+  OodMonitor(const core::Model& model, int samples, std::uint64_t seed);
+
+  int samples() const { return samples_; }
+
+  /// log P*(action|observation) in raw units (both normalised as in training). No heap
+  /// allocation after the first call (the first call sizes the VAE's caches).
+  double log_density(const double* observation, const double* action) noexcept;
+
+  /// 0 when every value lies within the training data's observation range; otherwise the
+  /// largest distance outside it in units of the normaliser's scale (standard deviations).
+  double state_support(const double* observation) const noexcept;
+
+ private:
+  core::ConditionalVae<float> vae_;
+  int samples_;
+  Eigen::VectorXd state_mean_, state_inverse_scale_, action_center_, action_inverse_scale_;
+  Eigen::VectorXd observation_min_, observation_max_;
+  Eigen::MatrixXf state_, action_, noise_;
+  Eigen::VectorXf log_density_;
+};
+
+}  // namespace adr_imitation::serve

@@ -1,0 +1,386 @@
+// The ROS-free control path: guards (non-finite / wrong length / stale / clamp / rate limit /
+// safe action modes), OOD monitor and calibration, loading failures, and the hot-swap slot.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <thread>
+
+#include "adr_imitation/core/model_file.h"
+#include "adr_imitation/serve/serving_core.h"
+#include "test_models.h"
+
+namespace adr_imitation::serve {
+namespace {
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+
+// one model for the whole file (training is the slow part)
+const core::Model& tiny_model() {
+  static const core::Model model = serve_test::train_tiny_model();
+  return model;
+}
+
+std::unique_ptr<ServedPolicy> make_policy(const SafetyConfig& config,
+                                          const core::Model& model = tiny_model()) {
+  LoadResult result = make_served_policy(model, "tiny", 0, config, {});
+  EXPECT_TRUE(result.ok) << result.message;
+  return std::move(result.policy);
+}
+
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "/serve_core_" + name;
+}
+
+Eigen::VectorXd expected_action(const core::Model& model, const Eigen::VectorXd& observation) {
+  const core::PolicyRuntime runtime(model);
+  Eigen::VectorXd action(runtime.action_dim());
+  runtime.act(observation, action);
+  return action;
+}
+
+TEST(ServingCore, NothingIsPublishedWithoutAPolicy) {
+  ServingCore core(SafetyConfig{});
+  const double obs[4] = {0, 0, 0, 0};
+  EXPECT_FALSE(core.on_observation(obs, 4, 0.0).publish);
+  EXPECT_FALSE(core.on_tick(0.1).publish);
+  EXPECT_FALSE(core.on_watchdog(10.0).publish);
+}
+
+TEST(ServingCore, ActsLikeThePolicyRuntimeWithinLimits) {
+  SafetyConfig config;
+  config.clamp = false;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  const Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+  const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
+  ASSERT_TRUE(result.publish);
+  EXPECT_TRUE(result.swapped);
+  EXPECT_EQ(result.event, GuardEvent::kNone);
+  const Eigen::VectorXd expected = expected_action(tiny_model(), obs);
+  for (int i = 0; i < expected.size(); ++i)
+    EXPECT_DOUBLE_EQ(result.action[i], expected(i));
+  EXPECT_EQ(core.counters().count(GuardEvent::kNone), 1u);
+}
+
+TEST(ServingCore, NonFiniteAndWrongLengthObservationsGiveTheSafeAction) {
+  for (SafeActionMode mode :
+       {SafeActionMode::kHoldLast, SafeActionMode::kZero, SafeActionMode::kFixed}) {
+    SafetyConfig config;
+    config.clamp = false;
+    config.safe_action = mode;
+    config.fixed_action = {0.25, -0.5};
+    ServingCore core(config);
+    core.slot().publish(make_policy(config));
+    Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+    const Eigen::VectorXd good = expected_action(tiny_model(), obs);
+    ASSERT_TRUE(core.on_observation(obs.data(), obs.size(), 0.0).publish);
+    obs(1) = kNan;
+    const StepResult& nan_result = core.on_observation(obs.data(), obs.size(), 0.01);
+    ASSERT_TRUE(nan_result.publish);
+    EXPECT_EQ(nan_result.event, GuardEvent::kNonFiniteObservation);
+    Eigen::VectorXd expected = good;
+    if (mode == SafeActionMode::kZero)
+      expected.setZero();
+    if (mode == SafeActionMode::kFixed)
+      expected << 0.25, -0.5;
+    for (int i = 0; i < 2; ++i)
+      EXPECT_DOUBLE_EQ(nan_result.action[i], expected(i)) << safe_action_mode_name(mode);
+    obs(1) = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(core.on_observation(obs.data(), obs.size(), 0.02).event,
+              GuardEvent::kNonFiniteObservation);
+    const StepResult& short_result = core.on_observation(obs.data(), obs.size() - 1, 0.03);
+    EXPECT_EQ(short_result.event, GuardEvent::kWrongLength);
+    for (int i = 0; i < 2; ++i)
+      EXPECT_DOUBLE_EQ(short_result.action[i], expected(i));
+    EXPECT_EQ(core.counters().rejected[int(GuardEvent::kNonFiniteObservation)], 2u);
+    EXPECT_EQ(core.counters().rejected[int(GuardEvent::kWrongLength)], 1u);
+    EXPECT_EQ(core.counters().count(GuardEvent::kWrongLength), 1u);
+  }
+}
+
+TEST(ServingCore, StaleInputGivesTheSafeActionUntilFreshInputReturns) {
+  SafetyConfig config;
+  config.stale_timeout = 0.1;
+  config.safe_action = SafeActionMode::kZero;
+  config.clamp = false;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  const Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+  EXPECT_FALSE(core.on_watchdog(5.0).publish);  // no input yet: nothing to answer
+  core.on_observation(obs.data(), obs.size(), 10.0);
+  EXPECT_FALSE(core.on_watchdog(10.05).publish);
+  const StepResult& stale = core.on_watchdog(10.2);
+  ASSERT_TRUE(stale.publish);
+  EXPECT_EQ(stale.event, GuardEvent::kStale);
+  EXPECT_EQ(stale.action[0], 0.0);
+  core.on_watchdog(10.3);
+  EXPECT_EQ(core.counters().stale_periods, 1u);
+  EXPECT_EQ(core.counters().count(GuardEvent::kStale), 2u);
+  EXPECT_EQ(core.on_observation(obs.data(), obs.size(), 10.4).event, GuardEvent::kNone);
+  EXPECT_FALSE(core.on_watchdog(10.45).publish);
+}
+
+TEST(ServingCore, RateModeActsOnTheNewestObservation) {
+  SafetyConfig config;
+  config.stale_timeout = 0.1;
+  config.clamp = false;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  EXPECT_FALSE(core.on_tick(0.0).publish);
+  Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+  EXPECT_EQ(core.store_observation(obs.data(), obs.size(), 1.0), GuardEvent::kNone);
+  const Eigen::VectorXd expected = expected_action(tiny_model(), obs);
+  for (double t : {1.01, 1.02}) {
+    const StepResult& tick = core.on_tick(t);
+    ASSERT_TRUE(tick.publish);
+    EXPECT_EQ(tick.event, GuardEvent::kNone);
+    EXPECT_DOUBLE_EQ(tick.action[1], expected(1));
+  }
+  obs(0) = kNan;
+  EXPECT_EQ(core.store_observation(obs.data(), obs.size(), 1.03),
+            GuardEvent::kNonFiniteObservation);
+  EXPECT_EQ(core.on_tick(1.04).event, GuardEvent::kNonFiniteObservation);
+  EXPECT_EQ(core.on_tick(1.5).event, GuardEvent::kStale);
+}
+
+TEST(ServingCore, ClampsToModelLimitsOrOverrides) {
+  SafetyConfig config;
+  config.clamp = true;
+  {
+    ServingCore core(config);
+    core.slot().publish(make_policy(config));
+    const Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+    const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GE(result.action[i], tiny_model().dataset_summary.action_min(i));
+      EXPECT_LE(result.action[i], tiny_model().dataset_summary.action_max(i));
+    }
+  }
+  config.action_min = {-0.01};
+  config.action_max = {0.01};
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+  for (int k = 0; k < 20; ++k) {
+    obs(0) = k * 0.3 - 3.0;
+    const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GE(result.action[i], -0.01);
+      EXPECT_LE(result.action[i], 0.01);
+    }
+  }
+  EXPECT_GT(core.counters().clamped, 0u);
+}
+
+TEST(ServingCore, RateLimitBoundsTheChangePerStep) {
+  SafetyConfig config;
+  config.clamp = false;
+  config.max_change = {0.001};
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+  Eigen::VectorXd previous(2);
+  core.on_observation(obs.data(), obs.size(), 0.0);
+  previous = core.last_action();
+  for (int k = 0; k < 20; ++k) {
+    obs = tiny_model().normalizer.state_mean +
+          tiny_model().normalizer.state_scale * ((k % 2) ? 2.0 : -2.0);
+    const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
+    for (int i = 0; i < 2; ++i)
+      EXPECT_LE(std::abs(result.action[i] - previous(i)), 0.001 + 1e-12);
+    previous = core.last_action();
+  }
+  EXPECT_GT(core.counters().rate_limited, 0u);
+}
+
+TEST(ServingCore, LimitOverridesOfTheWrongLengthAreRejectedAtLoad) {
+  SafetyConfig config;
+  config.action_min = {0, 0, 0};
+  const LoadResult result = make_served_policy(tiny_model(), "tiny", 0, config, {});
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.message.find("action_min has 3 values"), std::string::npos) << result.message;
+  config = SafetyConfig{};
+  config.safe_action = SafeActionMode::kFixed;
+  config.fixed_action = {1.0};
+  EXPECT_FALSE(make_served_policy(tiny_model(), "tiny", 0, config, {}).ok);
+}
+
+TEST(OodMonitor, CalibratedThresholdSeparatesFarStates) {
+  const core::Model& model = tiny_model();
+  double threshold = 0.0;
+  ASSERT_TRUE(calibrated_threshold(model, 1.0, &threshold));
+  EXPECT_LT(threshold, model.metric(kDemoQuantile1, 0.0));
+  SafetyConfig config;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  ASSERT_NE(core.slot().published(), 0u);
+  // training-like states: in distribution
+  const core::SyntheticProblem problem = [] {
+    core::SyntheticProblemConfig c;
+    c.state_dim = 4;
+    c.action_dim = 2;
+    c.test_states = 10;
+    c.suboptimal_episodes = 20;
+    c.demonstration_episodes = 4;
+    c.seed = 1;
+    return core::make_synthetic_problem(c);
+  }();
+  // the demonstrations' states (where P* was fitted): at most a few percent flagged
+  int ood_near = 0, near = 0;
+  for (std::int64_t i : problem.dataset.indices_of(core::Source::kDemonstration)) {
+    const Eigen::VectorXd obs = problem.dataset.observations.col(i);
+    const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
+    ASSERT_TRUE(result.ood_evaluated);
+    ood_near += result.out_of_distribution;
+    ++near;
+  }
+  EXPECT_LE(ood_near, near / 20) << ood_near << " of " << near;
+  // far states: out of distribution, low support
+  const Eigen::VectorXd far = model.normalizer.state_mean + 50.0 * model.normalizer.state_scale;
+  const StepResult& result = core.on_observation(far.data(), far.size(), 0.0);
+  EXPECT_TRUE(result.out_of_distribution) << result.ood_log_density << " vs " << threshold;
+  EXPECT_GT(result.state_support, 10.0);
+  // deterministic: fixed noise
+  const double first = result.ood_log_density;
+  EXPECT_EQ(core.on_observation(far.data(), far.size(), 0.0).ood_log_density, first);
+}
+
+TEST(OodMonitor, SafeActionWhileOutOfDistributionWhenConfigured) {
+  SafetyConfig config;
+  config.ood_safe_action = true;
+  config.safe_action = SafeActionMode::kFixed;
+  config.fixed_action = {0.0, 0.0};
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  const core::Model& model = tiny_model();
+  const Eigen::VectorXd far = model.normalizer.state_mean - 50.0 * model.normalizer.state_scale;
+  const StepResult& result = core.on_observation(far.data(), far.size(), 0.0);
+  EXPECT_EQ(result.event, GuardEvent::kOutOfDistribution);
+  EXPECT_EQ(result.action[0], 0.0);
+  EXPECT_EQ(core.counters().count(GuardEvent::kOutOfDistribution), 1u);
+}
+
+TEST(OodMonitor, ModelsWithoutDensityModelsHaveNoMonitor) {
+  const core::Model bc = serve_test::train_tiny_model(4, 2, 3, false);
+  SafetyConfig config;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config, bc));
+  const Eigen::VectorXd obs = bc.normalizer.state_mean;
+  const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
+  EXPECT_TRUE(result.publish);
+  EXPECT_FALSE(result.ood_evaluated);
+  EXPECT_EQ(core.policy()->ood, nullptr);
+}
+
+TEST(LoadServedPolicy, BadFilesAndOtherDimensionsAreRejectedWithAMessage) {
+  const std::string good = temp_path("good.adrmodel");
+  ASSERT_TRUE(core::save_model(good, tiny_model()).ok);
+  LoadResult result = load_served_policy(good, SafetyConfig{}, {4, 2, {}});
+  ASSERT_TRUE(result.ok) << result.message;
+  EXPECT_NE(result.policy->checksum, 0u);
+  EXPECT_NE(result.message.find("4 -> 2"), std::string::npos) << result.message;
+
+  result = load_served_policy(temp_path("missing"), SafetyConfig{}, {});
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.message.find("cannot open"), std::string::npos);
+
+  // truncated copy
+  std::string bytes = core::serialize_model(tiny_model());
+  const std::string truncated = temp_path("truncated.adrmodel");
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  result = load_served_policy(truncated, SafetyConfig{}, {});
+  EXPECT_FALSE(result.ok);
+  EXPECT_FALSE(result.message.empty());
+
+  // other dimensions
+  result = load_served_policy(good, SafetyConfig{}, {5, 2, {}});
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.message.find("dimensions"), std::string::npos) << result.message;
+
+  // data spec check
+  LoadExpectation expectation;
+  expectation.check_data_spec = [](const core::Model&) { return std::string("topic differs"); };
+  result = load_served_policy(good, SafetyConfig{}, expectation);
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.message.find("topic differs"), std::string::npos);
+}
+
+TEST(PolicySlot, SwapKeepsGuardStateAndFreesOldPoliciesOffTheControlPath) {
+  SafetyConfig config;
+  config.clamp = false;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  const Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+  core.on_observation(obs.data(), obs.size(), 0.0);
+  const ServedPolicy* first = core.policy();
+  const core::Model other = serve_test::train_tiny_model(4, 2, 7);
+  // two publications before the control path looks: the second wins
+  core.slot().publish(make_policy(config));
+  core.slot().publish(make_policy(config, other));
+  const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
+  EXPECT_TRUE(result.swapped);
+  EXPECT_NE(core.policy(), first);
+  const Eigen::VectorXd expected = expected_action(other, obs);
+  EXPECT_DOUBLE_EQ(result.action[0], expected(0));
+  EXPECT_EQ(core.counters().policy_swaps, 2u);
+}
+
+TEST(PolicySlot, ConcurrentPublishWhileActing) {
+  SafetyConfig config;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  std::vector<std::unique_ptr<ServedPolicy>> ready;
+  for (int i = 0; i < 20; ++i)
+    ready.push_back(make_policy(config));
+  std::thread loader([&] {
+    for (auto& policy : ready) {
+      core.slot().publish(std::move(policy));
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  });
+  const Eigen::VectorXd obs = tiny_model().normalizer.state_mean;
+  int published = 0;
+  for (int i = 0; i < 20000; ++i)
+    published += core.on_observation(obs.data(), obs.size(), 0.0).publish;
+  loader.join();
+  EXPECT_EQ(published, 20000);
+  EXPECT_GE(core.counters().policy_swaps, 2u);
+}
+
+TEST(Statistics, PercentilesOfTheWindow) {
+  LatencyStatistics stats(100);
+  for (int i = 1; i <= 200; ++i)
+    stats.record(i * 1e-6);
+  const LatencySummary summary = stats.summary();
+  EXPECT_EQ(summary.count, 200u);
+  EXPECT_NEAR(summary.p50, 150e-6, 1.5e-6);
+  EXPECT_NEAR(summary.p99, 199e-6, 1.5e-6);
+  EXPECT_DOUBLE_EQ(summary.max, 200e-6);
+  RateMeter meter;
+  meter.rate(0.0);
+  for (int i = 0; i < 50; ++i)
+    meter.tick();
+  EXPECT_DOUBLE_EQ(meter.rate(0.5), 100.0);
+}
+
+TEST(SafetyConfig, ChecksNameTheParameter) {
+  SafetyConfig config;
+  config.safe_action = SafeActionMode::kFixed;
+  EXPECT_NE(config.check().find("safe_action_values"), std::string::npos);
+  config = SafetyConfig{};
+  config.max_change = {-1.0};
+  EXPECT_NE(config.check().find("max_action_change"), std::string::npos);
+  config = SafetyConfig{};
+  config.ood_samples = 0;
+  EXPECT_NE(config.check().find("ood_samples"), std::string::npos);
+  EXPECT_TRUE(SafetyConfig{}.check().empty());
+  SafeActionMode mode;
+  EXPECT_TRUE(parse_safe_action_mode("hold_last", &mode));
+  EXPECT_FALSE(parse_safe_action_mode("brake", &mode));
+}
+
+}  // namespace
+}  // namespace adr_imitation::serve
