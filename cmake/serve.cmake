@@ -18,3 +18,26 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(serve_allocation_test test/serve/test_serve_allocation.cpp)
   target_link_libraries(serve_allocation_test adr_serve GTest::gtest_main)
 endif()
+
+# --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
+add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp)
+target_include_directories(adr_serve_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(adr_serve_ros adr_serve ${catkin_LIBRARIES})
+add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+add_executable(policy_server_node src/nodes/policy_server_node.cpp)
+target_link_libraries(policy_server_node adr_serve_ros)
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # one rostest per behaviour: each .test launches the node with its parameters and runs one
+  # case of serve_rostest (--gtest_filter)
+  add_rostest_gtest(serve_rostest test/serve/serve_nan.test test/serve/serve_rostest.cpp)
+  target_link_libraries(serve_rostest adr_core ${catkin_LIBRARIES} GTest::gtest Threads::Threads)
+  target_include_directories(serve_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(serve_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  foreach(name wrong_length stale clamp rate_limit ood reload_good reload_truncated
+          reload_dimensions reload_streaming fixed_rate)
+    add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_rostest)
+  endforeach()
+endif()

@@ -79,6 +79,8 @@ const StepResult& ServingCore::on_observation(const double* values, std::size_t 
 }
 
 const StepResult& ServingCore::on_invalid_observation(GuardEvent reason, double now) noexcept {
+  if (reason != GuardEvent::kNonFiniteObservation)
+    reason = GuardEvent::kWrongLength;
   begin_step();
   ++counters_.observations;
   if (policy_ == nullptr)
@@ -111,6 +113,19 @@ GuardEvent ServingCore::store_observation(const double* values, std::size_t size
   have_valid_ = true;
   was_stale_ = false;
   return GuardEvent::kNone;
+}
+
+void ServingCore::reject_observation(GuardEvent reason) noexcept {
+  if (reason != GuardEvent::kNonFiniteObservation)
+    reason = GuardEvent::kWrongLength;
+  adopt_pending();
+  ++counters_.observations;
+  if (policy_ == nullptr)
+    return;
+  have_observation_ = true;
+  ++counters_.rejected[static_cast<int>(reason)];
+  newest_valid_ = false;
+  newest_reason_ = reason;
 }
 
 const StepResult& ServingCore::on_tick(double now) noexcept {

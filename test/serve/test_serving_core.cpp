@@ -95,9 +95,16 @@ TEST(ServingCore, NonFiniteAndWrongLengthObservationsGiveTheSafeAction) {
     EXPECT_EQ(short_result.event, GuardEvent::kWrongLength);
     for (int i = 0; i < 2; ++i)
       EXPECT_DOUBLE_EQ(short_result.action[i], expected(i));
+    Eigen::VectorXd longer(6);
+    longer << obs, 1.0, 2.0;
+    longer(1) = 0.0;
+    EXPECT_EQ(core.on_observation(longer.data(), longer.size(), 0.03).event,
+              GuardEvent::kWrongLength);
+    EXPECT_EQ(core.on_observation(nullptr, 0, 0.03).event, GuardEvent::kWrongLength);
+    EXPECT_EQ(core.counters().rejected[int(GuardEvent::kWrongLength)], 3u);
     EXPECT_EQ(core.counters().rejected[int(GuardEvent::kNonFiniteObservation)], 2u);
-    EXPECT_EQ(core.counters().rejected[int(GuardEvent::kWrongLength)], 1u);
-    EXPECT_EQ(core.counters().count(GuardEvent::kWrongLength), 1u);
+    EXPECT_EQ(core.counters().count(GuardEvent::kWrongLength), 3u);
+    EXPECT_EQ(core.counters().count(GuardEvent::kNone), 1u);
   }
 }
 

@@ -66,6 +66,9 @@ class ServingCore {
   /// Mode "fixed rate": stores a valid observation (or marks the input invalid) without acting.
   /// Returns the guard event of the check (kNone when stored).
   GuardEvent store_observation(const double* values, std::size_t size, double now) noexcept;
+  /// Mode "fixed rate": an observation the source could not compose; the next ticks publish the
+  /// safe action until a valid one is stored.
+  void reject_observation(GuardEvent reason) noexcept;
   /// Mode "fixed rate": acts on the newest stored observation, or returns the safe action when
   /// the input is invalid or stale. Nothing is published before the first observation.
   const StepResult& on_tick(double now) noexcept;

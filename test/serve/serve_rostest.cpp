@@ -1,0 +1,492 @@
+// rostests of the policy server node, one behaviour per .test file (test/serve/*.test select
+// their case with --gtest_filter): NaN and wrong-length observations, stale input, clamp, rate
+// limit, OOD trigger, reload of a good / truncated / other-dimension model, reload while
+// observations stream at 500 Hz, the fixed-rate mode, and the trainer's new-model topic. The
+// test trains its tiny models in-process and loads them through ~load_policy.
+#include <adr_imitation/Action.h>
+#include <adr_imitation/LoadPolicy.h>
+#include <adr_imitation/Observation.h>
+#include <adr_imitation/OodScore.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_msgs/String.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "adr_imitation/core/policy_runtime.h"
+#include "test_models.h"
+
+namespace adr_imitation {
+namespace {
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+const char* kLoadService = "/policy_server/load_policy";
+
+bool wait_for(const std::function<bool()>& done, double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::WallTime::now() < end) {
+    if (done())
+      return true;
+    ros::WallDuration(0.002).sleep();
+  }
+  return done();
+}
+
+std::string temp_dir() {
+  static const std::string dir = [] {
+    char pattern[] = "/tmp/serve_rostest_XXXXXX";
+    return std::string(mkdtemp(pattern));
+  }();
+  return dir;
+}
+
+// models shared by the cases of one process
+struct Models {
+  core::Model a, b, other_dims;
+  std::string a_path, b_path, other_path, truncated_path;
+};
+const Models& models() {
+  static const Models m = [] {
+    Models out;
+    out.a = serve_test::train_tiny_model(4, 2, 1);
+    out.b = serve_test::train_tiny_model(4, 2, 2);
+    out.other_dims = serve_test::train_tiny_model(5, 2, 3, false);
+    out.a_path = temp_dir() + "/a.adrmodel";
+    out.b_path = temp_dir() + "/b.adrmodel";
+    out.other_path = temp_dir() + "/other.adrmodel";
+    out.truncated_path = temp_dir() + "/truncated.adrmodel";
+    EXPECT_TRUE(core::save_model(out.a_path, out.a).ok);
+    EXPECT_TRUE(core::save_model(out.b_path, out.b).ok);
+    EXPECT_TRUE(core::save_model(out.other_path, out.other_dims).ok);
+    const std::string bytes = core::serialize_model(out.b);
+    std::ofstream(out.truncated_path, std::ios::binary) << bytes.substr(0, bytes.size() - 100);
+    return out;
+  }();
+  return m;
+}
+
+Eigen::VectorXd infer(const core::Model& model, const Eigen::VectorXd& observation) {
+  const core::PolicyRuntime runtime(model);
+  Eigen::VectorXd action(runtime.action_dim());
+  runtime.act(observation, action);
+  return action;
+}
+
+// The other side of the server: publishes observations, records actions, OOD scores and
+// diagnostics.
+class Client {
+ public:
+  Client() {
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    observation_pub_ = node_.advertise<adr_imitation::Observation>("adr/observation", 1000);
+    action_sub_ = node_.subscribe("adr/action", 1000, &Client::on_action, this, hints);
+    command_sub_ = node_.subscribe("adr/command", 1000, &Client::on_command, this, hints);
+    ood_sub_ = node_.subscribe("/policy_server/ood", 1000, &Client::on_ood, this, hints);
+    diagnostics_sub_ = node_.subscribe("/diagnostics", 10, &Client::on_diagnostics, this);
+    model_pub_ = node_.advertise<std_msgs::String>("/adr_trainer/model_updates", 1, true);
+    spinner_.start();
+    EXPECT_TRUE(ros::service::waitForService(kLoadService, ros::Duration(20.0)));
+    EXPECT_TRUE(wait_for(
+        [&] {
+          return observation_pub_.getNumSubscribers() > 0 && action_sub_.getNumPublishers() > 0;
+        },
+        20.0));
+  }
+
+  adr_imitation::LoadPolicy::Response load(const std::string& path) {
+    adr_imitation::LoadPolicy srv;
+    srv.request.path = path;
+    EXPECT_TRUE(ros::service::call(kLoadService, srv));
+    return srv.response;
+  }
+
+  ros::Time next_stamp() { return ros::Time(100.0 + 0.001 * static_cast<double>(++stamps_)); }
+
+  void send(const Eigen::VectorXd& observation, const ros::Time& stamp) {
+    adr_imitation::Observation msg;
+    msg.header.stamp = stamp;
+    msg.data.assign(observation.data(), observation.data() + observation.size());
+    observation_pub_.publish(msg);
+  }
+
+  // sends and waits for the Action answering it
+  std::vector<double> ask(const Eigen::VectorXd& observation, double timeout = 5.0) {
+    const ros::Time stamp = next_stamp();
+    send(observation, stamp);
+    std::vector<double> answer;
+    EXPECT_TRUE(wait_for([&] { return answer_of(stamp, &answer); }, timeout))
+        << "no answer to the observation stamped " << stamp;
+    return answer;
+  }
+
+  bool answer_of(const ros::Time& stamp, std::vector<double>* out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = answers_.find(stamp);
+    if (it == answers_.end())
+      return false;
+    *out = it->second;
+    return true;
+  }
+
+  std::size_t action_count() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return actions_.size();
+  }
+  std::vector<adr_imitation::Action> actions() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return actions_;
+  }
+  std::size_t command_count() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return commands_;
+  }
+  std::vector<adr_imitation::OodScore> ood() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return ood_;
+  }
+  void clear() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    actions_.clear();
+    ood_.clear();
+  }
+  // a key of the server's diagnostics ("" until seen)
+  std::string diagnostic(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = diagnostics_.find(key);
+    return it == diagnostics_.end() ? std::string() : it->second;
+  }
+  void wait_for_diagnostic(const std::string& key, const std::string& value) {
+    EXPECT_TRUE(wait_for([&] { return diagnostic(key) == value; }, 5.0))
+        << key << " = '" << diagnostic(key) << "', expected '" << value << "' (observations "
+        << diagnostic("observations") << ", policy actions " << diagnostic("policy actions") << ")";
+  }
+  void announce(const std::string& path) {
+    std_msgs::String msg;
+    msg.data = path;
+    model_pub_.publish(msg);
+  }
+
+ private:
+  void on_action(const adr_imitation::Action::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    actions_.push_back(*msg);
+    answers_[msg->observation_stamp] = msg->data;
+  }
+  void on_command(const std_msgs::Float64MultiArray::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++commands_;
+  }
+  void on_ood(const adr_imitation::OodScore::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ood_.push_back(*msg);
+  }
+  void on_diagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& status : msg->status) {
+      if (status.name.find("policy server") == std::string::npos)
+        continue;
+      diagnostics_["level"] = std::to_string(static_cast<int>(status.level));
+      diagnostics_["message"] = status.message;
+      for (const auto& kv : status.values)
+        diagnostics_[kv.key] = kv.value;
+    }
+  }
+
+  ros::NodeHandle node_;
+  ros::AsyncSpinner spinner_{2};
+  ros::Publisher observation_pub_, model_pub_;
+  ros::Subscriber action_sub_, command_sub_, ood_sub_, diagnostics_sub_;
+  std::mutex mutex_;
+  std::vector<adr_imitation::Action> actions_;
+  std::map<ros::Time, std::vector<double>> answers_;
+  std::vector<adr_imitation::OodScore> ood_;
+  std::map<std::string, std::string> diagnostics_;
+  std::size_t commands_ = 0;
+  long stamps_ = 0;
+};
+
+Eigen::VectorXd typical_state(const core::Model& model, double offset = 0.0) {
+  return model.normalizer.state_mean + offset * model.normalizer.state_scale;
+}
+
+void expect_near(const std::vector<double>& actual, const Eigen::VectorXd& expected,
+                 double tolerance = 1e-12) {
+  ASSERT_EQ(actual.size(), static_cast<std::size_t>(expected.size()));
+  for (int i = 0; i < expected.size(); ++i)
+    EXPECT_NEAR(actual[i], expected(i), tolerance) << "value " << i;
+}
+
+// launch: safe_action zero, clamp off
+TEST(Serve, NanObservationGetsTheSafeAction) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const Eigen::VectorXd good = typical_state(models().a, 0.3);
+  expect_near(client.ask(good), infer(models().a, good));
+  Eigen::VectorXd bad = good;
+  bad(2) = kNan;
+  expect_near(client.ask(bad), Eigen::VectorXd::Zero(2));
+  bad(2) = std::numeric_limits<double>::infinity();
+  expect_near(client.ask(bad), Eigen::VectorXd::Zero(2));
+  // serving goes on
+  expect_near(client.ask(good), infer(models().a, good));
+  client.wait_for_diagnostic("rejected observations: non_finite", "2");
+  client.wait_for_diagnostic("safe actions: non_finite_observation", "2");
+}
+
+// launch: safe_action fixed [0.1, -0.2], clamp off
+TEST(Serve, WrongLengthObservationGetsTheSafeAction) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const Eigen::VectorXd good = typical_state(models().a, -0.2);
+  expect_near(client.ask(good), infer(models().a, good));
+  expect_near(client.ask(good.head(3)), Eigen::Vector2d(0.1, -0.2));
+  Eigen::VectorXd longer(6);
+  longer << good, 1.0, 2.0;
+  expect_near(client.ask(longer), Eigen::Vector2d(0.1, -0.2));
+  expect_near(client.ask(Eigen::VectorXd(0)), Eigen::Vector2d(0.1, -0.2));
+  expect_near(client.ask(good), infer(models().a, good));
+  client.wait_for_diagnostic("rejected observations: wrong_length", "3");
+}
+
+// launch: stale_timeout 0.2, watchdog_rate 50, safe_action zero, clamp off
+TEST(Serve, StaleInputPublishesTheSafeActionUntilFreshInput) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const Eigen::VectorXd good = typical_state(models().a, 0.5);
+  const Eigen::VectorXd expected = infer(models().a, good);
+  ASSERT_GT(expected.cwiseAbs().maxCoeff(), 1e-6);
+  const std::vector<double> first = client.ask(good);
+  client.clear();
+  // nothing new for 0.6 s: safe (zero) actions from ~0.2 s on, at the watchdog rate
+  ros::WallDuration(0.6).sleep();
+  const std::vector<adr_imitation::Action> stale = client.actions();
+  ASSERT_GE(stale.size(), 10u);
+  ASSERT_LE(stale.size(), 30u);
+  for (const auto& action : stale) {
+    EXPECT_EQ(action.data, std::vector<double>({0.0, 0.0}));
+  }
+  client.wait_for_diagnostic("input stale", "True");
+  // fresh input: the policy again, and the watchdog stops
+  expect_near(client.ask(good), expected);
+  ros::WallDuration(0.1).sleep();
+  client.clear();
+  const std::vector<double> again = client.ask(good);
+  expect_near(again, expected);
+  ros::WallDuration(0.1).sleep();
+  EXPECT_EQ(client.actions().size(), 1u);
+  client.wait_for_diagnostic("stale periods", "1");
+}
+
+// launch: action_min -0.05, action_max [0.05, 0.02]
+TEST(Serve, ActionsAreClampedToTheLimits) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  int clamped = 0;
+  for (int k = 0; k < 40; ++k) {
+    const Eigen::VectorXd state = typical_state(models().a, -2.0 + 0.1 * k);
+    const Eigen::VectorXd raw = infer(models().a, state);
+    const std::vector<double> action = client.ask(state);
+    ASSERT_EQ(action.size(), 2u);
+    const double high[2] = {0.05, 0.02};
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GE(action[i], -0.05);
+      EXPECT_LE(action[i], high[i]);
+      EXPECT_DOUBLE_EQ(action[i], std::min(std::max(raw(i), -0.05), high[i]));
+      clamped += action[i] != raw(i);
+    }
+  }
+  EXPECT_GT(clamped, 0);
+}
+
+// launch: max_action_change 0.01, clamp off
+TEST(Serve, RateLimitBoundsTheChangePerAction) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  std::vector<double> previous = client.ask(typical_state(models().a));
+  int limited = 0;
+  for (int k = 0; k < 30; ++k) {
+    const Eigen::VectorXd state = typical_state(models().a, (k % 2) ? 2.5 : -2.5);
+    const Eigen::VectorXd raw = infer(models().a, state);
+    const std::vector<double> action = client.ask(state);
+    ASSERT_EQ(action.size(), 2u);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_LE(std::abs(action[i] - previous[i]), 0.01 + 1e-12);
+      limited += std::abs(action[i] - raw(i)) > 1e-12;
+    }
+    previous = action;
+  }
+  EXPECT_GT(limited, 0);
+}
+
+// launch: ood_safe_action true, safe_action fixed [0, 0], clamp off
+TEST(Serve, OodMonitorTriggersOnFarStates) {
+  Client client;
+  const auto response = client.load(models().a_path);
+  ASSERT_TRUE(response.success);
+  EXPECT_NE(response.message.find("calibrated"), std::string::npos) << response.message;
+  // a state the training data covered: scored, not flagged, the policy's action
+  const Eigen::VectorXd near = typical_state(models().a);
+  expect_near(client.ask(near), infer(models().a, near));
+  // far states: flagged, the safe action
+  for (double offset : {30.0, -30.0}) {
+    const Eigen::VectorXd far = typical_state(models().a, offset);
+    expect_near(client.ask(far), Eigen::VectorXd::Zero(2));
+  }
+  ASSERT_TRUE(wait_for([&] { return client.ood().size() >= 3; }, 2.0));
+  const auto scores = client.ood();
+  EXPECT_FALSE(scores[0].out_of_distribution)
+      << scores[0].log_density << " " << scores[0].threshold;
+  EXPECT_EQ(scores[0].state_support, 0.0);
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_TRUE(scores[i].out_of_distribution);
+    EXPECT_LT(scores[i].log_density, scores[i].threshold);
+    EXPECT_GT(scores[i].state_support, 10.0);
+  }
+  client.wait_for_diagnostic("safe actions: out_of_distribution", "2");
+  client.wait_for_diagnostic("ood out of distribution", "True");
+  // back in distribution
+  expect_near(client.ask(near), infer(models().a, near));
+}
+
+// launch: clamp off
+TEST(Serve, ReloadOfAGoodModelSwitchesPolicies) {
+  Client client;
+  const Eigen::VectorXd state = typical_state(models().a, 0.4);
+  ASSERT_TRUE(client.load(models().a_path).success);
+  expect_near(client.ask(state), infer(models().a, state));
+  const auto response = client.load(models().b_path);
+  EXPECT_TRUE(response.success) << response.message;
+  EXPECT_NE(response.summary.find("b.adrmodel"), std::string::npos) << response.summary;
+  expect_near(client.ask(state), infer(models().b, state));
+  client.wait_for_diagnostic("policy swaps", "2");
+  EXPECT_NE(client.diagnostic("model path").find("b.adrmodel"), std::string::npos);
+}
+
+// launch: clamp off
+TEST(Serve, ReloadOfATruncatedFileKeepsServing) {
+  Client client;
+  const Eigen::VectorXd state = typical_state(models().a, 0.4);
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const auto response = client.load(models().truncated_path);
+  EXPECT_FALSE(response.success);
+  EXPECT_NE(response.message.find("truncated.adrmodel"), std::string::npos) << response.message;
+  EXPECT_NE(response.message.find("keeps serving"), std::string::npos) << response.message;
+  EXPECT_NE(response.summary.find("a.adrmodel"), std::string::npos) << response.summary;
+  expect_near(client.ask(state), infer(models().a, state));
+  const auto missing = client.load(temp_dir() + "/nothing_here.adrmodel");
+  EXPECT_FALSE(missing.success);
+  EXPECT_NE(missing.message.find("cannot open"), std::string::npos) << missing.message;
+  expect_near(client.ask(state), infer(models().a, state));
+  client.wait_for_diagnostic("loads failed", "2");
+}
+
+// launch: clamp off
+TEST(Serve, ReloadOfAModelWithOtherDimensionsKeepsServing) {
+  Client client;
+  const Eigen::VectorXd state = typical_state(models().a, 0.4);
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const auto response = client.load(models().other_path);
+  EXPECT_FALSE(response.success);
+  EXPECT_NE(response.message.find("dimensions"), std::string::npos) << response.message;
+  expect_near(client.ask(state), infer(models().a, state));
+}
+
+// launch: clamp off, queue_size 100
+TEST(Serve, ReloadWhileObservationsStreamAt500HzMissesNoResponse) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const int count = 1000;  // 2 s at 500 Hz
+  std::vector<ros::Time> stamps(count);
+  std::vector<Eigen::VectorXd> states(count);
+  std::atomic<bool> done{false};
+  std::atomic<int> reloads{0};
+  // reloads from another thread: the service (b, a, b) and the trainer's topic (a)
+  std::thread reloader([&] {
+    const std::string paths[] = {models().b_path, models().a_path, models().b_path};
+    for (const auto& path : paths) {
+      ros::WallDuration(0.4).sleep();
+      if (client.load(path).success)
+        ++reloads;
+    }
+    ros::WallDuration(0.3).sleep();
+    client.announce(models().a_path);
+  });
+  ros::WallTime next = ros::WallTime::now();
+  for (int k = 0; k < count; ++k) {
+    states[k] = typical_state(models().a, std::sin(0.01 * k));
+    stamps[k] = client.next_stamp();
+    client.send(states[k], stamps[k]);
+    next += ros::WallDuration(0.002);
+    const ros::WallDuration left = next - ros::WallTime::now();
+    if (left > ros::WallDuration(0))
+      left.sleep();
+  }
+  reloader.join();
+  done = true;
+  EXPECT_EQ(reloads.load(), 3);
+  int from_a = 0, from_b = 0;
+  for (int k = 0; k < count; ++k) {
+    std::vector<double> answer;
+    ASSERT_TRUE(wait_for([&] { return client.answer_of(stamps[k], &answer); }, 2.0))
+        << "observation " << k << " was not answered";
+    const Eigen::VectorXd a = infer(models().a, states[k]);
+    const Eigen::VectorXd b = infer(models().b, states[k]);
+    const Eigen::Map<const Eigen::VectorXd> got(answer.data(), 2);
+    const bool is_a = (got - a).cwiseAbs().maxCoeff() < 1e-12;
+    const bool is_b = (got - b).cwiseAbs().maxCoeff() < 1e-12;
+    EXPECT_TRUE(is_a || is_b) << "observation " << k << " answered by neither model";
+    from_a += is_a;
+    from_b += is_b;
+  }
+  EXPECT_GT(from_a, 100);
+  EXPECT_GT(from_b, 100);
+  EXPECT_EQ(client.action_count(), static_cast<std::size_t>(count));
+  // the topic-announced model is the one serving at the end
+  client.wait_for_diagnostic("loads ok", "5");
+  const Eigen::VectorXd state = typical_state(models().a, 0.4);
+  expect_near(client.ask(state), infer(models().a, state));
+}
+
+// launch: mode fixed_rate, rate 200, stale_timeout 0.2, safe_action zero, clamp off
+TEST(Serve, FixedRateModeActsOnTheNewestObservation) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const Eigen::VectorXd state = typical_state(models().a, 0.7);
+  const ros::Time stamp = client.next_stamp();
+  client.send(state, stamp);
+  std::vector<double> answer;
+  ASSERT_TRUE(wait_for([&] { return client.answer_of(stamp, &answer); }, 2.0));
+  expect_near(answer, infer(models().a, state));
+  client.clear();
+  ros::WallDuration(0.1).sleep();  // within the stale timeout: the same observation, 200 Hz
+  auto actions = client.actions();
+  EXPECT_GE(actions.size(), 12u);
+  EXPECT_LE(actions.size(), 30u);
+  for (const auto& action : actions) {
+    EXPECT_EQ(action.observation_stamp, stamp);
+    expect_near(action.data, infer(models().a, state));
+  }
+  ros::WallDuration(0.3).sleep();  // stale now: zeros
+  actions = client.actions();
+  EXPECT_EQ(actions.back().data, std::vector<double>({0.0, 0.0}));
+  EXPECT_GT(client.command_count(), 20u);  // Float64MultiArray published alongside
+}
+
+}  // namespace
+}  // namespace adr_imitation
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "serve_rostest");
+  ros::NodeHandle node;
+  return RUN_ALL_TESTS();
+}
