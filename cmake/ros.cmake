@@ -1,1 +1,63 @@
-# ROS adapters, nodes and tools.
+# ROS adapters, nodes and tools of the offline trainer (issue 4).
+
+# --- Layer 3: bag ingestion, data spec, observation composer, the training job ---
+# (the composer is shared with the policy server: link adr_ingest to reuse it)
+add_library(adr_ingest
+  src/ingest/data_spec.cpp
+  src/ingest/observation_composer.cpp
+  src/ingest/bag_check.cpp
+  src/ingest/bag_ingest.cpp
+  src/ingest/training_job.cpp)
+target_include_directories(adr_ingest PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(adr_ingest PUBLIC adr_core yaml-cpp ${catkin_LIBRARIES})
+target_compile_options(adr_ingest PRIVATE -O2)
+add_dependencies(adr_ingest ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# the training CLI (no roscore): bags -> model file
+add_executable(adr_train src/tools/train.cpp)
+target_link_libraries(adr_train adr_ingest)
+add_dependencies(adr_train ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  # ingestion: collected bags, hand-written bags, every fault, corrupted bags, the composer
+  catkin_add_gtest(ingest_test test/ingest/ingest_test.cpp)
+  target_link_libraries(ingest_test adr_ingest GTest::gtest_main)
+  target_compile_definitions(ingest_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>"
+                             SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(ingest_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # adr_train end to end: model produced, loads, beats random; failures leave the model intact
+  catkin_add_gtest(train_cli_test test/trainer/train_cli_test.cpp)
+  target_link_libraries(train_cli_test adr_ingest adr_sim GTest::gtest_main)
+  target_compile_definitions(train_cli_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>"
+                             TRAIN_BIN="$<TARGET_FILE:adr_train>" SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(train_cli_test collect adr_train ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+# --- the trainer node: ~retrain, ~cancel, ~progress, ~model_updates ---
+add_library(adr_trainer_ros src/ros/trainer_node.cpp)
+target_include_directories(adr_trainer_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(adr_trainer_ros adr_ingest ${catkin_LIBRARIES} Threads::Threads)
+add_dependencies(adr_trainer_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+add_executable(trainer_node src/nodes/trainer_node.cpp)
+target_link_libraries(trainer_node adr_trainer_ros)
+add_dependencies(trainer_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # the node through ROS: retrain + progress + model_updates, busy, cancel, bad requests
+  add_rostest_gtest(trainer_node_rostest test/trainer/trainer_node.test
+                    test/trainer/trainer_node_rostest.cpp)
+  target_link_libraries(trainer_node_rostest adr_core ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(trainer_node_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(trainer_node_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
+  add_dependencies(trainer_node_rostest trainer_node collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+# benchmark: ingestion throughput on >= 1M messages, peak memory and phase times of training
+add_executable(adr_ingest_benchmark bench/ingest_benchmark.cpp)
+target_link_libraries(adr_ingest_benchmark adr_ingest)
+add_dependencies(adr_ingest_benchmark ${${PROJECT_NAME}_EXPORTED_TARGETS})
