@@ -22,7 +22,7 @@ endif()
 # --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
 add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp)
 target_include_directories(adr_serve_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(adr_serve_ros adr_serve ${catkin_LIBRARIES})
+target_link_libraries(adr_serve_ros adr_serve adr_ingest ${catkin_LIBRARIES})
 add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 add_executable(policy_server_node src/nodes/policy_server_node.cpp)
@@ -37,7 +37,7 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(serve_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
   add_dependencies(serve_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   foreach(name wrong_length stale clamp rate_limit ood reload_good reload_truncated
-          reload_dimensions reload_streaming fixed_rate)
+          reload_dimensions reload_streaming fixed_rate data_spec)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_rostest)
   endforeach()
 endif()

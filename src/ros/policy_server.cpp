@@ -3,8 +3,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <sstream>
+
+#include "adr_imitation/core/model_file.h"
 
 namespace adr_imitation::ros_serve {
 
@@ -63,6 +66,14 @@ std::string read_params(const ros::NodeHandle& p, PolicyServerParams* params) {
   if (out.mode == ServeMode::kFixedRate && !(out.rate > 0.0 && std::isfinite(out.rate)))
     return "~rate must be > 0 Hz in fixed_rate mode";
   p.param("watchdog_rate", out.watchdog_rate, out.watchdog_rate);
+  p.param<std::string>("observation_input", out.observation_input, out.observation_input);
+  if (out.observation_input != "auto" && out.observation_input != "observation_message" &&
+      out.observation_input != "data_spec") {
+    return "~observation_input must be 'auto', 'observation_message' or 'data_spec', got '" +
+           out.observation_input + "'";
+  }
+  p.param<std::string>("data_spec_file", out.data_spec_file, out.data_spec_file);
+  p.param<std::string>("trigger_topic", out.trigger_topic, out.trigger_topic);
   p.param<std::string>("observation_topic", out.observation_topic, out.observation_topic);
   p.param<std::string>("action_topic", out.action_topic, out.action_topic);
   p.param<std::string>("command_topic", out.command_topic, out.command_topic);
@@ -106,6 +117,16 @@ std::string read_params(const ros::NodeHandle& p, PolicyServerParams* params) {
 
 namespace {
 
+bool read_text(const std::string& path, std::string* text) {
+  std::ifstream file(path);
+  if (!file)
+    return false;
+  std::ostringstream buffer;
+  buffer << file.rdbuf();
+  *text = buffer.str();
+  return true;
+}
+
 PolicyServerParams params_or_error(const ros::NodeHandle& private_node, std::string* error) {
   PolicyServerParams params;
   *error = read_params(private_node, &params);
@@ -124,8 +145,39 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
       updater_(node, private_node) {
   if (!error_.empty())
     return;
-  if (!input_)
-    input_ = make_observation_message_input(params_.observation_topic, params_.queue_size);
+  if (!input_) {
+    // the data spec: from ~data_spec_file, else from the start-up model
+    std::string spec_text;
+    if (!params_.data_spec_file.empty()) {
+      if (!read_text(params_.data_spec_file, &spec_text)) {
+        error_ = "~data_spec_file: cannot read '" + params_.data_spec_file + "'";
+        return;
+      }
+    } else if (params_.observation_input != "observation_message" && !params_.model_path.empty()) {
+      core::Model model;
+      const core::FileStatus status = core::load_model(params_.model_path, &model);
+      if (!status.ok) {
+        error_ = "cannot load ~model_path: " + status.message;
+        return;
+      }
+      spec_text = model.data_spec;
+    }
+    const bool use_spec = params_.observation_input == "data_spec" ||
+                          (params_.observation_input == "auto" && !spec_text.empty());
+    if (use_spec) {
+      if (spec_text.empty()) {
+        error_ =
+            "~observation_input data_spec needs ~data_spec_file or a ~model_path whose model "
+            "carries a data spec";
+        return;
+      }
+      input_ = make_data_spec_input(spec_text, params_.trigger_topic, params_.queue_size, &error_);
+      if (!input_)
+        return;
+    } else {
+      input_ = make_observation_message_input(params_.observation_topic, params_.queue_size);
+    }
+  }
 
   // control side: publishers first, so that the first answer is never lost
   if (params_.publish_action)
@@ -357,6 +409,12 @@ void PolicyServerNode::report(const serve::StepResult& result, const ros::Time& 
           "publishing the safe action (%s) until fresh input returns (%lu so far)",
           params_.safety.stale_timeout, safe, count);
       break;
+    case serve::GuardEvent::kIncompleteObservation:
+      ROS_WARN(
+          "adr policy server: could not compose the observation stamped %.4f (a data-spec "
+          "source has no message within max_slop); published the safe action (%s) (%lu so far)",
+          stamp.toSec(), safe, count);
+      break;
     case serve::GuardEvent::kNonFiniteAction:
       ROS_WARN("adr policy server: the policy produced NaN/Inf; published the safe action (%s)",
                safe);
@@ -431,6 +489,8 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
              counters.rejected[static_cast<int>(serve::GuardEvent::kNonFiniteObservation)]);
   status.add("rejected observations: wrong_length",
              counters.rejected[static_cast<int>(serve::GuardEvent::kWrongLength)]);
+  status.add("rejected observations: incomplete",
+             counters.rejected[static_cast<int>(serve::GuardEvent::kIncompleteObservation)]);
   status.add("clamped actions", counters.clamped);
   status.add("rate limited actions", counters.rate_limited);
   status.add("stale periods", counters.stale_periods);

@@ -3,9 +3,22 @@
 #include <adr_imitation/Observation.h>
 #include <ros/ros.h>
 
+#include <vector>
+
+#include "adr_imitation/ingest/data_spec.h"
+#include "adr_imitation/ingest/observation_composer.h"
+
 namespace adr_imitation::ros_serve {
 
 namespace {
+
+// the observation part of a spec in normal form: sources and max_slop
+std::string observation_part(const ingest::DataSpec& spec) {
+  ingest::DataSpec part;
+  part.observation = spec.observation;
+  part.max_slop = spec.max_slop;
+  return ingest::to_yaml(part);
+}
 
 // adr_imitation/Observation: the message is the vector
 class ObservationMessageInput : public ObservationInput {
@@ -20,7 +33,25 @@ class ObservationMessageInput : public ObservationInput {
         hints);
   }
 
-  std::string check_model(const core::Model&) const override { return {}; }
+  std::string check_model(const core::Model& model) const override {
+    if (model.data_spec.empty())
+      return {};
+    const ingest::DataSpecResult parsed = ingest::parse_data_spec(model.data_spec);
+    if (!parsed.ok)
+      return "the model's data spec does not parse: " + parsed.error;
+    const auto& sources = parsed.spec.observation;
+    if (sources.size() != 1 || sources[0].type != ingest::MessageType::kObservation ||
+        !sources[0].indices.empty()) {
+      return "the model composes its observation from " + std::to_string(sources.size()) +
+             " source(s) (first: " +
+             (sources.empty() ? std::string("none")
+                              : std::string(ingest::message_type_name(sources[0].type)) + " on " +
+                                    sources[0].topic) +
+             "), this server reads whole adr_imitation/Observation messages; start it with "
+             "~observation_input data_spec";
+    }
+    return {};
+  }
 
   std::string describe() const override {
     return std::string("adr_imitation/Observation on ") +
@@ -42,11 +73,174 @@ class ObservationMessageInput : public ObservationInput {
   ros::Subscriber subscriber_;
 };
 
+// the data spec's sources through the ingestion composer
+class DataSpecInput : public ObservationInput {
+ public:
+  DataSpecInput(const ingest::DataSpec& spec, int trigger_source, int queue_size)
+      : spec_(spec),
+        composer_(spec),
+        trigger_source_(trigger_source),
+        queue_size_(static_cast<std::uint32_t>(queue_size)),
+        normal_form_(observation_part(spec)) {}
+
+  void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler) override {
+    handler_ = std::move(handler);
+    std::vector<std::string> topics;
+    for (int i = 0; i < composer_.num_sources(); ++i) {
+      const ingest::ObservationSource& source = composer_.source(i);
+      bool seen = false;
+      for (const auto& topic : topics)
+        seen |= topic == source.topic;
+      if (seen)
+        continue;
+      topics.push_back(source.topic);
+      switch (source.type) {
+        case ingest::MessageType::kJointState:
+          subscribe<sensor_msgs::JointState>(node, hints, source.topic);
+          break;
+        case ingest::MessageType::kObservation:
+          subscribe<adr_imitation::Observation>(node, hints, source.topic);
+          break;
+        case ingest::MessageType::kFloat64MultiArray:
+          subscribe<std_msgs::Float64MultiArray>(node, hints, source.topic);
+          break;
+        case ingest::MessageType::kPoseStamped:
+          subscribe<geometry_msgs::PoseStamped>(node, hints, source.topic);
+          break;
+        case ingest::MessageType::kPointStamped:
+          subscribe<geometry_msgs::PointStamped>(node, hints, source.topic);
+          break;
+        case ingest::MessageType::kTwistStamped:
+          subscribe<geometry_msgs::TwistStamped>(node, hints, source.topic);
+          break;
+        case ingest::MessageType::kAction:
+          break;  // not an observation type (parse_data_spec rejects it)
+      }
+    }
+  }
+
+  std::string check_model(const core::Model& model) const override {
+    if (model.data_spec.empty())
+      return "the model has no data spec; this server composes " + describe();
+    const ingest::DataSpecResult parsed = ingest::parse_data_spec(model.data_spec);
+    if (!parsed.ok)
+      return "the model's data spec does not parse: " + parsed.error;
+    if (observation_part(parsed.spec) != normal_form_) {
+      return "the model's observation sources differ from the server's subscriptions (model:\n" +
+             observation_part(parsed.spec) + "server:\n" + normal_form_ + ")";
+    }
+    return {};
+  }
+
+  std::string describe() const override {
+    std::string text = "data spec composer over";
+    for (int i = 0; i < composer_.num_sources(); ++i) {
+      text += std::string(i ? ", " : " ") + ingest::message_type_name(composer_.source(i).type) +
+              " on " + composer_.source(i).topic;
+    }
+    return text + " (triggered by " + composer_.source(trigger_source_).topic + ")";
+  }
+
+ private:
+  template <typename Message>
+  void subscribe(ros::NodeHandle& node, const ros::TransportHints& hints,
+                 const std::string& topic) {
+    const std::vector<int> sources = composer_.sources_of_topic(topic);
+    bool triggers = false;
+    for (int s : sources)
+      triggers |= s == trigger_source_;
+    boost::function<void(const boost::shared_ptr<const Message>&)> callback =
+        [this, sources, triggers](const boost::shared_ptr<const Message>& msg) {
+          on_message(*msg, sources, triggers);
+        };
+    subscribers_.push_back(
+        node.subscribe<Message>(topic, queue_size_, callback, ros::VoidConstPtr(), hints));
+  }
+
+  template <typename Message>
+  void on_message(const Message& msg, const std::vector<int>& sources, bool triggers) {
+    const ros::Time receive = ros::Time::now();
+    for (int s : sources)
+      composer_.update(s, msg, receive);
+    if (!triggers)
+      return;
+    const std_msgs::Header* header = nullptr;
+    if constexpr (ros::message_traits::HasHeader<Message>::value)
+      header = &msg.header;
+    const double time = composer_.message_time(trigger_source_, header, receive);
+    ObservationSample sample;
+    sample.stamp = header != nullptr ? header->stamp : receive;
+    if (!composer_.dimensions_known()) {
+      sample.failure = serve::GuardEvent::kIncompleteObservation;
+      handler_(sample);
+      return;
+    }
+    const std::size_t dim = static_cast<std::size_t>(composer_.dimension());
+    if (buffer_.size() != dim)
+      buffer_.resize(dim);  // once, when the dimensions become known
+    switch (composer_.compose(time, buffer_.data())) {
+      case ingest::PairStatus::kOk:
+        sample.values = buffer_.data();
+        sample.size = dim;
+        break;
+      case ingest::PairStatus::kNonFinite:
+        sample.failure = serve::GuardEvent::kNonFiniteObservation;
+        break;
+      case ingest::PairStatus::kWrongDimension:
+        sample.failure = serve::GuardEvent::kWrongLength;
+        break;
+      default:
+        sample.failure = serve::GuardEvent::kIncompleteObservation;
+        break;
+    }
+    handler_(sample);
+  }
+
+  ingest::DataSpec spec_;
+  ingest::ObservationComposer composer_;
+  int trigger_source_;
+  std::uint32_t queue_size_;
+  std::string normal_form_;
+  Handler handler_;
+  std::vector<ros::Subscriber> subscribers_;
+  std::vector<double> buffer_;
+};
+
 }  // namespace
 
 std::unique_ptr<ObservationInput> make_observation_message_input(const std::string& topic,
                                                                  int queue_size) {
   return std::make_unique<ObservationMessageInput>(topic, queue_size);
+}
+
+std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_spec_yaml,
+                                                       const std::string& trigger_topic,
+                                                       int queue_size, std::string* error) {
+  const ingest::DataSpecResult parsed = ingest::parse_data_spec(data_spec_yaml);
+  if (!parsed.ok) {
+    *error = "data spec: " + parsed.error;
+    return nullptr;
+  }
+  if (parsed.spec.observation.empty()) {
+    *error = "data spec: no observation sources";
+    return nullptr;
+  }
+  int trigger = 0;
+  if (!trigger_topic.empty()) {
+    trigger = -1;
+    for (std::size_t i = 0; i < parsed.spec.observation.size(); ++i) {
+      if (parsed.spec.observation[i].topic == trigger_topic) {
+        trigger = static_cast<int>(i);
+        break;
+      }
+    }
+    if (trigger < 0) {
+      *error =
+          "~trigger_topic '" + trigger_topic + "' is not an observation source of the data spec";
+      return nullptr;
+    }
+  }
+  return std::make_unique<DataSpecInput>(parsed.spec, trigger, queue_size);
 }
 
 }  // namespace adr_imitation::ros_serve

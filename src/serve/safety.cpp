@@ -42,6 +42,8 @@ const char* guard_event_name(GuardEvent event) {
       return "non_finite_action";
     case GuardEvent::kOutOfDistribution:
       return "out_of_distribution";
+    case GuardEvent::kIncompleteObservation:
+      return "incomplete_observation";
     case GuardEvent::kCount:
       break;
   }

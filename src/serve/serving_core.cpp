@@ -79,7 +79,7 @@ const StepResult& ServingCore::on_observation(const double* values, std::size_t 
 }
 
 const StepResult& ServingCore::on_invalid_observation(GuardEvent reason, double now) noexcept {
-  if (reason != GuardEvent::kNonFiniteObservation)
+  if (reason != GuardEvent::kNonFiniteObservation && reason != GuardEvent::kIncompleteObservation)
     reason = GuardEvent::kWrongLength;
   begin_step();
   ++counters_.observations;
@@ -116,7 +116,7 @@ GuardEvent ServingCore::store_observation(const double* values, std::size_t size
 }
 
 void ServingCore::reject_observation(GuardEvent reason) noexcept {
-  if (reason != GuardEvent::kNonFiniteObservation)
+  if (reason != GuardEvent::kNonFiniteObservation && reason != GuardEvent::kIncompleteObservation)
     reason = GuardEvent::kWrongLength;
   adopt_pending();
   ++counters_.observations;

@@ -10,6 +10,7 @@
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
 
@@ -19,6 +20,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -85,7 +87,7 @@ Eigen::VectorXd infer(const core::Model& model, const Eigen::VectorXd& observati
 // diagnostics.
 class Client {
  public:
-  Client() {
+  explicit Client(bool observation_topic = true) {
     const auto hints = ros::TransportHints().tcpNoDelay();
     observation_pub_ = node_.advertise<adr_imitation::Observation>("adr/observation", 1000);
     action_sub_ = node_.subscribe("adr/action", 1000, &Client::on_action, this, hints);
@@ -97,7 +99,8 @@ class Client {
     EXPECT_TRUE(ros::service::waitForService(kLoadService, ros::Duration(20.0)));
     EXPECT_TRUE(wait_for(
         [&] {
-          return observation_pub_.getNumSubscribers() > 0 && action_sub_.getNumPublishers() > 0;
+          return (!observation_topic || observation_pub_.getNumSubscribers() > 0) &&
+                 action_sub_.getNumPublishers() > 0;
         },
         20.0));
   }
@@ -479,6 +482,91 @@ TEST(Serve, FixedRateModeActsOnTheNewestObservation) {
   actions = client.actions();
   EXPECT_EQ(actions.back().data, std::vector<double>({0.0, 0.0}));
   EXPECT_GT(client.command_count(), 20u);  // Float64MultiArray published alongside
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream file(path);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+// launch: observation_input data_spec from test/serve/serve_data_spec.yaml, safe_action zero,
+// clamp off, stale_timeout 0
+TEST(Serve, DataSpecComposerBuildsTheObservationFromItsTopics) {
+  std::string spec_path;
+  ASSERT_TRUE(ros::param::get("~data_spec", spec_path));
+  const std::string spec = read_text(spec_path);
+  ASSERT_FALSE(spec.empty());
+  core::Model model = serve_test::train_tiny_model(5, 2, 4, false);
+  model.data_spec = spec;
+  const std::string path = temp_dir() + "/spec.adrmodel";
+  ASSERT_TRUE(core::save_model(path, model).ok);
+  core::Model other_spec = model;
+  other_spec.data_spec = spec;
+  other_spec.data_spec.replace(other_spec.data_spec.find("/serve_test/extra"), 17, "/elsewhere");
+  const std::string other_path = temp_dir() + "/other_spec.adrmodel";
+  ASSERT_TRUE(core::save_model(other_path, other_spec).ok);
+  core::Model no_spec = model;
+  no_spec.data_spec.clear();
+  const std::string no_spec_path = temp_dir() + "/no_spec.adrmodel";
+  ASSERT_TRUE(core::save_model(no_spec_path, no_spec).ok);
+
+  Client client(false);
+  ros::NodeHandle node;
+  ros::Publisher joints_pub =
+      node.advertise<sensor_msgs::JointState>("/serve_test/joint_states", 10);
+  ros::Publisher extra_pub = node.advertise<adr_imitation::Observation>("/serve_test/extra", 10);
+  ASSERT_TRUE(wait_for(
+      [&] { return joints_pub.getNumSubscribers() > 0 && extra_pub.getNumSubscribers() > 0; },
+      10.0));
+  const auto loaded = client.load(path);
+  ASSERT_TRUE(loaded.success) << loaded.message;
+
+  // sends the extra value, then the joint state that triggers composition
+  auto compose = [&](const ros::Time& stamp, const ros::Time& extra_stamp,
+                     const std::vector<std::string>& names) {
+    adr_imitation::Observation extra;
+    extra.header.stamp = extra_stamp;
+    extra.data = {0.5};
+    extra_pub.publish(extra);
+    ros::WallDuration(0.02).sleep();  // the extra value is stored before the trigger
+    sensor_msgs::JointState joints;
+    joints.header.stamp = stamp;
+    joints.name = names;
+    joints.position = {0.1, -0.2, 0.3};
+    joints.velocity = {1.0, 2.0, 3.0};
+    joints.position.resize(names.size());
+    joints.velocity.resize(names.size());
+    joints_pub.publish(joints);
+    std::vector<double> answer;
+    EXPECT_TRUE(wait_for([&] { return client.answer_of(stamp, &answer); }, 5.0));
+    return answer;
+  };
+  // joints in another order than the spec's and an extra joint: remapped by name
+  Eigen::VectorXd expected_observation(5);
+  expected_observation << -0.2, 0.1, 2.0, 1.0, 0.5;
+  const ros::Time t1(200.0);
+  expect_near(compose(t1, t1, {"j2", "j1", "j3"}), infer(model, expected_observation));
+  // a joint missing: wrong length, the safe action
+  const ros::Time t2(201.0);
+  expect_near(compose(t2, t2, {"j1"}), Eigen::VectorXd::Zero(2));
+  // the extra source older than max_slop: incomplete, the safe action
+  const ros::Time t3(202.0);
+  expect_near(compose(t3, ros::Time(201.5), {"j2", "j1"}), Eigen::VectorXd::Zero(2));
+  client.wait_for_diagnostic("rejected observations: incomplete", "1");
+  client.wait_for_diagnostic("rejected observations: wrong_length", "1");
+
+  // reloads: another spec, or none, are refused; the running policy keeps serving
+  const auto refused = client.load(other_path);
+  EXPECT_FALSE(refused.success);
+  EXPECT_NE(refused.message.find("observation sources differ"), std::string::npos)
+      << refused.message;
+  EXPECT_FALSE(client.load(no_spec_path).success);
+  const ros::Time t4(203.0);
+  expect_near(compose(t4, t4, {"j1", "j2"}),
+              infer(model, (Eigen::VectorXd(5) << 0.1, -0.2, 1.0, 2.0, 0.5).finished()));
+  EXPECT_TRUE(client.load(path).success);
 }
 
 }  // namespace

@@ -38,6 +38,11 @@ struct PolicyServerParams {
   ServeMode mode = ServeMode::kEveryObservation;
   double rate = 100.0;          ///< Hz, kFixedRate
   double watchdog_rate = 50.0;  ///< Hz, stale checks between observations (kEveryObservation)
+  /// "auto": the data spec of ~model_path's model (or ~data_spec_file) when it has one, else
+  /// Observation messages on observation_topic; "observation_message"; "data_spec".
+  std::string observation_input = "auto";
+  std::string data_spec_file;  ///< YAML data spec for "data_spec" without a start-up model
+  std::string trigger_topic;   ///< data spec: the source whose messages trigger (first)
   std::string observation_topic = "adr/observation";
   std::string action_topic = "adr/action";
   std::string command_topic = "adr/command";
@@ -56,7 +61,7 @@ std::string read_params(const ros::NodeHandle& private_node, PolicyServerParams*
 class PolicyServerNode {
  public:
   /// Reads parameters, subscribes, advertises and loads ~model_path. Check ok() afterwards.
-  /// `input` null means the default (make_observation_message_input on ~observation_topic).
+  /// `input` null means the one ~observation_input selects.
   PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private_node,
                    std::unique_ptr<ObservationInput> input = nullptr);
   ~PolicyServerNode();

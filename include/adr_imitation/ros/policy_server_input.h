@@ -24,7 +24,8 @@ struct ObservationSample {
   std::size_t size = 0;
   ros::Time stamp;  ///< the time it describes (carried by the answering Action)
   /// kNone (values/size are the observation, still to be checked by the server), or why the
-  /// source could not compose it (kNonFiniteObservation, kWrongLength).
+  /// source could not compose it (kNonFiniteObservation, kWrongLength,
+  /// kIncompleteObservation).
   serve::GuardEvent failure = serve::GuardEvent::kNone;
 };
 
@@ -43,10 +44,22 @@ class ObservationInput {
   virtual std::string describe() const = 0;
 };
 
-/// The default source: adr_imitation/Observation messages on `topic` carry the whole vector
-/// (what the simulator publishes and what a model trained on its bags expects). Any data spec
-/// is accepted; the dimension check of the reload covers the vector's length.
+/// adr_imitation/Observation messages on `topic` carry the whole vector (what the simulator
+/// publishes). Accepts models without a data spec and models whose data spec has a single
+/// adr_imitation/Observation source without indices (the simulator's bags); the dimension
+/// check of the reload covers the vector's length.
 std::unique_ptr<ObservationInput> make_observation_message_input(const std::string& topic,
                                                                  int queue_size);
+
+/// The observation composed from the topics of a data spec (YAML text, as stored in the model
+/// file) with ingest::ObservationComposer, the code bag ingestion uses, so that serving and
+/// training compose identically. Every message on `trigger_topic` (empty: the first source's
+/// topic) composes one observation at its time; a source without a message within max_slop
+/// gives kIncompleteObservation. A model is accepted when its data spec's observation part
+/// (sources and max_slop) equals this one's. Returns null with `error` set when the YAML does
+/// not parse or the trigger topic is not a source.
+std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_spec_yaml,
+                                                       const std::string& trigger_topic,
+                                                       int queue_size, std::string* error);
 
 }  // namespace adr_imitation::ros_serve

@@ -29,16 +29,17 @@ bool parse_safe_action_mode(const std::string& name, SafeActionMode* mode);
 /// Why the published action is not the policy's own (kNone: it is).
 enum class GuardEvent : std::uint8_t {
   kNone = 0,
-  kNonFiniteObservation,  ///< a NaN/Inf value in the observation
-  kWrongLength,           ///< the observation has the wrong number of values
-  kStale,                 ///< no valid observation within the stale timeout
-  kNonFiniteAction,       ///< the policy produced NaN/Inf (never expected; guarded anyway)
-  kOutOfDistribution,     ///< OOD monitor above threshold with ood_safe_action on
+  kNonFiniteObservation,   ///< a NaN/Inf value in the observation
+  kWrongLength,            ///< the observation has the wrong number of values
+  kStale,                  ///< no valid observation within the stale timeout
+  kNonFiniteAction,        ///< the policy produced NaN/Inf (never expected; guarded anyway)
+  kOutOfDistribution,      ///< OOD monitor above threshold with ood_safe_action on
+  kIncompleteObservation,  ///< a data-spec source has no message within max_slop
   kCount
 };
 
 /// "none", "non_finite_observation", "wrong_length", "stale", "non_finite_action",
-/// "out_of_distribution".
+/// "out_of_distribution", "incomplete_observation".
 const char* guard_event_name(GuardEvent event);
 
 /// Counts since start (or the last reset).
@@ -46,7 +47,8 @@ struct GuardCounters {
   /// Safe actions published per reason (index = GuardEvent; kNone counts policy actions).
   std::array<std::uint64_t, static_cast<int>(GuardEvent::kCount)> actions{};
   std::uint64_t observations = 0;  ///< observations received (valid or not)
-  /// Observations rejected per reason (kNonFiniteObservation, kWrongLength).
+  /// Observations rejected per reason (kNonFiniteObservation, kWrongLength,
+  /// kIncompleteObservation).
   std::array<std::uint64_t, static_cast<int>(GuardEvent::kCount)> rejected{};
   std::uint64_t clamped = 0;          ///< actions with at least one value clamped
   std::uint64_t rate_limited = 0;     ///< actions with at least one value rate limited

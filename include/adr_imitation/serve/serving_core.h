@@ -59,8 +59,8 @@ class ServingCore {
   /// them, acts (or substitutes the safe action) and returns what to publish.
   const StepResult& on_observation(const double* values, std::size_t size, double now) noexcept;
 
-  /// An observation the source could not compose (`reason` is kNonFiniteObservation or
-  /// kWrongLength): counted; the safe action is returned as its answer.
+  /// An observation the source could not compose (`reason` is kNonFiniteObservation,
+  /// kWrongLength or kIncompleteObservation): counted; the safe action is its answer.
   const StepResult& on_invalid_observation(GuardEvent reason, double now) noexcept;
 
   /// Mode "fixed rate": stores a valid observation (or marks the input invalid) without acting.
