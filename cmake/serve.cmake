@@ -41,3 +41,14 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_rostest)
   endforeach()
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # bag replay: collect -> ingest -> train -> rosbag play --clock into the server
+  add_rostest_gtest(serve_bag_replay_rostest test/serve/serve_bag_replay.test
+                    test/serve/serve_bag_replay_rostest.cpp)
+  target_link_libraries(serve_bag_replay_rostest adr_ingest ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(serve_bag_replay_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(serve_bag_replay_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
+  add_dependencies(serve_bag_replay_rostest policy_server_node collect
+                   ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
