@@ -1,0 +1,125 @@
+# Parameters of the policy server (policy_server_node), loaded into its private namespace by
+# launch/serve.launch. Every value shown is the default. The server answers observations with
+# actions from a trained model file, guards every answer, reloads models without stopping and
+# reports on /diagnostics.
+#
+# Topics (names relative to the node's namespace unless absolute; all remappable):
+#   in   adr/observation           adr_imitation/Observation   (~observation_input, below)
+#   out  adr/action                adr_imitation/Action: data + observation_stamp = the stamp
+#                                  of the observation it answers
+#   out  adr/command               std_msgs/Float64MultiArray (ros_control group command)
+#   out  ~ood                      adr_imitation/OodScore, one per OOD evaluation
+#   out  ~active_model             std_msgs/String (latched): path of the last accepted model
+#   out  /diagnostics              model identity and training summary, observation rate,
+#                                  latency, counts of every guard event, OOD state
+#   in   /adr_trainer/model_updates std_msgs/String: a new model's path (~model_updates_topic)
+# Services:
+#   ~load_policy  adr_imitation/LoadPolicy  path -> success, message, summary. The file is
+#                 loaded and validated (checksum, version, dimensions, data spec) on a loader
+#                 thread and swapped in atomically; the control path never waits for it. Any
+#                 failure keeps the running policy serving and the message says why.
+
+# --- model ---
+
+# Model file loaded at start-up ("" = start without a policy and wait for ~load_policy or the
+# trainer's topic; nothing is published until a model is loaded). A start-up model that fails
+# to load stops the node. Once a model is loaded, every replacement must have the same
+# observation and action dimensions (the subscriptions and publishers are fixed).
+model_path: ""
+
+# Topic of the trainer's new-model announcements (std_msgs/String with a model path; the
+# trainer node latches it). "" disables.
+model_updates_topic: /adr_trainer/model_updates
+
+# --- observations ---
+
+# Where the observation vector comes from:
+#   auto                 the data spec of ~model_path's model (or ~data_spec_file) when there is
+#                        one, else observation_message
+#   observation_message  adr_imitation/Observation on ~observation_topic carries the whole
+#                        vector (the simulator's topic; models trained on its bags)
+#   data_spec            compose the vector from the topics of the data spec (JointState, Pose,
+#                        Twist, Point, Float64MultiArray, Observation sources) with the very
+#                        code bag ingestion used for training; a reloaded model must have the
+#                        same observation sources and max_slop
+observation_input: auto
+observation_topic: adr/observation
+# data_spec: the spec file when starting without a model (see config/data_spec_template.yaml)
+data_spec_file: ""
+# data_spec: every message on this source's topic composes one observation at its time (""
+# = the first source). A source without a message within the spec's max_slop of that time
+# makes the observation "incomplete" (the safe action is published).
+trigger_topic: ""
+# Subscriber and publisher queue sizes. Subscribers use TCP_NODELAY.
+queue_size: 10
+
+# --- acting ---
+
+# every_observation: answer each observation as it arrives (lockstep simulation, event-driven
+#                    drivers); between observations a watchdog publishes the safe action when
+#                    the input is stale.
+# fixed_rate:        act at ~rate Hz on the newest observation (the same one again when no new
+#                    one arrived, until it is stale).
+mode: every_observation
+rate: 100.0
+# every_observation: how often (Hz) the stale-input watchdog checks between observations.
+watchdog_rate: 50.0
+
+# Publish adr_imitation/Action on ~action_topic and std_msgs/Float64MultiArray on
+# ~command_topic. (The lockstep simulator accepts either; with both it takes the first.)
+action_topic: adr/action
+command_topic: adr/command
+publish_action: true
+publish_command: true
+
+# --- safety (each guard counted in /diagnostics, with a throttled warning) ---
+
+# What is published instead of the policy's action after a non-finite or wrong-length
+# observation, on stale input and (optionally) out of distribution:
+#   hold_last  the last published action (zeros before the first one)
+#   zero       all zeros
+#   fixed      ~safe_action_values (one value per action dimension)
+# The safe action is clamped to the limits but not rate limited.
+safe_action: hold_last
+safe_action_values: []
+
+# Seconds (wall clock, monotonic) without a valid observation after which the safe action is
+# published until fresh input returns, like diff_drive_controller's cmd_vel_timeout. Counted
+# from the first observation on; 0 disables.
+stale_timeout: 0.5
+
+# Clamp every action to the limits: by default the action range of the model's training data;
+# action_min / action_max override it (one number for every dimension, or a list with one per
+# dimension; a list of the wrong length makes the load fail with a message).
+clamp: true
+# action_min: [-2.0]
+# action_max: [2.0]
+
+# Largest change of each action value from one published action to the next (0 = off; one
+# number or a list per dimension).
+max_action_change: 0
+
+# --- out-of-distribution monitor (models trained with density models: adr, adr_no_ade) ---
+
+# Scores log P*(pi(s)|s) of the policy's action under the model's expert VAE (importance
+# sampled with a fixed noise draw: deterministic, allocation-free) and a state-support score
+# (how far outside the training data's observation range, in standard deviations). Published
+# on ~ood and in /diagnostics.
+ood_enabled: true
+# Below this log density a state is out of distribution (warning, counted). Unset: calibrated
+# from the quantiles of log P*(a|s) on the demonstrations stored in the model:
+# q1 - ood_margin * (q50 - q1).
+# ood_threshold: -5.0
+ood_margin: 1.0
+# Importance samples per evaluation (cost grows linearly) and evaluate on every N-th action.
+ood_samples: 16
+ood_every: 1
+# Publish the safe action while out of distribution (otherwise only warn).
+ood_safe_action: false
+# Seed of the fixed estimator noise.
+ood_seed: 0
+
+# --- diagnostics ---
+
+# Seconds (wall) between /diagnostics updates.
+diagnostic_period: 1.0

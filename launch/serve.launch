@@ -1,0 +1,21 @@
+<!-- The policy server. Examples:
+       roslaunch adr_imitation serve.launch model:=/path/to/model.adrmodel
+       roslaunch adr_imitation serve.launch model:=/path/to/model.adrmodel sim:=true task:=pendulum
+     Hot reload:  rosservice call /policy_server/load_policy "path: '/path/to/new.adrmodel'"
+     Watch:       rostopic echo /policy_server/ood ; rostopic echo /diagnostics
+     Parameters:  config/policy_server_template.yaml (the manual). -->
+<launch>
+  <arg name="model" default=""/>
+  <arg name="params" default="$(find adr_imitation)/config/policy_server_template.yaml"/>
+  <!-- also start the simulator (lockstep, sim time) for closed-loop runs -->
+  <arg name="sim" default="false"/>
+  <arg name="task" default="pendulum"/>
+  <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="screen"
+        required="true">
+    <rosparam command="load" file="$(arg params)"/>
+    <param name="model_path" value="$(arg model)"/>
+  </node>
+  <include if="$(arg sim)" file="$(find adr_imitation)/launch/sim.launch">
+    <arg name="task" value="$(arg task)"/>
+  </include>
+</launch>
