@@ -52,3 +52,12 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(serve_bag_replay_rostest policy_server_node collect
                    ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
+
+# benchmark: in-process act() and the server over ROS (prints figures)
+add_executable(serve_benchmark bench/serve_benchmark.cpp)
+target_include_directories(serve_benchmark PRIVATE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(serve_benchmark adr_serve ${catkin_LIBRARIES})
+target_compile_options(serve_benchmark PRIVATE -O3)
+target_compile_definitions(serve_benchmark
+                           PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
+add_dependencies(serve_benchmark policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
