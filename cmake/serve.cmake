@@ -1,0 +1,63 @@
+# Policy server (issue 5): the ROS-free serving core, the node, its tests and benchmark.
+
+# --- ROS-free serving logic: guards, OOD monitor, hot-swap slot, statistics ---
+add_library(adr_serve
+  src/serve/safety.cpp
+  src/serve/ood_monitor.cpp
+  src/serve/policy_slot.cpp
+  src/serve/statistics.cpp
+  src/serve/serving_core.cpp)
+target_include_directories(adr_serve PUBLIC include)
+target_link_libraries(adr_serve PUBLIC adr_core)
+target_compile_options(adr_serve PRIVATE -O3)
+
+if(CATKIN_ENABLE_TESTING)
+  # plain gtests, no roscore
+  catkin_add_gtest(serve_core_test test/serve/test_serving_core.cpp)
+  target_link_libraries(serve_core_test adr_serve GTest::gtest_main Threads::Threads)
+  catkin_add_gtest(serve_allocation_test test/serve/test_serve_allocation.cpp)
+  target_link_libraries(serve_allocation_test adr_serve GTest::gtest_main)
+endif()
+
+# --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
+add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp)
+target_include_directories(adr_serve_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(adr_serve_ros adr_serve adr_ingest ${catkin_LIBRARIES})
+add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+add_executable(policy_server_node src/nodes/policy_server_node.cpp)
+target_link_libraries(policy_server_node adr_serve_ros)
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # one rostest per behaviour: each .test launches the node with its parameters and runs one
+  # case of serve_rostest (--gtest_filter)
+  add_rostest_gtest(serve_rostest test/serve/serve_nan.test test/serve/serve_rostest.cpp)
+  target_link_libraries(serve_rostest adr_core ${catkin_LIBRARIES} GTest::gtest Threads::Threads)
+  target_include_directories(serve_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  add_dependencies(serve_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  foreach(name wrong_length stale clamp rate_limit ood reload_good reload_truncated
+          reload_dimensions reload_streaming fixed_rate data_spec)
+    add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_rostest)
+  endforeach()
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # bag replay: collect -> ingest -> train -> rosbag play --clock into the server
+  add_rostest_gtest(serve_bag_replay_rostest test/serve/serve_bag_replay.test
+                    test/serve/serve_bag_replay_rostest.cpp)
+  target_link_libraries(serve_bag_replay_rostest adr_ingest ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(serve_bag_replay_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(serve_bag_replay_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
+  add_dependencies(serve_bag_replay_rostest policy_server_node collect
+                   ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+# benchmark: in-process act() and the server over ROS (prints figures)
+add_executable(serve_benchmark bench/serve_benchmark.cpp)
+target_include_directories(serve_benchmark PRIVATE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(serve_benchmark adr_serve ${catkin_LIBRARIES})
+target_compile_options(serve_benchmark PRIVATE -O3)
+target_compile_definitions(serve_benchmark
+                           PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
+add_dependencies(serve_benchmark policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -1,0 +1,65 @@
+// Where the policy server's observation vectors come from. The server is written against this
+// small interface: a source subscribes to its topics and hands the control thread one composed,
+// stamped vector per new observation; it also says whether a model's data spec can be composed
+// from its subscriptions (checked before a hot reload is accepted).
+#pragma once
+
+#include <ros/node_handle.h>
+#include <ros/time.h>
+#include <ros/transport_hints.h>
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "adr_imitation/core/model.h"
+#include "adr_imitation/serve/safety.h"
+
+namespace adr_imitation::ros_serve {
+
+/// One observation as a source delivers it.
+struct ObservationSample {
+  const double* values = nullptr;  ///< may be null when size is 0 or failure is set
+  std::size_t size = 0;
+  ros::Time stamp;  ///< the time it describes (carried by the answering Action)
+  /// kNone (values/size are the observation, still to be checked by the server), or why the
+  /// source could not compose it (kNonFiniteObservation, kWrongLength,
+  /// kIncompleteObservation).
+  serve::GuardEvent failure = serve::GuardEvent::kNone;
+};
+
+class ObservationInput {
+ public:
+  using Handler = std::function<void(const ObservationSample&)>;
+  virtual ~ObservationInput() = default;
+
+  /// Subscribes on `node` (its callback queue is the control thread's) with `hints`; calls
+  /// `handler` once per new observation, on that queue.
+  virtual void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler) = 0;
+  /// Empty when `model`'s data spec can be composed from this source's subscriptions;
+  /// otherwise why not. Called from the loader thread.
+  virtual std::string check_model(const core::Model& model) const = 0;
+  /// "adr_imitation/Observation on /adr/observation".
+  virtual std::string describe() const = 0;
+};
+
+/// adr_imitation/Observation messages on `topic` carry the whole vector (what the simulator
+/// publishes). Accepts models without a data spec and models whose data spec has a single
+/// adr_imitation/Observation source without indices (the simulator's bags); the dimension
+/// check of the reload covers the vector's length.
+std::unique_ptr<ObservationInput> make_observation_message_input(const std::string& topic,
+                                                                 int queue_size);
+
+/// The observation composed from the topics of a data spec (YAML text, as stored in the model
+/// file) with ingest::ObservationComposer, the code bag ingestion uses, so that serving and
+/// training compose identically. Every message on `trigger_topic` (empty: the first source's
+/// topic) composes one observation at its time; a source without a message within max_slop
+/// gives kIncompleteObservation. A model is accepted when its data spec's observation part
+/// (sources and max_slop) equals this one's. Returns null with `error` set when the YAML does
+/// not parse or the trigger topic is not a source.
+std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_spec_yaml,
+                                                       const std::string& trigger_topic,
+                                                       int queue_size, std::string* error);
+
+}  // namespace adr_imitation::ros_serve
