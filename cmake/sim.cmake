@@ -109,3 +109,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(eval_experiment_test test/eval/test_experiment.cpp)
   target_link_libraries(eval_experiment_test adr_eval GTest::gtest_main)
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # the whole pipeline (collect -> train -> serve -> evaluate through ROS) on a tiny config
+  add_test(NAME pipeline_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/pipeline_test.sh)
+  set_tests_properties(pipeline_test PROPERTIES TIMEOUT 600)
+endif()

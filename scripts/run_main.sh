@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, then trains ADR (every weight mode), ADR
-# without ADE and the BC baselines on the learning core's synthetic imitation problem for three
-# seeds and prints the table. Extra arguments go to adr_synthetic_table (e.g. --preset default).
+# The main job: installs what is missing, builds, then runs the whole product on the built-in
+# default task (pendulum swing-up with its scripted expert): collects demonstration and
+# suboptimal bags, trains ADR and the baselines for three seeds, evaluates every model in closed
+# loop through the ROS nodes (simulator, policy server, evaluator), prints the score table and
+# writes the plots to output/pendulum/. Settings: see scripts/run_pipeline.sh (ADR_* variables).
 set -eo pipefail
-repo="$(cd "$(dirname "$0")/.." && pwd)"
-source "$repo/scripts/setup.sh"
-set -u
-exec "$ADR_WS/devel/lib/adr_imitation/adr_synthetic_table" --seeds 3 --preset quick "$@"
+exec "$(cd "$(dirname "$0")" && pwd)/run_pipeline.sh" "$@"

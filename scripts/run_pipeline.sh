@@ -9,8 +9,10 @@
 # Settings (environment variables, defaults in brackets):
 #   ADR_TASK [pendulum]  ADR_DEMOS [5]  ADR_SUBOPTIMAL [40]  ADR_SUBOPTIMAL_BEHAVIOUR [mixture]
 #   ADR_SEEDS [3]  ADR_EPISODES [10]  ADR_PRESET [default]
-#   ADR_ALGORITHMS ["adr:stable_clipped adr:stable_exponential adr_no_ade:stable_clipped bc_demo bc_all bc_top"]
-#   ADR_OUTPUT [<repo>/output/<task>]
+#   ADR_ALGORITHMS ["adr adr_no_ade bc_demo bc_all bc_top"] (algorithm[:weight_mode]; without a
+#   mode the trainer's default weight mode)
+#   ADR_OUTPUT [<repo>/output/<task>]  ADR_TRAIN_ARGS [""] (extra adr_train arguments, e.g.
+#   "--set policy_steps=3000")
 set -eo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
@@ -23,8 +25,9 @@ suboptimal_behaviour="${ADR_SUBOPTIMAL_BEHAVIOUR:-mixture}"
 seeds="${ADR_SEEDS:-3}"
 episodes="${ADR_EPISODES:-10}"
 preset="${ADR_PRESET:-default}"
-algorithms="${ADR_ALGORITHMS:-adr:stable_clipped adr:stable_exponential adr_no_ade:stable_clipped bc_demo bc_all bc_top}"
+algorithms="${ADR_ALGORITHMS:-adr adr_no_ade bc_demo bc_all bc_top}"
 out="${ADR_OUTPUT:-$repo/output/$task}"
+read -r -a train_args <<< "${ADR_TRAIN_ARGS:-}"
 bin="$ADR_WS/devel/lib/adr_imitation"
 eval_seed=900000
 mkdir -p "$out/bags" "$out/models" "$out/eval"
@@ -44,7 +47,7 @@ for algorithm in $algorithms; do
   for ((seed = 0; seed < seeds; ++seed)); do
     start=$(date +%s%N)
     "$bin/adr_train" --demo-bags "$out/bags/demo.bag" --suboptimal-bags "$out/bags/suboptimal.bag" \
-      --preset "$preset" --algorithm "${algorithm%%:*}" "${mode_args[@]}" --seed "$seed" \
+      --preset "$preset" --algorithm "${algorithm%%:*}" "${mode_args[@]}" "${train_args[@]}" --seed "$seed" \
       --output "$out/models/${name}_seed$seed.adr" --progress none --quiet > "$out/models/${name}_seed$seed.log"
     awk -v a="$algorithm" -v s="$seed" -v t0="$start" -v t1="$(date +%s%N)" \
       'BEGIN { printf "  %-28s seed %d  trained in %5.1f s\n", a, s, (t1 - t0) / 1e9 }'

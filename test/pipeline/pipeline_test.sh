@@ -8,7 +8,8 @@ repo="$(cd "$(dirname "$0")/../.." && pwd)"
 out="$(mktemp -d /tmp/adr_pipeline_test.XXXXXX)"
 trap 'rm -rf "$out"' EXIT
 ADR_SKIP_BUILD=1 ADR_TASK=pendulum ADR_DEMOS=10 ADR_SUBOPTIMAL=6 ADR_SEEDS=1 ADR_EPISODES=3 \
-  ADR_PRESET=quick ADR_ALGORITHMS="bc_demo adr:stable_clipped" ADR_OUTPUT="$out" \
+  ADR_PRESET=quick ADR_ALGORITHMS="bc_demo adr:stable_exponential" ADR_OUTPUT="$out" \
+  ADR_TRAIN_ARGS="--set policy_hidden=128,128 --set policy_steps=3000" \
   "$repo/scripts/run_pipeline.sh"
 score=$(awk -F, '$1 == "bc_demo" { print $3 }' "$out/scores.csv")
 echo "bc_demo normalised score through ROS: $score"
