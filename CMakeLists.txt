@@ -30,17 +30,20 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES adr_core adr_sim adr_ingest
+  LIBRARIES adr_core adr_sim adr_eval adr_serve adr_ingest
   CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs geometry_msgs message_runtime
   DEPENDS EIGEN3)
 
 # Layer 1: the ROS-free learning core (Eigen only).
 include(cmake/core.cmake)
-# Layer 2: the ROS-free MuJoCo simulator core.
+# Layer 2: the MuJoCo simulator core (ROS-free), its node and the bag collection tool.
 include(cmake/sim.cmake)
-# Layers 3 and 4: ROS adapters, nodes and command-line tools.
-include(cmake/ros.cmake)
+# Layers 3 and 4: bag ingestion, the training CLI and the trainer node.
+include(cmake/train.cmake)
+# Layers 3 and 4: the serving core (ROS-free) and the policy server node.
 include(cmake/serve.cmake)
+# In-process experiments, evaluation tools, the evaluator node and the pipeline test.
+include(cmake/eval.cmake)
 
 if(CATKIN_ENABLE_TESTING)
   # Formatting is part of the test suite: a file that clang-format would change fails CI.

@@ -86,32 +86,3 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(sim_command_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
   add_dependencies(sim_command_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
-
-# --- In-process experiments: datasets from behaviours, training, closed-loop evaluation ---
-add_library(adr_eval src/eval/experiment.cpp)
-target_include_directories(adr_eval PUBLIC include)
-target_link_libraries(adr_eval adr_core adr_sim)
-
-add_executable(adr_benchmark src/tools/benchmark.cpp)
-target_link_libraries(adr_benchmark adr_eval)
-
-# the evaluator node: collects episode results of a closed-loop run and writes the scores
-add_executable(evaluator_node src/nodes/evaluator_node.cpp src/ros/evaluator_node.cpp)
-target_include_directories(evaluator_node PRIVATE include ${catkin_INCLUDE_DIRS})
-target_link_libraries(evaluator_node adr_eval ${catkin_LIBRARIES})
-add_dependencies(evaluator_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
-
-# closed-loop evaluation of model files in-process
-add_executable(adr_evaluate src/tools/evaluate.cpp)
-target_link_libraries(adr_evaluate adr_eval)
-
-if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(eval_experiment_test test/eval/test_experiment.cpp)
-  target_link_libraries(eval_experiment_test adr_eval GTest::gtest_main)
-endif()
-
-if(CATKIN_ENABLE_TESTING)
-  # the whole pipeline (collect -> train -> serve -> evaluate through ROS) on a tiny config
-  add_test(NAME pipeline_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/pipeline_test.sh)
-  set_tests_properties(pipeline_test PROPERTIES TIMEOUT 600)
-endif()
