@@ -26,7 +26,7 @@
     <param name="tf_every" value="$(arg tf_every)"/>
     <param name="markers_every" value="$(arg markers_every)"/>
   </node>
-  <node pkg="adr_imitation" type="policy_server_node" name="adr_policy_server" output="log">
+  <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="log">
     <param name="model_path" value="$(arg model)"/>
     <!-- one answer per observation: the Action message (the simulator matches its stamp) -->
     <param name="publish_command" value="false"/>

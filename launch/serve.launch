@@ -1,7 +1,7 @@
 <!-- The policy server. Examples:
-       roslaunch adr_imitation serve.launch model:=/path/to/model.adrmodel
-       roslaunch adr_imitation serve.launch model:=/path/to/model.adrmodel sim:=true task:=pendulum
-     Hot reload:  rosservice call /policy_server/load_policy "path: '/path/to/new.adrmodel'"
+       roslaunch adr_imitation serve.launch model:=/path/to/model.adr
+       roslaunch adr_imitation serve.launch model:=/path/to/model.adr sim:=true task:=pendulum
+     Hot reload:  rosservice call /policy_server/load_policy "path: '/path/to/new.adr'"
      Watch:       rostopic echo /policy_server/ood ; rostopic echo /diagnostics
      Parameters:  config/policy_server_template.yaml (the manual). -->
 <launch>
