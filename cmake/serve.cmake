@@ -15,7 +15,8 @@ if(CATKIN_ENABLE_TESTING)
   # plain gtests, no roscore
   catkin_add_gtest(serve_core_test test/serve/test_serving_core.cpp)
   target_link_libraries(serve_core_test adr_serve GTest::gtest_main Threads::Threads)
-  catkin_add_gtest(serve_allocation_test test/serve/test_serve_allocation.cpp)
+  catkin_add_gtest(serve_allocation_test test/serve/test_serve_allocation.cpp
+                   test/common/allocation_counter.cpp)
   target_link_libraries(serve_allocation_test adr_serve GTest::gtest_main)
 endif()
 

@@ -36,12 +36,14 @@ cat "$out/scores.md"
 
 # plots (gnuplot from Debian's gnuplot-nox)
 awk -F, 'NR > 1 { gsub(/_/, "-", $1); print NR - 2, $1, $3, $4 }' "$out/scores.csv" > "$out/scores.dat"
+bars=$(wc -l < "$out/scores.dat")
 gnuplot <<GNUPLOT
 set terminal pngcairo size 900,500 noenhanced
 set output "$out/scores.png"
 set title "$task: normalised score, mean +- std over training seeds"
 set style fill solid 0.6 border -1
 set boxwidth 0.6
+set xrange [-0.6:$bars - 0.4]
 set yrange [*:110]
 set grid ytics
 set xtics rotate by -30

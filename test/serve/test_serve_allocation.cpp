@@ -3,6 +3,8 @@
 // loaded.
 #include <gtest/gtest.h>
 
+#include "../common/allocation_counter.h"
+
 #include <atomic>
 #include <cstdlib>
 #include <limits>
@@ -12,51 +14,13 @@
 #include "adr_imitation/serve/serving_core.h"
 #include "test_models.h"
 
-// Interposes the C allocator of the whole process (as test/core/test_allocation.cpp does).
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-}
-
-namespace {
-std::atomic<long> allocations{0};
-}
-
-extern "C" {
-void* malloc(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(pointer, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  return memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  *out = memalign(alignment, size);
-  return *out == nullptr ? 12 /* ENOMEM */ : 0;
-}
-}
-
 namespace adr_imitation::serve {
 namespace {
 
 long count_allocations_of(const std::function<void()>& body) {
-  const long before = allocations.load();
+  const long before = testing::allocation_count();
   body();
-  return allocations.load() - before;
+  return testing::allocation_count() - before;
 }
 
 TEST(ServeAllocation, ActPathPerformsNoHeapAllocation) {
@@ -95,9 +59,9 @@ TEST(ServeAllocation, ActPathPerformsNoHeapAllocation) {
       core.on_tick(t);
       if (i == 1000 && !published_second) {
         published_second = true;
-        const long before = allocations.load();
+        const long before = testing::allocation_count();
         core.slot().publish(std::move(second.policy));  // the loader's side, not counted
-        allocations.store(before);
+        testing::set_allocation_count(before);
       }
     }
     const LatencySummary summary = core.compute_time().summary();
