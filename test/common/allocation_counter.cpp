@@ -18,6 +18,10 @@ long adr_imitation::testing::allocation_count() {
   return allocations.load();
 }
 
+void adr_imitation::testing::set_allocation_count(long value) {
+  allocations.store(value);
+}
+
 extern "C" {
 void* malloc(std::size_t size) {
   allocations.fetch_add(1, std::memory_order_relaxed);
