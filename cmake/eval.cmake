@@ -28,3 +28,17 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME pipeline_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/pipeline_test.sh)
   set_tests_properties(pipeline_test PROPERTIES TIMEOUT 600)
 endif()
+
+# the pipeline node: drives collect -> train -> serve -> evaluate in one roslaunch
+add_executable(pipeline_node src/nodes/pipeline_node.cpp src/ros/pipeline_node.cpp)
+target_include_directories(pipeline_node PRIVATE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(pipeline_node adr_sim_ros ${catkin_LIBRARIES})
+add_dependencies(pipeline_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(pipeline_rostest test/pipeline/pipeline.test test/pipeline/pipeline_rostest.cpp)
+  target_include_directories(pipeline_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_link_libraries(pipeline_rostest adr_eval ${catkin_LIBRARIES} GTest::gtest)
+  add_dependencies(pipeline_rostest ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()

@@ -26,8 +26,9 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # --- ROS side: message helpers and the SimNode adapter (needs the generated messages) ---
-add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp)
-target_include_directories(adr_sim_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp src/ros/sim_bag_writer.cpp)
+target_include_directories(adr_sim_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_include_directories(adr_sim_ros SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(adr_sim_ros adr_sim ${catkin_LIBRARIES})
 add_dependencies(adr_sim_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 

@@ -1,0 +1,64 @@
+<!-- The whole product in one roslaunch, for a chosen task: the pipeline node collects a
+     demonstration and a suboptimal bag, asks the trainer node to train on them, waits until the
+     policy server (hot-loading from the trainer's ~model_updates) serves the new model, then
+     starts the paused lockstep simulator; the evaluator scores `episodes` episodes, writes
+     `output_dir`/scores.csv and ends the launch. Example:
+       roslaunch adr_imitation pipeline.launch task:=cartpole output_dir:=/tmp/cartpole
+     For several algorithms and seeds with a score table and plots use scripts/run_pipeline.sh. -->
+<launch>
+  <arg name="task" default="pendulum"/>
+  <arg name="output_dir" default="/tmp/adr_pipeline"/>
+  <arg name="demo_episodes" default="5"/>
+  <arg name="suboptimal_behaviour" default="mixture"/>
+  <arg name="suboptimal_episodes" default="40"/>
+  <arg name="preset" default="default"/>
+  <!-- e.g. "[algorithm=bc_top, seed=3]" -->
+  <arg name="config_overrides" default="[]"/>
+  <arg name="episodes" default="10"/>
+  <arg name="seed" default="900000"/>
+  <arg name="rviz" default="false"/>
+  <!-- the rostest runs its own scorer and keeps the launch up without the evaluator -->
+  <arg name="evaluator" default="true"/>
+  <arg name="pipeline_seed" default="1"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="adr_imitation" type="trainer_node" name="adr_trainer" output="screen">
+    <param name="preset" value="$(arg preset)"/>
+    <param name="output_dir" value="$(arg output_dir)"/>
+  </node>
+  <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="screen">
+    <param name="model_updates_topic" value="/adr_trainer/model_updates"/>
+    <param name="publish_command" value="false"/>
+  </node>
+  <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log">
+    <rosparam command="load" file="$(find adr_imitation)/config/sim_node.yaml"/>
+    <param name="task" value="$(arg task)"/>
+    <param name="mode" value="lockstep"/>
+    <param name="start_paused" value="true"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="max_episodes" value="$(arg episodes)"/>
+    <param name="tf_every" value="$(eval 1 if arg('rviz') else 0)"/>
+    <param name="markers_every" value="$(eval 10 if arg('rviz') else 0)"/>
+  </node>
+  <node if="$(arg evaluator)" pkg="adr_imitation" type="evaluator_node" name="adr_evaluator"
+        output="screen" required="true">
+    <param name="episodes" value="$(arg episodes)"/>
+    <param name="output" value="$(arg output_dir)/scores.csv"/>
+    <param name="label" value="$(arg task)"/>
+    <!-- collection and training come first -->
+    <param name="timeout" value="3600"/>
+  </node>
+  <node pkg="adr_imitation" type="pipeline_node" name="adr_pipeline" output="screen"
+        required="true">
+    <param name="task" value="$(arg task)"/>
+    <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="demo_episodes" value="$(arg demo_episodes)"/>
+    <param name="suboptimal_behaviour" value="$(arg suboptimal_behaviour)"/>
+    <param name="suboptimal_episodes" value="$(arg suboptimal_episodes)"/>
+    <param name="seed" value="$(arg pipeline_seed)"/>
+    <rosparam param="config_overrides" subst_value="true">$(arg config_overrides)</rosparam>
+    <param name="timeout" value="600"/>
+  </node>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find adr_imitation)/config/sim.rviz"/>
+</launch>

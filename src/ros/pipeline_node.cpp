@@ -1,0 +1,117 @@
+#include "adr_imitation/ros/pipeline_node.h"
+
+#include <adr_imitation/Retrain.h>
+#include <std_msgs/String.h>
+#include <std_srvs/Trigger.h>
+#include <sys/stat.h>
+
+#include <mutex>
+
+#include "adr_imitation/ros/sim_bag_writer.h"
+
+namespace adr_imitation::ros_pipeline {
+
+PipelineNode::PipelineNode(ros::NodeHandle node, ros::NodeHandle private_node) : node_(node) {
+  private_node.param<std::string>("task", task_, "pendulum");
+  private_node.param<std::string>("output_dir", output_dir_, "/tmp/adr_pipeline");
+  private_node.param("demo_episodes", demo_episodes_, 5);
+  private_node.param<std::string>("suboptimal_behaviour", suboptimal_behaviour_, "mixture");
+  private_node.param("suboptimal_episodes", suboptimal_episodes_, 40);
+  private_node.param("seed", seed_, 1);
+  private_node.param("config_overrides", config_overrides_, std::vector<std::string>{});
+  private_node.param<std::string>("trainer_service", trainer_service_, "/adr_trainer/retrain");
+  private_node.param<std::string>("active_model_topic", active_model_topic_,
+                                  "/policy_server/active_model");
+  private_node.param<std::string>("sim_unpause_service", sim_unpause_service_, "/adr_sim/unpause");
+  private_node.param("timeout", timeout_, 60.0);
+}
+
+bool PipelineNode::run() {
+  ::mkdir(output_dir_.c_str(), 0755);
+  const std::string demo_bag = output_dir_ + "/" + task_ + "_demo.bag";
+  const std::string suboptimal_bag = output_dir_ + "/" + task_ + "_suboptimal.bag";
+  std::string model_path;
+  return collect("noisy_expert", demo_episodes_, seed_, demo_bag) &&
+         collect(suboptimal_behaviour_, suboptimal_episodes_, seed_ + 50000, suboptimal_bag) &&
+         train(demo_bag, suboptimal_bag, &model_path) && wait_for_active_model(model_path) &&
+         unpause_simulator();
+}
+
+bool PipelineNode::collect(const std::string& behaviour, long long episodes, std::uint64_t seed,
+                           const std::string& path) {
+  ros_sim::CollectRequest request;
+  request.task = task_;
+  request.behaviour = behaviour;
+  request.episodes = episodes;
+  request.seed = seed;
+  request.output = path;
+  const ros_sim::CollectResult result = ros_sim::collect_bag(request);
+  if (!result.ok) {
+    ROS_ERROR("adr pipeline: collect %s: %s", behaviour.c_str(), result.error.c_str());
+    return false;
+  }
+  ROS_INFO("adr pipeline: 1/4 collected %lld %s episodes (score %.1f) into %s", episodes,
+           behaviour.c_str(), result.summary.mean_score, path.c_str());
+  return true;
+}
+
+bool PipelineNode::train(const std::string& demo_bag, const std::string& suboptimal_bag,
+                         std::string* model_path) {
+  if (!ros::service::waitForService(trainer_service_, ros::Duration(timeout_))) {
+    ROS_ERROR("adr pipeline: the trainer service %s did not appear within %.0f s",
+              trainer_service_.c_str(), timeout_);
+    return false;
+  }
+  adr_imitation::Retrain call;
+  call.request.demonstration_bags = {demo_bag};
+  call.request.suboptimal_bags = {suboptimal_bag};
+  call.request.config_overrides = config_overrides_;
+  call.request.output_path = output_dir_ + "/" + task_ + ".adr";
+  ROS_INFO("adr pipeline: 2/4 training (watch rostopic echo /adr_trainer/progress)");
+  if (!ros::service::call(trainer_service_, call) || !call.response.success) {
+    ROS_ERROR("adr pipeline: training failed: %s", call.response.message.c_str());
+    return false;
+  }
+  *model_path = call.response.model_path;
+  ROS_INFO("adr pipeline: 2/4 %s", call.response.message.c_str());
+  return true;
+}
+
+bool PipelineNode::wait_for_active_model(const std::string& model_path) {
+  std::mutex mutex;
+  std::string active;
+  ros::Subscriber subscriber = node_.subscribe<std_msgs::String>(
+      active_model_topic_, 1, [&](const std_msgs::String::ConstPtr& message) {
+        std::lock_guard<std::mutex> lock(mutex);
+        active = message->data;
+      });
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_);
+  while (ros::ok() && ros::WallTime::now() < deadline) {
+    ros::spinOnce();
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (active == model_path) {
+        ROS_INFO("adr pipeline: 3/4 the policy server serves %s", model_path.c_str());
+        return true;
+      }
+    }
+    ros::WallDuration(0.05).sleep();
+  }
+  ROS_ERROR("adr pipeline: the policy server did not report %s on %s within %.0f s",
+            model_path.c_str(), active_model_topic_.c_str(), timeout_);
+  return false;
+}
+
+bool PipelineNode::unpause_simulator() {
+  std_srvs::Trigger trigger;
+  if (!ros::service::waitForService(sim_unpause_service_, ros::Duration(timeout_)) ||
+      !ros::service::call(sim_unpause_service_, trigger) || !trigger.response.success) {
+    ROS_ERROR("adr pipeline: cannot unpause the simulator (%s): %s", sim_unpause_service_.c_str(),
+              trigger.response.message.c_str());
+    return false;
+  }
+  ROS_INFO("adr pipeline: 4/4 simulator running; the evaluator reports the score");
+  return true;
+}
+
+}  // namespace adr_imitation::ros_pipeline
