@@ -8,7 +8,8 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "adr_pipeline");
   adr_imitation::ros_pipeline::PipelineNode node(ros::NodeHandle(), ros::NodeHandle("~"));
-  if (!node.run()) return 1;
+  if (!node.run())
+    return 1;
   ros::spin();
   return 0;
 }
