@@ -21,8 +21,7 @@
 #include "adr_imitation/ros/sim_node.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/environment.h"
-
-extern char** environ;
+#include "process_group.h"
 
 namespace {
 
@@ -78,39 +77,8 @@ void bench_in_process(const std::string& task) {
       best_env / best_bare >= 0.8 ? "(>= 0.8 ok)" : "(< 0.8 !)");
 }
 
-pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& arg : args)
-    argv.push_back(const_cast<char*>(arg.c_str()));
-  argv.push_back(nullptr);
-  posix_spawnattr_t attributes;
-  posix_spawnattr_init(&attributes);
-  posix_spawnattr_setpgroup(&attributes, 0);  // own process group: stopped as one
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&files, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, argv[0], &files, &attributes, argv.data(), environ) != 0)
-    pid = -1;
-  posix_spawn_file_actions_destroy(&files);
-  posix_spawnattr_destroy(&attributes);
-  return pid;
-}
-
-void stop_group(pid_t pid) {
-  if (pid <= 0)
-    return;
-  kill(-pid, SIGINT);
-  for (int i = 0; i < 50; ++i) {
-    if (waitpid(pid, nullptr, WNOHANG) == pid)
-      return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  kill(-pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-}
+using adr_imitation::bench::spawn;
+using adr_imitation::bench::stop_group;
 
 // lockstep control steps per second through TCPROS (responder in another process)
 void bench_lockstep(const std::string& task, int tf_every, int markers_every) {

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <random>
 
+#include "../common/process.h"
 #include "adr_imitation/ingest/bag_check.h"
 #include "adr_imitation/ingest/bag_ingest.h"
 #include "adr_imitation/ingest/data_spec.h"
@@ -28,22 +29,9 @@
 namespace adr_imitation::ingest {
 namespace {
 
-int run(const std::string& command, std::string& output) {
-  output.clear();
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe)
-    return -1;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe))
-    output += buffer.data();
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using adr_imitation::test_support::run;
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using adr_imitation::test_support::read_bytes;
 
 void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 
+#include "../common/process.h"
 #include "adr_imitation/sim/behaviour.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/rollout.h"
@@ -24,18 +25,7 @@ namespace {
 
 using namespace adr_imitation;
 
-// runs a shell command, returns exit status and stdout+stderr
-int run(const std::string& command, std::string& output) {
-  output.clear();
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe)
-    return -1;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe))
-    output += buffer.data();
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using adr_imitation::test_support::run;
 
 class Collect : public ::testing::Test {
  protected:

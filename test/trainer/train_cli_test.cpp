@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "../common/process.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/policy_runtime.h"
 #include "adr_imitation/ingest/data_spec.h"
@@ -23,22 +24,9 @@
 namespace adr_imitation {
 namespace {
 
-int run(const std::string& command, std::string& output) {
-  output.clear();
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe)
-    return -1;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe))
-    output += buffer.data();
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using adr_imitation::test_support::run;
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using adr_imitation::test_support::read_bytes;
 
 // bags shared by all tests of the suite (collected once)
 class TrainCli : public ::testing::Test {
