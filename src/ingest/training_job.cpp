@@ -283,9 +283,15 @@ TrainingOutcome run_training_job(const TrainingRequest& request,
 
   core::Model model = std::move(result.model);
   model.data_spec = to_yaml(ingested.resolved_spec);
-  for (const auto& metric : ingested.report.metrics())
-    model.metrics.push_back(metric);
+  // wall times stay out of the model file: same seed, data and build give the same bytes
   outcome.metrics = model.metrics;
+  for (const auto& metric : ingested.report.metrics()) {
+    outcome.metrics.push_back(metric);
+    const std::string& name = metric.first;
+    const bool wall_time = name.size() >= 8 && name.compare(name.size() - 8, 8, "_seconds") == 0;
+    if (!wall_time)
+      model.metrics.push_back(metric);
+  }
   outcome.training = std::move(result);
   if (cancel != nullptr && cancel->load())
     return fail(JobStatus::kCancelled, "cancelled before saving");

@@ -106,6 +106,16 @@ TEST_F(TrainCli, TrainsAModelThatBeatsRandom) {
       << "policy " << policy_return << " random " << random_return;
 }
 
+TEST_F(TrainCli, SameSeedAndBagsGiveAByteIdenticalModelFile) {
+  std::string output;
+  const std::string settings = "--seed 4 --set vae_steps=50 --set policy_steps=50 --output ";
+  ASSERT_EQ(run(train(settings + dir_ + "/same_a.adr"), output), 0) << output;
+  ASSERT_EQ(run(train(settings + dir_ + "/same_b.adr"), output), 0) << output;
+  const std::string a = read_bytes(dir_ + "/same_a.adr");
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == read_bytes(dir_ + "/same_b.adr")) << "two runs wrote different model files";
+}
+
 TEST_F(TrainCli, BcTopUsesEpisodeReturnsOfSimBags) {
   std::string output;
   ASSERT_EQ(
