@@ -407,7 +407,14 @@ class Pipeline {
       result_.weights = weight_statistics(raw, dataset_.sources, low, config_.weight_clip);
       // normalised to mean 1 so the learning rate means the same as in BC
       const Eigen::VectorXd floored = raw.array() + config_.weight_floor;
-      sample_weights_ = (floored / floored.mean()).cast<float>();
+      Eigen::VectorXd weights = floored / floored.mean();
+      if (config_.weight_support_scale > 0.0) {
+        const Eigen::VectorXd trust = demonstration_support();
+        weights = (trust.array() * weights.array() + (1.0 - trust.array())).matrix();
+        weights /= weights.mean();
+      }
+      sample_weights_ = weights.cast<float>();
+      result_.sample_weights = sample_weights_;
     } else {
       // reference modes recompute weights per batch; these statistics describe w = -log ratio
       const Eigen::VectorXd reference = -log_ratio;
@@ -422,6 +429,36 @@ class Pipeline {
     }
     runner.finish();
     return true;
+  }
+
+  // c_i = exp(-(r_i / h)^2 / 2): r_i distance to the nearest demonstration state (at most 2000
+  // reference states, evenly strided), h = scale * 90th percentile of the references' own
+  // leave-one-out nearest-neighbour distances
+  Eigen::VectorXd demonstration_support() const {
+    const std::size_t stride = std::max<std::size_t>(1, demo_.size() / 2000);
+    std::vector<std::int64_t> references;
+    for (std::size_t k = 0; k < demo_.size(); k += stride)
+      references.push_back(demo_[k]);
+    const auto nearest = [&](Eigen::Index column, std::int64_t skip) {
+      float best = std::numeric_limits<float>::infinity();
+      for (std::int64_t reference : references) {
+        if (reference == skip)
+          continue;
+        best = std::min(best, (states_.col(column) - states_.col(reference)).squaredNorm());
+      }
+      return std::sqrt(static_cast<double>(best));
+    };
+    Eigen::VectorXd own(static_cast<Eigen::Index>(references.size()));
+    for (std::size_t k = 0; k < references.size(); ++k)
+      own(k) = nearest(references[k], references[k]);
+    const double bandwidth = std::max(
+        1e-6, config_.weight_support_scale * (references.size() > 1 ? quantile(own, 0.9) : 1.0));
+    Eigen::VectorXd trust(states_.cols());
+    for (Eigen::Index i = 0; i < states_.cols(); ++i) {
+      const double r = nearest(i, -1) / bandwidth;
+      trust(i) = std::exp(-0.5 * r * r);
+    }
+    return trust;
   }
 
   // log Z(s) = log mean_k exp(d(s, a_k) / T) * T for K actions a_k ~ P^(.|s) per sample

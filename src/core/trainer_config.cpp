@@ -202,6 +202,7 @@ const std::vector<Field>& fields() {
       real_field("weight_clip", &TrainerConfig::weight_clip),
       real_field("weight_temperature", &TrainerConfig::weight_temperature),
       real_field("weight_floor", &TrainerConfig::weight_floor),
+      real_field("weight_support_scale", &TrainerConfig::weight_support_scale),
       sizes_field("policy_hidden", &TrainerConfig::policy_hidden),
       real_field("policy_learning_rate", &TrainerConfig::policy_learning_rate),
       integer_field("policy_batch_size", &TrainerConfig::policy_batch_size),
@@ -270,6 +271,12 @@ std::string TrainerConfig::validate() const {
   }
   if (error.tellp() == 0 && vae_latent_dim < 0)
     error << "vae_latent_dim must be >= 0";
+  if (error.tellp() == 0 && weight_baseline_actions < 0)
+    error << "weight_baseline_actions must be >= 0";
+  if (error.tellp() == 0 && !(weight_floor >= 0.0))
+    error << "weight_floor must be >= 0";
+  if (error.tellp() == 0 && !(weight_support_scale >= 0.0))
+    error << "weight_support_scale must be >= 0";
   if (error.tellp() == 0 && !(vae_log_std_min < vae_log_std_max)) {
     error << "vae_log_std_min must be below vae_log_std_max";
   }

@@ -176,6 +176,34 @@ TEST(OfflineImitation, StableAdrBeatsBehaviourCloningOnTheSyntheticProblem) {
   EXPECT_LT(errors["adr_no_ade_stable_clipped"], errors["bc_all"]);
 }
 
+TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
+  const SyntheticProblem problem = small_problem(5);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 100;
+  config.policy_steps = 10;
+  const TrainingResult plain = train(problem.dataset, config);
+  ASSERT_TRUE(plain.ok()) << plain.message;
+  ASSERT_EQ(plain.sample_weights.size(), problem.dataset.size());
+  EXPECT_NEAR(plain.sample_weights.mean(), 1.0, 1e-4);
+  // a vanishing bandwidth trusts the ratio only on the demonstration states themselves: every
+  // other sample gets one and the same weight, the demonstrations keep their relative weights
+  config.weight_support_scale = 1e-9;
+  const TrainingResult trusted = train(problem.dataset, config);
+  ASSERT_TRUE(trusted.ok()) << trusted.message;
+  const auto demo = problem.dataset.indices_of(Source::kDemonstration);
+  const auto other = problem.dataset.indices_of(Source::kSuboptimal);
+  const float far_weight = trusted.sample_weights(other.front());
+  for (std::int64_t i : other)
+    EXPECT_FLOAT_EQ(trusted.sample_weights(i), far_weight);
+  const double scale = trusted.sample_weights(demo[0]) / plain.sample_weights(demo[0]);
+  for (std::int64_t i : demo) {
+    EXPECT_NEAR(trusted.sample_weights(i), scale * plain.sample_weights(i), 1e-4);
+  }
+  config.weight_support_scale = -1.0;
+  EXPECT_EQ(train(problem.dataset, config).message,
+            "invalid training config: weight_support_scale must be >= 0");
+}
+
 TEST(Trainer, SameSeedGivesTheSameModelFileByteForByte) {
   const SyntheticProblem problem = small_problem(3);
   TrainerConfig config = TrainerConfig::quick();

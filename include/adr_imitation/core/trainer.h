@@ -65,6 +65,8 @@ struct TrainingResult {
   std::vector<LossRecord> history;
   bool has_weight_statistics = false;
   WeightStatistics weights;
+  /// The regression weight of every sample (mean 1), stable weight modes only; else empty.
+  Eigen::VectorXf sample_weights;
   bool ok() const { return status == TrainingStatus::kSucceeded; }
 };
 

@@ -69,6 +69,11 @@ struct TrainerConfig {
   /// Added to every stable weight before the mean normalisation: a floor that keeps samples the
   /// density ratio rejects in the regression at a small share (states only D^ visits keep data).
   double weight_floor = 0.0;
+  /// Trust region of the density ratio in state space: 0 = off. Otherwise each sample's weight
+  /// is blended towards 1 (plain BC) by c = exp(-(r / h)^2 / 2), r = distance of its state to the
+  /// nearest demonstration state, h = this factor times the 90th percentile of the
+  /// demonstrations' own nearest-neighbour distances (normalised state units).
+  double weight_support_scale = 0.0;
 
   // policy
   std::vector<int> policy_hidden = {256, 256};
