@@ -61,11 +61,13 @@ preset: default
                           # stable weights are measured against (0 = off)
 # weight_floor: 0         # added to every stable weight before the mean normalisation, so that
                           # samples the density ratio rejects keep a small share
-# weight_support_scale: 0 # trust region of the density ratio in state space (0 = off): weights
+# weight_support_scale: 1 # trust region of the density ratio in state space (0 = off): weights
                           # are blended towards 1 (plain BC) far from every demonstration state,
                           # bandwidth = this * the demonstrations' 90th-percentile neighbour
-                          # distance. 1 fixed the pendulum (README) but hurts when demonstrations
-                          # are sparse in a high-dimensional state space
+                          # distance. 1 fixed ADR on the pendulum and raised the task-suite mean
+                          # (README); it hurts where P* extrapolates well from demonstrations
+                          # that are sparse in a high-dimensional state space (the synthetic
+                          # problem: set 0 there)
 # weight_lambda: 1        # lambda of the reference modes
 # weight_clip: 10         # upper bound of the stable weights
 # weight_temperature: 1   # T of stable_exponential

@@ -439,26 +439,41 @@ class Pipeline {
     std::vector<std::int64_t> references;
     for (std::size_t k = 0; k < demo_.size(); k += stride)
       references.push_back(demo_[k]);
-    const auto nearest = [&](Eigen::Index column, std::int64_t skip) {
-      float best = std::numeric_limits<float>::infinity();
-      for (std::int64_t reference : references) {
-        if (reference == skip)
-          continue;
-        best = std::min(best, (states_.col(column) - states_.col(reference)).squaredNorm());
+    Eigen::MatrixXf reference_states;
+    gather(states_, references, reference_states);
+    const Eigen::RowVectorXf reference_norms = reference_states.colwise().squaredNorm();
+    // nearest squared distance of `columns` of the states to the references, by blocks of one
+    // matrix product (|x - y|^2 = |x|^2 + |y|^2 - 2 x.y); `exclude_self` skips the reference
+    // equal to the column itself (leave-one-out)
+    const auto nearest = [&](const Eigen::MatrixXf& points, bool exclude_self) {
+      Eigen::VectorXd result(points.cols());
+      const Eigen::Index block = 2048;
+      for (Eigen::Index begin = 0; begin < points.cols(); begin += block) {
+        const Eigen::Index size = std::min(block, points.cols() - begin);
+        const auto chunk = points.middleCols(begin, size);
+        Eigen::MatrixXf distances = -2.0f * (chunk.transpose() * reference_states);
+        distances.colwise() += chunk.colwise().squaredNorm().transpose();
+        distances.rowwise() += reference_norms;
+        if (exclude_self) {
+          for (Eigen::Index i = 0; i < size; ++i) {
+            distances(i, begin + i) = std::numeric_limits<float>::infinity();
+          }
+        }
+        // the product finds the nearest reference; its distance is then computed exactly (the
+        // expansion loses the exact zero of a state to itself)
+        for (Eigen::Index i = 0; i < size; ++i) {
+          Eigen::Index best = 0;
+          distances.row(i).minCoeff(&best);
+          result(begin + i) = std::sqrt(
+              static_cast<double>((chunk.col(i) - reference_states.col(best)).squaredNorm()));
+        }
       }
-      return std::sqrt(static_cast<double>(best));
+      return result;
     };
-    Eigen::VectorXd own(static_cast<Eigen::Index>(references.size()));
-    for (std::size_t k = 0; k < references.size(); ++k)
-      own(k) = nearest(references[k], references[k]);
-    const double bandwidth = std::max(
-        1e-6, config_.weight_support_scale * (references.size() > 1 ? quantile(own, 0.9) : 1.0));
-    Eigen::VectorXd trust(states_.cols());
-    for (Eigen::Index i = 0; i < states_.cols(); ++i) {
-      const double r = nearest(i, -1) / bandwidth;
-      trust(i) = std::exp(-0.5 * r * r);
-    }
-    return trust;
+    const double own = references.size() > 1 ? quantile(nearest(reference_states, true), 0.9) : 1.0;
+    const double bandwidth = std::max(1e-6, config_.weight_support_scale * own);
+    const Eigen::VectorXd distance = nearest(states_, false);
+    return (-0.5 * (distance / bandwidth).array().square()).exp().matrix();
   }
 
   // log Z(s) = log mean_k exp(d(s, a_k) / T) * T for K actions a_k ~ P^(.|s) per sample

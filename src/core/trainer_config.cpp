@@ -51,6 +51,7 @@ TrainerConfig TrainerConfig::reference() {
   config.policy_learning_rate = 1e-4;
   config.reference_weight_samples = 1;
   config.weight_baseline_actions = 0;
+  config.weight_support_scale = 0.0;
   return config;
 }
 

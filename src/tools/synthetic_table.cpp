@@ -1,6 +1,7 @@
 // Trains ADR (every weight mode), ADR without ADE and the BC baselines on the learning core's
 // synthetic problem for several seeds and prints a table of expert-action errors.
 //   adr_synthetic_table [--seeds N] [--preset default|quick|reference] [key=value ...]
+// (weight_support_scale defaults to 0 here, see below)
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -34,6 +35,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // the synthetic problem's demonstrations are sparse in 8-D and P* extrapolates well: the
+  // state-space trust region of the weights is off unless asked for (weight_support_scale=...)
+  base.weight_support_scale = 0.0;
   const std::string error = base.apply(overrides);
   if (!error.empty()) {
     std::fprintf(stderr, "%s\n", error.c_str());

@@ -152,6 +152,9 @@ TEST(OfflineImitation, StableAdrBeatsBehaviourCloningOnTheSyntheticProblem) {
   const SyntheticProblem problem = small_problem(7);
   TrainerConfig config = TrainerConfig::quick();
   config.seed = 3;
+  // 8-D states, 2 demonstration episodes: P* extrapolates well here and the state-space trust
+  // region (on by default for the tasks) would hand most samples back to plain BC
+  config.weight_support_scale = 0.0;
   std::map<std::string, double> errors;
   for (const auto& [name, algorithm, mode] :
        std::vector<std::tuple<std::string, Algorithm, WeightMode>>{
@@ -181,6 +184,7 @@ TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
   TrainerConfig config = TrainerConfig::quick();
   config.vae_steps = 100;
   config.policy_steps = 10;
+  config.weight_support_scale = 0.0;
   const TrainingResult plain = train(problem.dataset, config);
   ASSERT_TRUE(plain.ok()) << plain.message;
   ASSERT_EQ(plain.sample_weights.size(), problem.dataset.size());

@@ -69,11 +69,13 @@ struct TrainerConfig {
   /// Added to every stable weight before the mean normalisation: a floor that keeps samples the
   /// density ratio rejects in the regression at a small share (states only D^ visits keep data).
   double weight_floor = 0.0;
-  /// Trust region of the density ratio in state space: 0 = off. Otherwise each sample's weight
-  /// is blended towards 1 (plain BC) by c = exp(-(r / h)^2 / 2), r = distance of its state to the
+  /// Trust region of the density ratio in state space (0 = off): each sample's weight is
+  /// blended towards 1 (plain BC) by c = exp(-(r / h)^2 / 2), r = distance of its state to the
   /// nearest demonstration state, h = this factor times the 90th percentile of the
-  /// demonstrations' own nearest-neighbour distances (normalised state units).
-  double weight_support_scale = 0.0;
+  /// demonstrations' own nearest-neighbour distances (normalised state units). Default 1, chosen
+  /// on the task suite (README): without it P* extrapolates wrongly at states the demonstrations
+  /// never visit and ADR fails on the pendulum. The reference preset turns it off.
+  double weight_support_scale = 1.0;
 
   // policy
   std::vector<int> policy_hidden = {256, 256};
