@@ -34,6 +34,7 @@
 #include "adr_imitation/core/synthetic.h"
 #include "adr_imitation/core/trainer.h"
 #include "adr_imitation/serve/serving_core.h"
+#include "private_master.h"
 #include "process_group.h"
 
 namespace {
@@ -280,25 +281,9 @@ int main(int argc, char** argv) {
   const std::string model_path = dir + "/bench.adrmodel";
   if (!core::save_model(model_path, model).ok)
     return 1;
-  // a private roscore (ros1_on_debian.md, trap 8)
-  const std::string port = std::to_string(20000 + getpid() % 20000);
-  setenv("ROS_MASTER_URI", ("http://localhost:" + port).c_str(), 1);
-  setenv("ROS_HOSTNAME", "localhost", 1);
-  const std::string path = std::string("/usr/sbin:/usr/bin:/sbin:/bin:") + getenv("PATH");
-  setenv("PATH", path.c_str(), 1);
-  const pid_t roscore = spawn({"/usr/bin/roscore", "-p", port});
-  ros::init(argc, argv, "serve_benchmark", ros::init_options::NoSigintHandler);
-  bool up = false;
-  for (int i = 0; i < 100 && !up; ++i) {
-    up = ros::master::check();
-    if (!up)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  if (!up) {
-    std::printf("roscore on port %s did not come up\n", port.c_str());
-    stop_group(roscore);
+  const pid_t roscore = adr_imitation::bench::start_private_master(argc, argv, "serve_benchmark");
+  if (roscore < 0)
     return 1;
-  }
   // the server with its defaults (clamp, guards, OOD monitor with the 64-64 VAE, 16 samples)
   // except: no Float64MultiArray, no stale watchdog, a queue for the stream
   const pid_t server =

@@ -21,6 +21,7 @@
 #include "adr_imitation/ros/sim_node.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/environment.h"
+#include "private_master.h"
 #include "process_group.h"
 
 namespace {
@@ -120,25 +121,9 @@ int main(int argc, char** argv) {
   if (!with_ros)
     return 0;
 
-  // a private roscore (ros1_on_debian.md, trap 8)
-  const std::string port = std::to_string(20000 + getpid() % 20000);
-  setenv("ROS_MASTER_URI", ("http://localhost:" + port).c_str(), 1);
-  setenv("ROS_HOSTNAME", "localhost", 1);
-  const std::string path = std::string("/usr/sbin:/usr/bin:/sbin:/bin:") + getenv("PATH");
-  setenv("PATH", path.c_str(), 1);
-  const pid_t roscore = spawn({"/usr/bin/roscore", "-p", port});
-  ros::init(argc, argv, "sim_benchmark", ros::init_options::NoSigintHandler);
-  bool up = false;
-  for (int i = 0; i < 100 && !up; ++i) {
-    up = ros::master::check();
-    if (!up)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  if (!up) {
-    std::printf("roscore on port %s did not come up\n", port.c_str());
-    stop_group(roscore);
+  const pid_t roscore = adr_imitation::bench::start_private_master(argc, argv, "sim_benchmark");
+  if (roscore < 0)
     return 1;
-  }
   ros::param::set("/use_sim_time", true);  // as launch/sim.launch: /clock is published
   const pid_t responder = spawn({RESPONDER_BIN, "__name:=bench_responder"});
   std::printf(

@@ -107,10 +107,14 @@ max_action_change: 0
 # on ~ood and in /diagnostics.
 ood_enabled: true
 # Below this log density a state is out of distribution (warning, counted). Unset: calibrated
-# from the quantiles of log P*(a|s) on the demonstrations stored in the model:
-# q1 - ood_margin * (q50 - q1).
+# from the quantiles, stored in the model by the trainer, of log P*(pi(s)|s) for the final
+# policy's own actions at the demonstration states: q1 - ood_margin * (q50 - q1).
 # ood_threshold: -5.0
 ood_margin: 1.0
+# A state further than this many standard deviations outside the training data's observation
+# range is out of distribution whatever the density says (far from its data the VAE's density
+# extrapolates and can look normal); 0 disables this test.
+ood_max_state_support: 3.0
 # Importance samples per evaluation (cost grows linearly) and evaluate on every N-th action.
 ood_samples: 16
 ood_every: 1

@@ -596,11 +596,18 @@ class Pipeline {
                             {"weights/demonstration_mean", w.demonstration_mean},
                             {"weights/suboptimal_mean", w.suboptimal_mean},
                             {"weights/separation_auc", w.separation_auc}});
-      // calibration of the out-of-distribution monitor: log P*(a|s) on the demonstrations
-      const Eigen::VectorXd demo_density = select(expert_log_density_, demo_);
+      // calibration of the out-of-distribution monitor, on the quantity it watches:
+      // log P*(pi(s)|s) of the final policy at the demonstration states (16 IS samples)
+      Eigen::MatrixXf demo_states;
+      gather(states_, demo_, demo_states);
+      const Eigen::MatrixXf demo_policy_actions = policy_.forward(demo_states);
+      Rng rng(stream_seed(config_.seed, 12));
+      const Eigen::VectorXd demo_density =
+          log_density_of(expert_vae_, demo_states, demo_policy_actions, 16, rng);
       for (double q : {0.01, 0.05, 0.5}) {
-        model.metrics.emplace_back("expert_log_density/demo_q" + std::to_string(int(q * 100)),
-                                   quantile(demo_density, q));
+        model.metrics.emplace_back(
+            "expert_log_density/policy_on_demo_q" + std::to_string(int(q * 100)),
+            quantile(demo_density, q));
       }
     }
   }

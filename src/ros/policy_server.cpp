@@ -104,6 +104,7 @@ std::string read_params(const ros::NodeHandle& p, PolicyServerParams* params) {
   if (p.hasParam("ood_threshold") && !p.getParam("ood_threshold", safety.ood_threshold))
     return "~ood_threshold must be a number (leave it unset for the calibrated default)";
   p.param("ood_margin", safety.ood_margin, safety.ood_margin);
+  p.param("ood_max_state_support", safety.ood_max_state_support, safety.ood_max_state_support);
   p.param("ood_samples", safety.ood_samples, safety.ood_samples);
   p.param("ood_every", safety.ood_every, safety.ood_every);
   p.param("ood_safe_action", safety.ood_safe_action, safety.ood_safe_action);

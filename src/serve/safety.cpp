@@ -75,6 +75,8 @@ std::string SafetyConfig::check() const {
     return "ood_every must be >= 1";
   if (!(ood_margin >= 0.0) || std::isinf(ood_margin))
     return "ood_margin must be finite and >= 0";
+  if (!(ood_max_state_support >= 0.0) || std::isinf(ood_max_state_support))
+    return "ood_max_state_support must be finite and >= 0";
   if (std::isinf(ood_threshold))
     return "ood_threshold must be finite (or unset for the calibrated default)";
   return {};

@@ -172,9 +172,12 @@ void ServingCore::act(const double* observation, double now) noexcept {
   if (policy.ood && policy_steps_ % static_cast<std::uint64_t>(config_.ood_every) == 0) {
     last_ood_log_density_ = policy.ood->log_density(observation, policy.raw_action.data());
     last_state_support_ = policy.ood->state_support(observation);
-    out_of_distribution_ =
+    const bool low_density =
         std::isfinite(policy.ood_threshold) &&
         !(last_ood_log_density_ >= policy.ood_threshold);  // NaN density counts as OOD
+    const bool outside_support =
+        config_.ood_max_state_support > 0.0 && last_state_support_ > config_.ood_max_state_support;
+    out_of_distribution_ = low_density || outside_support;
     ++counters_.ood_evaluations;
     if (out_of_distribution_)
       ++counters_.ood_steps;

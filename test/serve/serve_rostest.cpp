@@ -349,9 +349,11 @@ TEST(Serve, OodMonitorTriggersOnFarStates) {
   EXPECT_FALSE(scores[0].out_of_distribution)
       << scores[0].log_density << " " << scores[0].threshold;
   EXPECT_EQ(scores[0].state_support, 0.0);
+  // 30 standard deviations out: flagged by the state-support test (the tiny VAE's density
+  // extrapolates there and need not fall below the threshold calibrated on the policy's actions)
   for (int i = 1; i < 3; ++i) {
-    EXPECT_TRUE(scores[i].out_of_distribution);
-    EXPECT_LT(scores[i].log_density, scores[i].threshold);
+    EXPECT_TRUE(scores[i].out_of_distribution)
+        << scores[i].log_density << " " << scores[i].threshold;
     EXPECT_GT(scores[i].state_support, 10.0);
   }
   client.wait_for_diagnostic("safe actions: out_of_distribution", "2");

@@ -215,6 +215,29 @@ TEST(ServingCore, LimitOverridesOfTheWrongLengthAreRejectedAtLoad) {
   EXPECT_FALSE(make_served_policy(tiny_model(), "tiny", 0, config, {}).ok);
 }
 
+TEST(OodMonitor, StateSupportTestFlagsFarStatesIndependentlyOfTheDensity) {
+  const core::Model& model = tiny_model();
+  const Eigen::VectorXd near = model.normalizer.state_mean;
+  const Eigen::VectorXd far = model.normalizer.state_mean + 50.0 * model.normalizer.state_scale;
+  const auto flagged = [&](double threshold, double max_support, const Eigen::VectorXd& state) {
+    SafetyConfig config;
+    config.ood_threshold = threshold;
+    config.ood_max_state_support = max_support;
+    ServingCore core(config);
+    core.slot().publish(make_policy(config));
+    return core.on_observation(state.data(), state.size(), 0.0).out_of_distribution;
+  };
+  // a threshold no density reaches down to: only the support test can flag
+  EXPECT_TRUE(flagged(-1e9, 3.0, far));
+  EXPECT_FALSE(flagged(-1e9, 3.0, near));
+  EXPECT_FALSE(flagged(-1e9, 0.0, far));  // 0 disables it
+  // a threshold every density is below: flagged wherever the state is
+  EXPECT_TRUE(flagged(1e9, 0.0, near));
+  SafetyConfig bad;
+  bad.ood_max_state_support = -1.0;
+  EXPECT_EQ(bad.check(), "ood_max_state_support must be finite and >= 0");
+}
+
 TEST(OodMonitor, CalibratedThresholdSeparatesFarStates) {
   const core::Model& model = tiny_model();
   double threshold = 0.0;

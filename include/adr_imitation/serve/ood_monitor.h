@@ -14,11 +14,12 @@
 namespace adr_imitation::serve {
 
 /// Metric names of the calibration quantiles the trainer stores in the model.
-inline constexpr const char* kDemoQuantile1 = "expert_log_density/demo_q1";
-inline constexpr const char* kDemoQuantile5 = "expert_log_density/demo_q5";
-inline constexpr const char* kDemoQuantile50 = "expert_log_density/demo_q50";
+inline constexpr const char* kDemoQuantile1 = "expert_log_density/policy_on_demo_q1";
+inline constexpr const char* kDemoQuantile5 = "expert_log_density/policy_on_demo_q5";
+inline constexpr const char* kDemoQuantile50 = "expert_log_density/policy_on_demo_q50";
 
-/// Default threshold from the model's stored quantiles of log P*(a|s) on its demonstrations:
+/// Default threshold from the model's stored quantiles of log P*(pi(s)|s), the policy's own actions
+/// at the demonstration states (the quantity the monitor watches):
 /// q1 - margin * (q50 - q1). False (and `threshold` untouched) when the model has none.
 bool calibrated_threshold(const core::Model& model, double margin, double* threshold);
 

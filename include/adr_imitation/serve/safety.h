@@ -82,6 +82,10 @@ struct SafetyConfig {
   double ood_threshold = std::numeric_limits<double>::quiet_NaN();
   /// Calibration: threshold = q1 - ood_margin * (q50 - q1) of the demonstrations' densities.
   double ood_margin = 1.0;
+  /// A state further than this many standard deviations outside the training data's
+  /// observation range is out of distribution whatever the density says (the VAE's density
+  /// extrapolates far from its data); 0 disables this test.
+  double ood_max_state_support = 3.0;
   int ood_samples = 16;          ///< importance samples per evaluation
   int ood_every = 1;             ///< evaluate on every N-th policy action
   bool ood_safe_action = false;  ///< publish the safe action while out of distribution
