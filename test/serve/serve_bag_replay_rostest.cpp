@@ -91,8 +91,9 @@ TEST(ServeBagReplay, ServedActionsEqualInProcessInference) {
   ASSERT_TRUE(load.response.success) << load.response.message;
   ASSERT_TRUE(wait_for([&] { return action_sub.getNumPublishers() > 0; }, 10.0));
 
-  // 2 episodes x 100 steps of the demonstration bag, played 5x faster than recorded
-  ASSERT_EQ(run("rosbag play --clock -q -r 5 --topics /adr/observation -- " + demo_bag), 0);
+  // 2 episodes x 100 steps of the demonstration bag, played 5x faster than recorded, starting
+  // 1 s after advertising so that the subscribers are connected before the first message
+  ASSERT_EQ(run("rosbag play --clock -q -d 1 -r 5 --topics /adr/observation -- " + demo_bag), 0);
   ASSERT_TRUE(wait_for(
       [&] {
         std::lock_guard<std::mutex> lock(mutex);

@@ -96,10 +96,24 @@ TEST(SimNode, ResetReturnsTheSeededObservationAndClockStaysMonotonic) {
     std::lock_guard<std::mutex> lock(recorder.mutex);
     clock_before_reset = recorder.clock.size();
   }
+  // make sure the reset interrupts a started episode: a reset landing exactly between two
+  // episodes (step 0) has no episode to report. Paused, a fresh reset and 5 held-action steps
+  // put the episode at step 5 (episodes are 40 steps), then the reset under test follows.
+  std_srvs::Trigger trigger;
+  ASSERT_TRUE(ros::service::call("/adr_sim/pause", trigger));
+  adr_imitation::Reset fresh;
+  fresh.request.use_seed = true;
+  fresh.request.seed = 99;
+  ASSERT_TRUE(ros::service::call("/adr_sim/reset", fresh));
+  adr_imitation::Step step;
+  step.request.steps = 5;
+  ASSERT_TRUE(ros::service::call("/adr_sim/step", step));
+  ASSERT_EQ(step.response.steps_done, 5u) << step.response.message;
   adr_imitation::Reset reset;
   reset.request.use_seed = true;
   reset.request.seed = 1234;
   ASSERT_TRUE(ros::service::call("/adr_sim/reset", reset));
+  ASSERT_TRUE(ros::service::call("/adr_sim/unpause", trigger));
   EXPECT_TRUE(reset.response.success) << reset.response.message;
   // the same observation as an in-process environment reset with that seed
   auto env =
