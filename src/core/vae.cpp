@@ -199,6 +199,7 @@ void ConditionalVae<Scalar>::log_density(const Matrix& states, const Matrix& act
   const double inverse_variance = 1.0 / (sigma * sigma);
   const double decoder_constant = -0.5 * config_.action_dim * (kLogTwoPi + std::log(sigma * sigma));
   log_weights_.resize(samples, batch);
+  log_normaliser_.resize(batch);
   log_density.resize(batch);
   const double log_samples = std::log(static_cast<double>(samples));
   for (Eigen::Index i = 0; i < batch; ++i) {
@@ -220,7 +221,8 @@ void ConditionalVae<Scalar>::log_density(const Matrix& states, const Matrix& act
     for (int l = 0; l < samples; ++l) {
       sum += std::exp(static_cast<double>(log_weights_(l, i)) - max_log_weight);
     }
-    log_density(i) = static_cast<Scalar>(max_log_weight + std::log(sum) - log_samples);
+    log_normaliser_(i) = max_log_weight + std::log(sum);
+    log_density(i) = static_cast<Scalar>(log_normaliser_(i) - log_samples);
   }
   density_actions_ = &actions;
   density_noise_ = &noise;
@@ -247,18 +249,14 @@ void ConditionalVae<Scalar>::log_density_backward(const Vector& coefficient) {
   const Scalar inverse_variance = static_cast<Scalar>(1.0 / (sigma * sigma));
   const Matrix& decoded = decoder_.output();
 
-  // softmax responsibilities times the caller's coefficient: dLoss/dlog w_il
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> weight_gradient(samples, batch);
+  // softmax responsibilities (with the forward pass's logsumexp) times the caller's
+  // coefficient: dLoss/dlog w_il
+  weight_gradient_.resize(samples, batch);
   for (Eigen::Index i = 0; i < batch; ++i) {
-    double max_log_weight = static_cast<double>(log_weights_.col(i).maxCoeff());
-    double sum = 0.0;
-    for (int l = 0; l < samples; ++l) {
-      sum += std::exp(static_cast<double>(log_weights_(l, i)) - max_log_weight);
-    }
     for (int l = 0; l < samples; ++l) {
       const double responsibility =
-          std::exp(static_cast<double>(log_weights_(l, i)) - max_log_weight) / sum;
-      weight_gradient(l, i) = static_cast<Scalar>(responsibility * coefficient(i));
+          std::exp(static_cast<double>(log_weights_(l, i)) - log_normaliser_(i));
+      weight_gradient_(l, i) = static_cast<Scalar>(responsibility * coefficient(i));
     }
   }
   output_gradient_.resize(config_.action_dim, columns);
@@ -266,7 +264,7 @@ void ConditionalVae<Scalar>::log_density_backward(const Vector& coefficient) {
     for (int l = 0; l < samples; ++l) {
       const Eigen::Index column = i * samples + l;
       output_gradient_.col(column) =
-          (weight_gradient(l, i) * inverse_variance) * (actions.col(i) - decoded.col(column));
+          (weight_gradient_(l, i) * inverse_variance) * (actions.col(i) - decoded.col(column));
     }
   }
   decoder_.backward(output_gradient_, &decoder_input_gradient_);
@@ -276,7 +274,7 @@ void ConditionalVae<Scalar>::log_density_backward(const Vector& coefficient) {
   for (Eigen::Index i = 0; i < batch; ++i) {
     for (int l = 0; l < samples; ++l) {
       const Eigen::Index column = i * samples + l;
-      const Scalar g = weight_gradient(l, i);
+      const Scalar g = weight_gradient_(l, i);
       // d log w / dz: decoder term, prior term -z
       const auto latent_gradient =
           decoder_input_gradient_.col(column).tail(latent_dim_) - g * latent_.col(column);
@@ -295,8 +293,8 @@ double ConditionalVae<Scalar>::ade(const Matrix& sub_states, const Matrix& sub_a
                                    int samples, double adversarial_weight,
                                    bool accumulate_gradient) {
   double loss = 0.0;
-  Vector log_p;
-  Vector coefficient;
+  Vector& log_p = ade_log_density_;
+  Vector& coefficient = ade_coefficient_;
   // sign +1 for the suboptimal batch (density pushed down), -1 for demonstrations
   const auto one_batch = [&](const Matrix& states, const Matrix& actions, const Matrix& noise,
                              double sign) {

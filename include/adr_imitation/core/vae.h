@@ -120,7 +120,10 @@ class ConditionalVae {
   const Matrix* density_actions_ = nullptr;
   const Matrix* density_noise_ = nullptr;
   int density_samples_ = 0;
-  Matrix log_weights_;  // samples x batch
+  Matrix log_weights_;              // samples x batch
+  Eigen::VectorXd log_normaliser_;  // logsumexp of each column of log_weights_
+  Matrix weight_gradient_;          // dLoss/dlog w, samples x batch
+  Vector ade_log_density_, ade_coefficient_;
 };
 
 extern template class ConditionalVae<float>;
