@@ -1,6 +1,7 @@
 <!-- Collect a demonstration bag and a suboptimal bag for a task from the simulator with
      scripted behaviours (the `collect` tool runs the simulator in-process at full speed and
-     writes the bags with the rosbag C++ API; no other node is needed). Example:
+     writes the bags with the rosbag C++ API; no other node is needed). output_dir must exist.
+     Example:
        roslaunch adr_imitation collect.launch task:=cartpole output_dir:=/data/cartpole -->
 <launch>
   <arg name="task" default="pendulum"/>
