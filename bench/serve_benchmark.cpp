@@ -134,6 +134,8 @@ class Client {
     spinner_.start();
     msg_.data.resize(17, 0.0);
   }
+  // joins the spinner before the members its callback writes are destroyed
+  ~Client() { spinner_.stop(); }
   bool connected() const { return pub_.getNumSubscribers() > 0 && sub_.getNumPublishers() > 0; }
 
   void send(std::uint32_t id, const Eigen::VectorXd& observation) {

@@ -105,6 +105,10 @@ class Client {
         20.0));
   }
 
+  // Stops the spinner (joining its threads) before the members its callbacks write are
+  // destroyed: the server keeps publishing (the stale watchdog at 50 Hz) while a case ends.
+  ~Client() { spinner_.stop(); }
+
   adr_imitation::LoadPolicy::Response load(const std::string& path) {
     adr_imitation::LoadPolicy srv;
     srv.request.path = path;
