@@ -27,6 +27,9 @@ if(CATKIN_ENABLE_TESTING)
   # the whole pipeline (collect -> train -> serve -> evaluate through ROS) on a tiny config
   add_test(NAME pipeline_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/pipeline_test.sh)
   set_tests_properties(pipeline_test PROPERTIES TIMEOUT 600)
+  # the benchmark command (table, metrics, bar and learning-curve charts) on a tiny config
+  add_test(NAME benchmark_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/benchmark_test.sh)
+  set_tests_properties(benchmark_test PROPERTIES TIMEOUT 300)
 endif()
 
 # the pipeline node: drives collect -> train -> serve -> evaluate in one roslaunch

@@ -2,8 +2,9 @@
 # The benchmark table: every built-in task x data regime (medium, replay, medium_expert) x
 # LfD(1)/LfD(5), every algorithm (ADR in each weight mode, ADR without ADE, BC-demo, BC-all,
 # BC-top) for several training seeds, evaluated in closed loop in-process (adr_benchmark: the
-# same environment code as sim_node). Writes OUT/results.csv, OUT/results.md and one PNG bar
-# chart per task (OUT/<task>.png). Arguments are passed to adr_benchmark, e.g.
+# same environment code as sim_node). Writes OUT/results.csv, OUT/results.md, OUT/metrics.csv
+# (loss histories), per task a PNG bar chart with error bars (OUT/<task>.png) and learning
+# curves (OUT/<task>_learning_curves.png). Arguments are passed to adr_benchmark, e.g.
 #   scripts/run_benchmark.sh --seeds 3 --preset default --output output/benchmark
 # The ROS loop's agreement with the in-process score is checked by scripts/run_pipeline.sh.
 set -eo pipefail
@@ -52,4 +53,35 @@ set ylabel "normalised score"
 plot for [k=1:$columns] "$out/$task.dat" using 2*k:2*k+1:xtic(1) title columnhead(2*k)
 GNUPLOT
 done
-echo "wrote $out/results.csv, $out/results.md and $(ls "$out"/*.png | wc -l) charts"
+# learning curves from metrics.csv: per task one panel per (regime, demos), one curve per
+# algorithm (the policy regression loss of training seed 0)
+rm -rf "$out/curves" && mkdir -p "$out/curves"
+awk -F, 'NR > 1 && $5 == 0 && $6 == "policy" && $8 == "loss" {
+    print $7, $9 > (dir "/" $1 "__" $2 "__" $3 "__" $4 ".dat")
+  }' dir="$out/curves" "$out/metrics.csv"
+for task in $(awk -F, 'NR > 1 { print $1 }' "$out/results.csv" | sort -u); do
+  cells=$(awk -F, -v task="$task" 'NR > 1 && $1 == task && !seen[$2 "__" $3]++ { print $2 "__" $3 }' \
+    "$out/results.csv")
+  count=$(echo "$cells" | wc -w)
+  ((count > 0)) || continue
+  columns=$((count < 3 ? count : 3))
+  rows=$(((count + columns - 1) / columns))
+  {
+    echo "set terminal pngcairo size $((460 * columns)),$((340 * rows)) noenhanced"
+    echo "set output \"$out/${task}_learning_curves.png\""
+    echo "set multiplot layout $rows,$columns title \"$task: policy regression loss over training (seed 0)\""
+    echo "set logscale y; set grid; set key top right font \",8\"; set xlabel \"policy step\""
+    for cell in $cells; do
+      echo "set title \"${cell%%__*} LfD(${cell##*__})\""
+      plots=()
+      for file in "$out/curves/${task}__${cell}__"*.dat; do
+        [[ -f "$file" ]] || continue
+        algorithm="${file##*__}"
+        plots+=("\"$file\" using 1:2 with lines title \"${algorithm%.dat}\"")
+      done
+      ((${#plots[@]})) && echo "plot $(IFS=,; echo "${plots[*]}")"
+    done
+    echo "unset multiplot"
+  } | gnuplot
+done
+echo "wrote $out/results.csv, $out/results.md, $out/metrics.csv and $(ls "$out"/*.png | wc -l) charts"

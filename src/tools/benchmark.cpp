@@ -1,6 +1,7 @@
 // The in-process benchmark table: for every task, data regime and demonstration count, trains
 // every algorithm for several seeds and evaluates the final policy in closed loop (same
-// environment code as the simulator node, no ROS). Writes results.csv and results.md.
+// environment code as the simulator node, no ROS). Writes results.csv (one row per training),
+// results.md (the table) and metrics.csv (every training's loss history, long format).
 //   adr_benchmark [--tasks pendulum,cartpole,reacher] [--regimes medium,replay,medium_expert]
 //                 [--demos 1,5] [--seeds 3] [--suboptimal-episodes 40] [--eval-episodes 10]
 //                 [--algorithms adr:stable_clipped,...] [--preset default] [--set key=value]...
@@ -134,6 +135,10 @@ int main(int argc, char** argv) {
   ::mkdir(output.c_str(), 0755);
   std::ofstream csv(output + "/results.csv");
   csv << "task,regime,demos,algorithm,seed,mean_return,normalized_score,weight_auc,train_seconds\n";
+  // the loss history of every training (long format), the source of the learning curves
+  std::ofstream metrics(output + "/metrics.csv");
+  metrics << "task,regime,demos,algorithm,seed,phase,step,metric,value\n";
+  metrics.precision(7);
 
   // (task, regime, demos, algorithm) -> per-seed scores
   std::map<std::vector<std::string>, Cell> cells;
@@ -177,6 +182,13 @@ int main(int argc, char** argv) {
                            demo_episodes, algorithm.c_str(), seed, result.message.c_str());
             }
             cells[{task, regime, demo_text, algorithm}].seed_scores.push_back(score);
+            for (const core::LossRecord& record : result.history) {
+              for (const auto& [metric, value] : record.values) {
+                metrics << task << "," << regime << "," << demo_episodes << "," << algorithm << ","
+                        << seed << "," << record.phase << "," << record.step << "," << metric << ","
+                        << value << "\n";
+              }
+            }
             csv << task << "," << regime << "," << demo_episodes << "," << algorithm << "," << seed
                 << "," << mean_return << "," << score << ","
                 << (result.has_weight_statistics ? result.weights.separation_auc : std::nan(""))

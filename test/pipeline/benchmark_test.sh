@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The benchmark command on a tiny configuration (scripts/run_benchmark.sh): two tasks, two
+# regimes, two algorithms, two seeds. Asserts one results.csv row per training with a finite
+# score, a table row per (task, regime, demos), the loss history of every training in
+# metrics.csv, and the bar and learning-curve charts of each task.
+set -euo pipefail
+repo="$(cd "$(dirname "$0")/../.." && pwd)"
+out="$(mktemp -d /tmp/adr_benchmark_test.XXXXXX)"
+trap 'rm -rf "$out"' EXIT
+ADR_SKIP_BUILD=1 "$repo/scripts/run_benchmark.sh" --tasks pendulum,reacher --regimes medium,replay \
+  --demos 5 --seeds 2 --preset quick --algorithms adr:stable_exponential,bc_all \
+  --eval-episodes 2 --suboptimal-episodes 6 --output "$out" > "$out/log.txt"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+rows=$(awk -F, 'NR > 1 && $7 != "nan" && $7 != "" { n++ } END { print n + 0 }' "$out/results.csv")
+((rows == 16)) || fail "results.csv has $rows scored trainings, expected 16"
+table=$(grep -c '^| \(pendulum\|reacher\) | \(medium\|replay\) | LfD(5) |' "$out/results.md")
+((table == 4)) || fail "results.md has $table rows, expected 4"
+trainings=$(awk -F, 'NR > 1 && $6 == "policy" && $8 == "loss" { print $1 $2 $3 $4 $5 }' \
+  "$out/metrics.csv" | sort -u | wc -l)
+((trainings == 16)) || fail "metrics.csv has the policy loss of $trainings trainings, expected 16"
+grep -q '^pendulum,medium,5,adr:stable_exponential,0,vae_expert,' "$out/metrics.csv" ||
+  fail "metrics.csv lacks the expert density model's history"
+for task in pendulum reacher; do
+  for file in "$task.png" "${task}_learning_curves.png"; do
+    [[ -s "$out/$file" ]] || fail "$file missing"
+  done
+done
+echo "benchmark test passed"
