@@ -24,7 +24,7 @@ if(CATKIN_ENABLE_TESTING)
   # plain gtests, no roscore; each target is referenced right after creation so that a missing
   # gtest is a configure error instead of a silently skipped test
   set(ADR_TEST_EXTRA_allocation test/common/allocation_counter.cpp)
-  foreach(name gradients density training dataset model_file allocation)
+  foreach(name gradients density training dataset model_file allocation sampling)
     catkin_add_gtest(core_${name}_test test/core/test_${name}.cpp ${ADR_TEST_EXTRA_${name}})
     target_link_libraries(core_${name}_test adr_core GTest::gtest_main)
   endforeach()

@@ -68,6 +68,10 @@ preset: default
                           # (README); it hurts where P* extrapolates well from demonstrations
                           # that are sparse in a high-dimensional state space (the synthetic
                           # problem: set 0 there)
+# weighted_sampling: true # stable modes: policy batches drawn in proportion to the weights and
+                          # regressed unweighted (same objective in expectation; the heavy
+                          # samples fill the batch instead of a few rows of it). false = uniform
+                          # batches with weighted losses (the reference preset)
 # weight_lambda: 1        # lambda of the reference modes
 # weight_clip: 10         # upper bound of the stable weights
 # weight_temperature: 1   # T of stable_exponential

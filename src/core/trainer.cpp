@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/policy.h"
+#include "adr_imitation/core/sampling.h"
 #include "adr_imitation/core/threading.h"
 #include "adr_imitation/core/vae.h"
 
@@ -146,24 +148,6 @@ class PhaseRunner {
   Metrics last_means_;
 };
 
-// Gathers a random batch (with replacement) of columns of `source` listed in `pool`.
-class BatchSampler {
- public:
-  BatchSampler(const std::vector<std::int64_t>& pool, int batch_size, std::uint64_t seed)
-      : pool_(pool), indices_(batch_size), rng_(seed) {}
-
-  const std::vector<std::int64_t>& next() {
-    for (auto& index : indices_)
-      index = pool_[rng_.index(pool_.size())];
-    return indices_;
-  }
-
- private:
-  const std::vector<std::int64_t>& pool_;
-  std::vector<std::int64_t> indices_;
-  Rng rng_;
-};
-
 void gather(const Eigen::MatrixXf& source, const std::vector<std::int64_t>& indices,
             Eigen::MatrixXf& out) {
   out.resize(source.rows(), static_cast<Eigen::Index>(indices.size()));
@@ -194,13 +178,6 @@ double quantile(Eigen::VectorXd values, double q) {
   const Eigen::Index high = std::min<Eigen::Index>(low + 1, values.size() - 1);
   const double fraction = position - static_cast<double>(low);
   return values(low) * (1.0 - fraction) + values(high) * fraction;
-}
-
-Eigen::VectorXd select(const Eigen::VectorXd& values, const std::vector<std::int64_t>& indices) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(indices.size()));
-  for (std::size_t k = 0; k < indices.size(); ++k)
-    out(k) = values(indices[k]);
-  return out;
 }
 
 class Pipeline {
@@ -515,6 +492,13 @@ class Pipeline {
     const bool density = uses_density_models(config_.algorithm);
     const bool stable = density && is_stable(config_.weight_mode);
     const bool reference = density && !stable;
+    // stable weights: batches drawn in proportion to them, then regressed unweighted
+    const bool weighted_sampling = stable && config_.weighted_sampling;
+    std::unique_ptr<WeightedBatchSampler> weighted_sampler;
+    if (weighted_sampling) {
+      weighted_sampler = std::make_unique<WeightedBatchSampler>(
+          policy_pool_, sample_weights_, config_.policy_batch_size, stream_seed(config_.seed, 13));
+    }
     const int samples = config_.reference_weight_samples;
     const int batch_size = config_.policy_batch_size;
     Eigen::MatrixXf states, actions, noise(expert_vae_.latent_dim(), batch_size * samples);
@@ -522,13 +506,13 @@ class Pipeline {
     PhaseRunner runner(kPhasePolicy, config_.policy_steps, config_, progress_, cancel_, result_,
                        start_);
     for (std::int64_t step = 1; step <= config_.policy_steps; ++step) {
-      const auto& batch = sampler.next();
+      const auto& batch = weighted_sampling ? weighted_sampler->next() : sampler.next();
       gather(states_, batch, states);
       gather(actions_, batch, actions);
       const Eigen::VectorXf* batch_weights = nullptr;
       double factor = 1.0;
       double mean_weight = 1.0;
-      if (stable) {
+      if (stable && !weighted_sampling) {
         for (int k = 0; k < batch_size; ++k)
           weights(k) = sample_weights_(batch[k]);
         batch_weights = &weights;

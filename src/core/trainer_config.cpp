@@ -52,6 +52,7 @@ TrainerConfig TrainerConfig::reference() {
   config.reference_weight_samples = 1;
   config.weight_baseline_actions = 0;
   config.weight_support_scale = 0.0;
+  config.weighted_sampling = false;
   return config;
 }
 
@@ -163,6 +164,22 @@ Field real_field(const char* key, double TrainerConfig::*member) {
           }};
 }
 
+// "true"/"false" (also 1/0)
+Field bool_field(const char* key, bool TrainerConfig::*member) {
+  return {key,
+          [member](const TrainerConfig& c) { return std::string(c.*member ? "true" : "false"); },
+          [member](TrainerConfig& c, const std::string& text) {
+            if (text == "true" || text == "1") {
+              c.*member = true;
+            } else if (text == "false" || text == "0") {
+              c.*member = false;
+            } else {
+              return false;
+            }
+            return true;
+          }};
+}
+
 Field sizes_field(const char* key, std::vector<int> TrainerConfig::*member) {
   return {key, [member](const TrainerConfig& c) { return join(c.*member); },
           [member](TrainerConfig& c, const std::string& text) {
@@ -204,6 +221,7 @@ const std::vector<Field>& fields() {
       real_field("weight_temperature", &TrainerConfig::weight_temperature),
       real_field("weight_floor", &TrainerConfig::weight_floor),
       real_field("weight_support_scale", &TrainerConfig::weight_support_scale),
+      bool_field("weighted_sampling", &TrainerConfig::weighted_sampling),
       sizes_field("policy_hidden", &TrainerConfig::policy_hidden),
       real_field("policy_learning_rate", &TrainerConfig::policy_learning_rate),
       integer_field("policy_batch_size", &TrainerConfig::policy_batch_size),

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "adr_imitation/core/statistics.h"
 #include "adr_imitation/core/trainer.h"
 #include "adr_imitation/eval/experiment.h"
 #include "adr_imitation/sim/builtin_tasks.h"
@@ -54,21 +55,6 @@ bool apply_variant(const std::string& variant, core::TrainerConfig& config, std:
 struct Cell {
   std::vector<double> seed_scores;
 };
-
-double mean(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v)
-    s += x / v.size();
-  return v.empty() ? std::nan("") : s;
-}
-
-double stddev(const std::vector<double>& v) {
-  const double m = mean(v);
-  double s = 0.0;
-  for (double x : v)
-    s += (x - m) * (x - m) / v.size();
-  return std::sqrt(s);
-}
 
 }  // namespace
 
@@ -226,7 +212,8 @@ int main(int argc, char** argv) {
         for (const auto& algorithm : algorithms) {
           const auto& scores = cells[{task, regime, demo_text, algorithm}].seed_scores;
           char text[64];
-          std::snprintf(text, sizeof(text), " %.1f ± %.1f |", mean(scores), stddev(scores));
+          const core::MeanStd summary = core::mean_and_std(scores);
+          std::snprintf(text, sizeof(text), " %.1f ± %.1f |", summary.mean, summary.std);
           table << text;
         }
         table << "\n";

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "adr_imitation/core/model_file.h"
+#include "adr_imitation/core/statistics.h"
 #include "adr_imitation/eval/experiment.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 
@@ -82,12 +83,8 @@ int main(int argc, char** argv) {
       }
     }
   }
-  double mean = 0.0, variance = 0.0;
-  for (double s : scores)
-    mean += s / scores.size();
-  for (double s : scores)
-    variance += (s - mean) * (s - mean) / scores.size();
+  const core::MeanStd summary = core::mean_and_std(scores);
   std::printf("%s: normalised score %.1f +- %.1f over %zu model(s), %d episodes each\n",
-              task.c_str(), mean, std::sqrt(variance), scores.size(), episodes);
+              task.c_str(), summary.mean, summary.std, scores.size(), episodes);
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "adr_imitation/core/policy_runtime.h"
+#include "adr_imitation/core/statistics.h"
 #include "adr_imitation/core/synthetic.h"
 #include "adr_imitation/core/trainer.h"
 
@@ -95,16 +96,12 @@ int main(int argc, char** argv) {
       for (const auto& phase : result.phases)
         seconds += phase.seconds / seeds;
     }
-    double mean = 0.0, var = 0.0;
-    for (double e : errors)
-      mean += e / errors.size();
-    for (double e : errors)
-      var += (e - mean) * (e - mean) / errors.size();
+    const MeanStd summary = mean_and_std(errors);
     char auc_text[32] = "-";
     if (uses_density_models(variant.algorithm))
       std::snprintf(auc_text, sizeof(auc_text), "%.3f", auc);
-    std::printf("| %-26s | %8.4f +- %-7.4f | %-10s | %8.1f |\n", variant.label, mean,
-                std::sqrt(var), auc_text, seconds);
+    std::printf("| %-26s | %8.4f +- %-7.4f | %-10s | %8.1f |\n", variant.label, summary.mean,
+                summary.std, auc_text, seconds);
     std::fflush(stdout);
   }
   return 0;

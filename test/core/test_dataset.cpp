@@ -1,10 +1,11 @@
-// Dataset validation messages and the normaliser.
+// Dataset validation messages, the normaliser and the summary statistics of the tools.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
 #include "adr_imitation/core/dataset.h"
+#include "adr_imitation/core/statistics.h"
 #include "adr_imitation/core/weighting.h"
 
 namespace adr_imitation::core {
@@ -158,6 +159,20 @@ TEST(Weights, SeparationAucAndStatistics) {
   EXPECT_DOUBLE_EQ(stats.fraction_clipped_high, 0.25);
   EXPECT_DOUBLE_EQ(stats.demonstration_mean, 2.5);
   EXPECT_DOUBLE_EQ(stats.suboptimal_mean, 1.0);
+}
+
+TEST(Statistics, MeanAndPopulationStandardDeviation) {
+  const MeanStd four = mean_and_std({1.0, 2.0, 3.0, 4.0});
+  EXPECT_DOUBLE_EQ(four.mean, 2.5);
+  EXPECT_DOUBLE_EQ(four.std, std::sqrt(1.25));  // divides by n, not n - 1
+  const MeanStd one = mean_and_std({-7.0});
+  EXPECT_DOUBLE_EQ(one.mean, -7.0);
+  EXPECT_DOUBLE_EQ(one.std, 0.0);
+  const MeanStd empty = mean_and_std({});
+  EXPECT_TRUE(std::isnan(empty.mean));
+  EXPECT_TRUE(std::isnan(empty.std));
+  const MeanStd failed = mean_and_std({1.0, std::numeric_limits<double>::quiet_NaN()});
+  EXPECT_TRUE(std::isnan(failed.mean));
 }
 
 }  // namespace

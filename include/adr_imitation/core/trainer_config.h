@@ -76,6 +76,12 @@ struct TrainerConfig {
   /// on the task suite (README): without it P* extrapolates wrongly at states the demonstrations
   /// never visit and ADR fails on the pendulum. The reference preset turns it off.
   double weight_support_scale = 1.0;
+  /// Stable modes: draw the policy's batches with probability proportional to the weights and
+  /// regress them unweighted. The objective is the same in expectation as uniform batches with
+  /// weighted losses, but when the weights concentrate on a few samples (the demonstrations) a
+  /// uniform batch spends most of its rows on samples of weight ~0, and the policy sees the
+  /// heavy samples only a few times per batch. false restores uniform batches (the reference).
+  bool weighted_sampling = true;
 
   // policy
   std::vector<int> policy_hidden = {256, 256};
