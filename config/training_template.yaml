@@ -61,13 +61,13 @@ preset: default
                           # stable weights are measured against (0 = off)
 # weight_floor: 0         # added to every stable weight before the mean normalisation, so that
                           # samples the density ratio rejects keep a small share
-# weight_support_scale: 1 # trust region of the density ratio in state space (0 = off): weights
+# weight_support_scale: 2 # trust region of the density ratio in state space (0 = off): weights
                           # are blended towards 1 (plain BC) far from every demonstration state,
-                          # bandwidth = this * the demonstrations' 90th-percentile neighbour
-                          # distance. 1 fixed ADR on the pendulum and raised the task-suite mean
-                          # (README); it hurts where P* extrapolates well from demonstrations
-                          # that are sparse in a high-dimensional state space (the synthetic
-                          # problem: set 0 there)
+                          # bandwidth = this * the 90th percentile of the demonstration states'
+                          # distances to the nearest state of another demonstration episode.
+                          # It fixed ADR on the pendulum; larger values trust the ratio further
+                          # (better on the cartpole and the reacher, README); set 0 where P*
+                          # extrapolates well from sparse demonstrations (the synthetic problem)
 # weighted_sampling: true # stable modes: policy batches drawn in proportion to the weights and
                           # regressed unweighted (same objective in expectation; the heavy
                           # samples fill the batch instead of a few rows of it). false = uniform

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -381,7 +382,8 @@ class Pipeline {
             "(plain BC on all data)");
       }
       const double low = config_.weight_mode == WeightMode::kStableClipped ? 0.0 : -1.0;
-      result_.weights = weight_statistics(raw, dataset_.sources, low, config_.weight_clip);
+      const WeightStatistics raw_statistics =
+          weight_statistics(raw, dataset_.sources, low, config_.weight_clip);
       // normalised to mean 1 so the learning rate means the same as in BC
       const Eigen::VectorXd floored = raw.array() + config_.weight_floor;
       Eigen::VectorXd weights = floored / floored.mean();
@@ -390,6 +392,13 @@ class Pipeline {
         weights = (trust.array() * weights.array() + (1.0 - trust.array())).matrix();
         weights /= weights.mean();
       }
+      // the statistics describe the weights the regression uses; the clipped fractions are
+      // those of the ratio's weights before the floor and the trust region
+      result_.weights =
+          weight_statistics(weights, dataset_.sources, -std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::infinity());
+      result_.weights.fraction_clipped_low = raw_statistics.fraction_clipped_low;
+      result_.weights.fraction_clipped_high = raw_statistics.fraction_clipped_high;
       sample_weights_ = weights.cast<float>();
       result_.sample_weights = sample_weights_;
     } else {
@@ -409,20 +418,29 @@ class Pipeline {
   }
 
   // c_i = exp(-(r_i / h)^2 / 2): r_i distance to the nearest demonstration state (at most 2000
-  // reference states, evenly strided), h = scale * 90th percentile of the references' own
-  // leave-one-out nearest-neighbour distances
+  // reference states, evenly strided), h = scale * 90th percentile of the references' nearest
+  // distances to the OTHER demonstration episodes (leave one episode out: how far apart
+  // independent demonstrations lie, i.e. how far the ratio has to generalise to reach a new
+  // one). With a single demonstration episode: leave one state out.
   Eigen::VectorXd demonstration_support() const {
     const std::size_t stride = std::max<std::size_t>(1, demo_.size() / 2000);
     std::vector<std::int64_t> references;
     for (std::size_t k = 0; k < demo_.size(); k += stride)
       references.push_back(demo_[k]);
+    std::vector<std::int64_t> reference_episodes(references.size());
+    for (std::size_t k = 0; k < references.size(); ++k)
+      reference_episodes[k] = dataset_.episode_ids[references[k]];
+    const bool several_episodes =
+        std::any_of(reference_episodes.begin(), reference_episodes.end(),
+                    [&](std::int64_t id) { return id != reference_episodes.front(); });
     Eigen::MatrixXf reference_states;
     gather(states_, references, reference_states);
     const Eigen::RowVectorXf reference_norms = reference_states.colwise().squaredNorm();
-    // nearest squared distance of `columns` of the states to the references, by blocks of one
-    // matrix product (|x - y|^2 = |x|^2 + |y|^2 - 2 x.y); `exclude_self` skips the reference
-    // equal to the column itself (leave-one-out)
-    const auto nearest = [&](const Eigen::MatrixXf& points, bool exclude_self) {
+    // nearest distance of the columns of `points` to the references, by blocks of one matrix
+    // product (|x - y|^2 = |x|^2 + |y|^2 - 2 x.y); with `of_references` the points are the
+    // references themselves and the excluded candidates are those of the same episode (or the
+    // point itself with a single episode)
+    const auto nearest = [&](const Eigen::MatrixXf& points, bool of_references) {
       Eigen::VectorXd result(points.cols());
       const Eigen::Index block = 2048;
       for (Eigen::Index begin = 0; begin < points.cols(); begin += block) {
@@ -431,9 +449,17 @@ class Pipeline {
         Eigen::MatrixXf distances = -2.0f * (chunk.transpose() * reference_states);
         distances.colwise() += chunk.colwise().squaredNorm().transpose();
         distances.rowwise() += reference_norms;
-        if (exclude_self) {
+        if (of_references) {
+          const float excluded = std::numeric_limits<float>::infinity();
           for (Eigen::Index i = 0; i < size; ++i) {
-            distances(i, begin + i) = std::numeric_limits<float>::infinity();
+            if (!several_episodes) {
+              distances(i, begin + i) = excluded;
+              continue;
+            }
+            for (Eigen::Index j = 0; j < distances.cols(); ++j) {
+              if (reference_episodes[j] == reference_episodes[begin + i])
+                distances(i, j) = excluded;
+            }
           }
         }
         // the product finds the nearest reference; its distance is then computed exactly (the

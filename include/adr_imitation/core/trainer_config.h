@@ -71,11 +71,13 @@ struct TrainerConfig {
   double weight_floor = 0.0;
   /// Trust region of the density ratio in state space (0 = off): each sample's weight is
   /// blended towards 1 (plain BC) by c = exp(-(r / h)^2 / 2), r = distance of its state to the
-  /// nearest demonstration state, h = this factor times the 90th percentile of the
-  /// demonstrations' own nearest-neighbour distances (normalised state units). Default 1, chosen
-  /// on the task suite (README): without it P* extrapolates wrongly at states the demonstrations
-  /// never visit and ADR fails on the pendulum. The reference preset turns it off.
-  double weight_support_scale = 1.0;
+  /// nearest demonstration state, h = this factor times the 90th percentile of the distances of
+  /// demonstration states to the nearest state of another demonstration episode (normalised
+  /// state units; with one episode, to the nearest other state). Default 2, chosen on the task
+  /// suite (README): without it P* extrapolates wrongly at states the demonstrations never visit
+  /// and ADR fails on the pendulum; too small a region hands the cartpole and the reacher back to
+  /// BC-all. The reference preset turns it off.
+  double weight_support_scale = 2.0;
   /// Stable modes: draw the policy's batches with probability proportional to the weights and
   /// regress them unweighted. The objective is the same in expectation as uniform batches with
   /// weighted losses, but when the weights concentrate on a few samples (the demonstrations) a
