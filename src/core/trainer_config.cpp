@@ -164,19 +164,26 @@ Field real_field(const char* key, double TrainerConfig::*member) {
           }};
 }
 
-// "true"/"false" (also 1/0)
+// true/false as YAML 1.1 writes them (true, True, TRUE, yes, on, 1 and their opposites)
 Field bool_field(const char* key, bool TrainerConfig::*member) {
   return {key,
           [member](const TrainerConfig& c) { return std::string(c.*member ? "true" : "false"); },
           [member](TrainerConfig& c, const std::string& text) {
-            if (text == "true" || text == "1") {
-              c.*member = true;
-            } else if (text == "false" || text == "0") {
-              c.*member = false;
-            } else {
-              return false;
+            static const char* const yes[] = {"true", "True", "TRUE", "yes", "Yes", "on", "1"};
+            static const char* const no[] = {"false", "False", "FALSE", "no", "No", "off", "0"};
+            for (const char* word : yes) {
+              if (text == word) {
+                c.*member = true;
+                return true;
+              }
             }
-            return true;
+            for (const char* word : no) {
+              if (text == word) {
+                c.*member = false;
+                return true;
+              }
+            }
+            return false;
           }};
 }
 

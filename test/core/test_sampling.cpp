@@ -69,6 +69,10 @@ TEST(Sampling, WeightedSamplingIsATrainingParameter) {
   EXPECT_FALSE(config.weighted_sampling);
   EXPECT_EQ(config.set("weighted_sampling", "1"), "");
   EXPECT_TRUE(config.weighted_sampling);
+  EXPECT_EQ(config.set("weighted_sampling", "False"), "");  // YAML's spellings
+  EXPECT_FALSE(config.weighted_sampling);
+  EXPECT_EQ(config.set("weighted_sampling", "yes"), "");
+  EXPECT_TRUE(config.weighted_sampling);
   EXPECT_EQ(config.set("weighted_sampling", "maybe"),
             "bad value 'maybe' for training parameter 'weighted_sampling'");
   EXPECT_TRUE(config.weighted_sampling);
