@@ -208,6 +208,42 @@ TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
             "invalid training config: weight_support_scale must be >= 0");
 }
 
+// Two demonstration episodes 10 apart (1-D states) set the trust region's bandwidth: auxiliary
+// samples midway between them (distance ~5) keep their density-ratio weights, samples 90 away
+// are blended all the way to one common weight. A bandwidth from each state's nearest neighbour
+// on its own trajectory (0.01 apart) would distrust the midway samples as well.
+TEST(Trainer, TrustRegionBandwidthComesFromTheDistanceBetweenDemonstrationEpisodes) {
+  Dataset data;
+  const int per_episode = 60;
+  const double starts[4] = {0.0, 10.0, 5.0, 100.0};  // demo, demo, midway, far
+  data.observations.resize(1, 4 * per_episode);
+  data.actions.resize(1, 4 * per_episode);
+  for (int episode = 0; episode < 4; ++episode) {
+    for (int k = 0; k < per_episode; ++k) {
+      const int i = episode * per_episode + k;
+      data.observations(0, i) = starts[episode] + 0.01 * k;
+      // demonstrations act 0.5 (+-0.05); the auxiliary data acts -0.5
+      data.actions(0, i) = episode < 2 ? 0.5 + 0.05 * std::sin(1.7 * k) : -0.5;
+      data.episode_ids.push_back(episode);
+      data.sources.push_back(episode < 2 ? Source::kDemonstration : Source::kSuboptimal);
+    }
+  }
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 300;
+  config.policy_steps = 10;
+  config.weight_support_scale = 1.0;
+  const TrainingResult result = train(data, config);
+  ASSERT_TRUE(result.ok()) << result.message;
+  const Eigen::VectorXf& w = result.sample_weights;
+  const float far_weight = w(3 * per_episode);
+  for (int k = 0; k < per_episode; ++k) {
+    EXPECT_NEAR(w(3 * per_episode + k), far_weight, 1e-3 * far_weight) << "far sample " << k;
+    // the ratio rejects the midway actions (-0.5 where the demonstrations act 0.5), and the
+    // trust region lets it
+    EXPECT_LT(w(2 * per_episode + k), 0.5f * far_weight) << "midway sample " << k;
+  }
+}
+
 TEST(Trainer, SameSeedGivesTheSameModelFileByteForByte) {
   const SyntheticProblem problem = small_problem(3);
   TrainerConfig config = TrainerConfig::quick();
