@@ -65,6 +65,8 @@ preset: default
                           # are blended towards 1 (plain BC) far from every demonstration state,
                           # bandwidth = this * the 90th percentile of the demonstration states'
                           # distances to the nearest state of another demonstration episode.
+                          # The ratio's weights are normalised to mean 1 inside the region
+                          # (each sample counted with its trust), not over the whole dataset.
                           # It fixed ADR on the pendulum; larger values trust the ratio further
                           # (better on the cartpole and the reacher, README); set 0 where P*
                           # extrapolates well from sparse demonstrations (the synthetic problem)

@@ -374,8 +374,13 @@ class Pipeline {
       if (config_.weight_baseline_actions > 0) {
         centred -= state_baseline(samples, rng);
       }
+      // the trust region (if any) is also the share with which each sample counts in the
+      // weights' normalisation: weights are relative to where the ratio is trusted
+      const Eigen::VectorXd trust = config_.weight_support_scale > 0.0
+                                        ? demonstration_support()
+                                        : Eigen::VectorXd::Ones(dataset_.size());
       const Eigen::VectorXd raw = stable_weights(centred, config_.weight_mode, config_.weight_clip,
-                                                 config_.weight_temperature, &degenerate);
+                                                 config_.weight_temperature, &degenerate, trust);
       if (degenerate) {
         result_.warnings.push_back(
             "every density ratio log P* - log P^ is <= 0: the weights fall back to uniform "
@@ -386,9 +391,8 @@ class Pipeline {
           weight_statistics(raw, dataset_.sources, low, config_.weight_clip);
       // normalised to mean 1 so the learning rate means the same as in BC
       const Eigen::VectorXd floored = raw.array() + config_.weight_floor;
-      Eigen::VectorXd weights = floored / floored.mean();
+      Eigen::VectorXd weights = floored / (floored.dot(trust) / trust.sum());
       if (config_.weight_support_scale > 0.0) {
-        const Eigen::VectorXd trust = demonstration_support();
         weights = (trust.array() * weights.array() + (1.0 - trust.array())).matrix();
         weights /= weights.mean();
       }

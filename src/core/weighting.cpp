@@ -97,15 +97,25 @@ WeightStatistics weight_statistics(const Eigen::VectorXd& weights,
 }
 
 Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
-                               double temperature, bool* degenerate) {
+                               double temperature, bool* degenerate,
+                               const Eigen::VectorXd& shares) {
   Eigen::VectorXd weights(log_ratio.size());
   if (degenerate != nullptr)
     *degenerate = false;
   if (mode == WeightMode::kStableExponential) {
-    // exp(d / T) / mean(exp(d / T)) through a stable log-mean-exp, then clipped
+    // exp(d / T) / mean(exp(d / T)) through a stable log-mean-exp (the mean weighted by
+    // `shares`), then clipped
     const Eigen::ArrayXd scaled = log_ratio.array() / temperature;
-    const double max_value = scaled.maxCoeff();
-    const double log_mean = max_value + std::log((scaled - max_value).exp().mean());
+    double log_mean = 0.0;
+    if (shares.size() == log_ratio.size() && shares.sum() > 0.0) {
+      const Eigen::ArrayXd log_shares = shares.array().max(0.0).log();
+      const double max_value = (scaled + log_shares).maxCoeff();
+      log_mean = max_value + std::log((scaled + log_shares - max_value).exp().sum()) -
+                 std::log(shares.array().max(0.0).sum());
+    } else {
+      const double max_value = scaled.maxCoeff();
+      log_mean = max_value + std::log((scaled - max_value).exp().mean());
+    }
     weights = (scaled - log_mean).exp().min(clip).matrix();
     return weights;
   }

@@ -146,6 +146,29 @@ TEST(Weights, StableClippedIsBoundedAndExponentialSelfNormalised) {
   EXPECT_EQ(all_negative, Eigen::VectorXd::Ones(5));
 }
 
+TEST(Weights, ExponentialNormalisationUsesTheShares) {
+  // the last sample is an extrapolation the shares do not trust: it must not shrink the others
+  Eigen::VectorXd ratio(4);
+  ratio << 0.0, 1.0, 2.0, 40.0;
+  Eigen::VectorXd shares(4);
+  shares << 1.0, 1.0, 0.5, 0.0;
+  const Eigen::VectorXd weights =
+      stable_weights(ratio, WeightMode::kStableExponential, 10.0, 1.0, nullptr, shares);
+  const double share_mean = (1.0 * std::exp(0.0) + 1.0 * std::exp(1.0) + 0.5 * std::exp(2.0)) / 2.5;
+  EXPECT_NEAR(weights(0), 1.0 / share_mean, 1e-12);
+  EXPECT_NEAR(weights(1), std::exp(1.0) / share_mean, 1e-12);
+  EXPECT_NEAR(weights(2), std::exp(2.0) / share_mean, 1e-12);
+  EXPECT_DOUBLE_EQ(weights(3), 10.0);  // clipped, finite
+  // uniform shares give the plain self-normalisation
+  const Eigen::VectorXd uniform = stable_weights(ratio.head(3), WeightMode::kStableExponential, 1e9,
+                                                 1.0, nullptr, Eigen::VectorXd::Ones(3));
+  EXPECT_NEAR(uniform.mean(), 1.0, 1e-12);
+  // without the shares the extrapolated sample dominates the mean and crushes the rest
+  const Eigen::VectorXd unshared =
+      stable_weights(ratio, WeightMode::kStableExponential, 10.0, 1.0, nullptr);
+  EXPECT_LT(unshared(2), 1e-10);
+}
+
 TEST(Weights, SeparationAucAndStatistics) {
   Eigen::VectorXd scores(4);
   scores << 3.0, 2.0, 2.0, 0.0;

@@ -76,7 +76,9 @@ struct TrainerConfig {
   /// state units; with one episode, to the nearest other state). Default 2, chosen on the task
   /// suite (README): without it P* extrapolates wrongly at states the demonstrations never visit
   /// and ADR fails on the pendulum; too small a region hands the cartpole and the reacher back to
-  /// BC-all. The reference preset turns it off.
+  /// BC-all. The ratio's weights are normalised to mean 1 with each sample counted by its c, so
+  /// that the extrapolation far from the demonstrations does not set their scale. The reference
+  /// preset turns it off.
   double weight_support_scale = 2.0;
   /// Stable modes: draw the policy's batches with probability proportional to the weights and
   /// regress them unweighted. The objective is the same in expectation as uniform batches with

@@ -51,8 +51,13 @@ WeightStatistics weight_statistics(const Eigen::VectorXd& weights,
 
 /// Turns log density ratios d = log P* - log P^ into the stable weights of `mode` (see
 /// WeightMode); `clip` bounds them above, `temperature` divides d in the exponential mode.
-/// If every weight would be zero the result is uniform (all ones) and `degenerate` is set.
+/// The exponential mode's self-normalisation is a mean with the per-sample `shares` (all equal
+/// when empty; the trainer passes its trust region, so that the weights are measured against
+/// the samples where the ratio is trusted, not against its extrapolation far from the
+/// demonstrations). If every weight would be zero the result is uniform (all ones) and
+/// `degenerate` is set.
 Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
-                               double temperature, bool* degenerate);
+                               double temperature, bool* degenerate,
+                               const Eigen::VectorXd& shares = Eigen::VectorXd());
 
 }  // namespace adr_imitation::core
