@@ -6,19 +6,23 @@
 # commented line below shows the key with its value in the `default` preset; uncomment a line to
 # change it. `adr_train --print-config [--preset NAME] [--config FILE]` prints the result.
 
-# default   - the product's defaults (the values below): stable clipped weights, 256x256
-#             networks, 3000 VAE steps, 5000 policy steps; minutes on a laptop CPU
-# reference - the paper's hyperparameters: weight_mode reference_batch_mean, adversarial_weight
-#             1, vae_hidden 750,750, vae_batch_size 64, vae_steps 100000, policy_batch_size 64,
-#             policy_steps 500000, policy_learning_rate 1e-4, reference_weight_samples 1 (hours)
+# default   - the product's defaults (the values below): ADR without ADE, stable exponential
+#             weights in a state-space trust region, 256x256 networks, 12000 VAE steps, 5000
+#             policy steps; about a minute on a laptop CPU
+# reference - the paper's hyperparameters: algorithm adr, weight_mode reference_batch_mean,
+#             adversarial_weight 1, vae_hidden 750,750, vae_batch_size 64, vae_steps 100000,
+#             policy_batch_size 64, policy_steps 500000, policy_learning_rate 1e-4,
+#             reference_weight_samples 1 (hours)
 # quick     - small and fast for smoke tests: vae_hidden 64,64, vae_steps 600, policy_hidden
 #             64,64, policy_steps 1500, batch sizes 128, stable_weight_samples 16, threads 1
 preset: default
 
 # --- what to train ---------------------------------------------------------------------------
-# algorithm: adr          # adr         - ADR: expert VAE (ELBO + ADE) and suboptimal VAE, density
+# algorithm: adr_no_ade   # adr         - ADR: expert VAE (ELBO + ADE) and suboptimal VAE, density
                           #               weights, weighted regression of the policy
-                          # adr_no_ade  - ablation: the expert VAE without ADE (lambda_adv = 0)
+                          # adr_no_ade  - the same without ADE (lambda_adv = 0): the default,
+                          #               7 points higher than adr on the benchmark's target
+                          #               cells and 4-5x faster (README, "The default")
                           # bc_demo     - behaviour cloning on the demonstrations only
                           # bc_all      - behaviour cloning on demonstrations and suboptimal data
                           # bc_top      - behaviour cloning on the top `top_fraction` of episodes
@@ -43,12 +47,14 @@ preset: default
 # vae_beta: 0.5           # weight of the KL term in the ELBO
 # vae_learning_rate: 0.001
 # vae_batch_size: 256
-# vae_steps: 3000         # optimiser steps of each VAE
+# vae_steps: 12000        # optimiser steps of each VAE (3000/6000/12000/24000 scored
+                          # 78.4/81.7/83.1/75.3 on the target cells; 24000 overfits the reacher)
 # vae_log_std_min: -4     # clamp of the decoder's log standard deviation
 # vae_log_std_max: 15
 
 # --- adversarial density estimation (expert VAE) ----------------------------------------------
-# adversarial_weight: 0.01  # lambda_adv; 0 disables ADE (what adr_no_ade does). The paper (and
+# adversarial_weight: 0.01  # lambda_adv of algorithm adr (adr_no_ade ignores it; 0 disables
+                          # ADE). The paper (and
                           # the reference preset) use 1; 1 also pushes P* down on the
                           # expert-quality part of D^ and ruins the weights (README, "ADE
                           # strength")

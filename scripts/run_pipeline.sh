@@ -9,7 +9,7 @@
 # Settings (environment variables, defaults in brackets):
 #   ADR_TASK [pendulum]  ADR_DEMOS [5]  ADR_SUBOPTIMAL [40]  ADR_SUBOPTIMAL_BEHAVIOUR [mixture]
 #   ADR_SEEDS [3]  ADR_EPISODES [10]  ADR_PRESET [default]
-#   ADR_ALGORITHMS ["adr adr_no_ade bc_demo bc_all bc_top"] (algorithm[:weight_mode]; without a
+#   ADR_ALGORITHMS ["adr_no_ade bc_demo bc_all bc_top"] (algorithm[:weight_mode]; without a
 #   mode the trainer's default weight mode)
 #   ADR_OUTPUT [<repo>/output/<task>]  ADR_TRAIN_ARGS [""] (extra adr_train arguments, e.g.
 #   "--set policy_steps=3000")
@@ -25,7 +25,7 @@ suboptimal_behaviour="${ADR_SUBOPTIMAL_BEHAVIOUR:-mixture}"
 seeds="${ADR_SEEDS:-3}"
 episodes="${ADR_EPISODES:-10}"
 preset="${ADR_PRESET:-default}"
-algorithms="${ADR_ALGORITHMS:-adr adr_no_ade bc_demo bc_all bc_top}"
+algorithms="${ADR_ALGORITHMS:-adr_no_ade bc_demo bc_all bc_top}"
 out="${ADR_OUTPUT:-$repo/output/$task}"
 read -r -a train_args <<< "${ADR_TRAIN_ARGS:-}"
 bin="$ADR_WS/devel/lib/adr_imitation"

@@ -41,6 +41,7 @@ bool uses_density_models(Algorithm algorithm) {
 
 TrainerConfig TrainerConfig::reference() {
   TrainerConfig config;
+  config.algorithm = Algorithm::kAdr;
   config.weight_mode = WeightMode::kReferenceBatchMean;
   config.adversarial_weight = 1.0;
   config.vae_hidden = {750, 750};

@@ -185,6 +185,7 @@ TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
   config.vae_steps = 100;
   config.policy_steps = 10;
   config.weight_support_scale = 0.0;
+  config.weight_clip = 1e9;  // no clipping: the weights are exp(d) over a normalising constant
   const TrainingResult plain = train(problem.dataset, config);
   ASSERT_TRUE(plain.ok()) << plain.message;
   ASSERT_EQ(plain.sample_weights.size(), problem.dataset.size());
@@ -200,9 +201,16 @@ TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
   for (std::int64_t i : other)
     EXPECT_FLOAT_EQ(trusted.sample_weights(i), far_weight);
   const double scale = trusted.sample_weights(demo[0]) / plain.sample_weights(demo[0]);
+  double demo_mean = 0.0;
   for (std::int64_t i : demo) {
-    EXPECT_NEAR(trusted.sample_weights(i), scale * plain.sample_weights(i), 1e-4);
+    EXPECT_NEAR(trusted.sample_weights(i), scale * plain.sample_weights(i),
+                1e-4 * plain.sample_weights(i) * scale);
+    demo_mean += trusted.sample_weights(i) / static_cast<double>(demo.size());
   }
+  // the ratio's weights are normalised over the trusted samples (here: the demonstrations), not
+  // over the whole dataset: the demonstrations average one, and so does everything else
+  EXPECT_NEAR(demo_mean, 1.0, 1e-4);
+  EXPECT_NEAR(far_weight, 1.0, 1e-4);
   config.weight_support_scale = -1.0;
   EXPECT_EQ(train(problem.dataset, config).message,
             "invalid training config: weight_support_scale must be >= 0");

@@ -29,7 +29,11 @@ bool uses_density_models(Algorithm algorithm);
 using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
 struct TrainerConfig {
-  Algorithm algorithm = Algorithm::kAdr;
+  /// The default is ADR without ADE: on the benchmark's target cells (LfD(5), medium and replay,
+  /// 3 tasks, 3 seeds) it scored 78.4 against 71.9 with ADE at lambda_adv = 0.01 (same 3000 VAE
+  /// steps), higher in 4 of 6 cells, and trains 4-5x faster (README, "The default"). kAdr
+  /// keeps ADE one setting away; the reference preset uses it as the paper does.
+  Algorithm algorithm = Algorithm::kAdrNoAde;
   /// The default was chosen from the benchmark table (README, "Choosing the default weight
   /// mode"): stable_exponential scored higher than stable_clipped in 17 of 18 task/regime/LfD
   /// cells and tied it on the synthetic problem.
@@ -43,14 +47,15 @@ struct TrainerConfig {
   double vae_beta = 0.5;
   double vae_learning_rate = 1e-3;
   int vae_batch_size = 256;
-  std::int64_t vae_steps = 3000;
+  /// 12000 scored best of 3000/6000/12000/24000 on the target cells (78.4/81.7/83.1/75.3)
+  std::int64_t vae_steps = 12000;
   double vae_log_std_min = -4.0;
   double vae_log_std_max = 15.0;
 
   // adversarial density estimation on the expert VAE
-  /// lambda_adv; 0 disables ADE (as kAdrNoAde does). The paper uses 1 (reference preset); the
-  /// product default is 0.01 because lambda_adv = 1 pushes P* down on the expert-quality part of
-  /// D^ as well and measurably ruins the weights (README, "ADE strength").
+  /// lambda_adv of kAdr (kAdrNoAde ignores it); 0 disables ADE. The paper uses 1 (reference
+  /// preset); the default is 0.01 because lambda_adv = 1 pushes P* down on the expert-quality part
+  /// of D^ as well and measurably ruins the weights (README, "ADE strength").
   double adversarial_weight = 0.01;
   int ade_samples = 10;  ///< importance samples L inside ADE
 
