@@ -21,7 +21,7 @@ preset: default
 # algorithm: adr_no_ade   # adr         - ADR: expert VAE (ELBO + ADE) and suboptimal VAE, density
                           #               weights, weighted regression of the policy
                           # adr_no_ade  - the same without ADE (lambda_adv = 0): the default,
-                          #               7 points higher than adr on the benchmark's target
+                          #               6.5 points higher than adr on the benchmark's target
                           #               cells and 4-5x faster (README, "The default")
                           # bc_demo     - behaviour cloning on the demonstrations only
                           # bc_all      - behaviour cloning on demonstrations and suboptimal data

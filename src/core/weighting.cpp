@@ -106,16 +106,14 @@ Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode
     // exp(d / T) / mean(exp(d / T)) through a stable log-mean-exp (the mean weighted by
     // `shares`), then clipped
     const Eigen::ArrayXd scaled = log_ratio.array() / temperature;
-    double log_mean = 0.0;
-    if (shares.size() == log_ratio.size() && shares.sum() > 0.0) {
-      const Eigen::ArrayXd log_shares = shares.array().max(0.0).log();
-      const double max_value = (scaled + log_shares).maxCoeff();
-      log_mean = max_value + std::log((scaled + log_shares - max_value).exp().sum()) -
-                 std::log(shares.array().max(0.0).sum());
-    } else {
-      const double max_value = scaled.maxCoeff();
-      log_mean = max_value + std::log((scaled - max_value).exp().mean());
-    }
+    const bool shared = shares.size() == log_ratio.size() && shares.sum() > 0.0;
+    const Eigen::ArrayXd share =
+        shared ? Eigen::ArrayXd(shares.array().max(0.0)) : Eigen::ArrayXd::Ones(log_ratio.size());
+    // log(sum_i s_i exp(x_i) / sum_i s_i), shifted by the largest term
+    const Eigen::ArrayXd shifted = scaled + share.log();
+    const double max_value = shifted.maxCoeff();
+    const double log_mean =
+        max_value + std::log((shifted - max_value).exp().sum()) - std::log(share.sum());
     weights = (scaled - log_mean).exp().min(clip).matrix();
     return weights;
   }
