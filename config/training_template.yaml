@@ -22,7 +22,7 @@ preset: default
                           #               weights, weighted regression of the policy
                           # adr_no_ade  - the same without ADE (lambda_adv = 0): the default,
                           #               6.5 points higher than adr on the benchmark's target
-                          #               cells and 4-5x faster (README, "The default")
+                          #               cells and 4-5x faster (docs/benchmark_history.md)
                           # bc_demo     - behaviour cloning on the demonstrations only
                           # bc_all      - behaviour cloning on demonstrations and suboptimal data
                           # bc_top      - behaviour cloning on the top `top_fraction` of episodes
@@ -44,7 +44,8 @@ preset: default
 # --- density models (both conditional VAEs) ---------------------------------------------------
 # vae_hidden: 256,256     # hidden layer widths (a YAML list [256, 256] works too)
 # vae_latent_dim: 0       # latent size; 0 = 2 * action dimension
-# vae_beta: 0.5           # weight of the KL term in the ELBO
+# vae_beta: 0.125         # weight of the KL term in the ELBO; also sets the density's decoder
+                          # sigma = sqrt(beta / 4) (the paper: 0.5)
 # vae_learning_rate: 0.001
 # vae_batch_size: 256
 # vae_steps: 12000        # optimiser steps of each VAE (3000/6000/12000/24000 scored
@@ -74,8 +75,9 @@ preset: default
                           # The ratio's weights are normalised to mean 1 inside the region
                           # (each sample counted with its trust), not over the whole dataset.
                           # It fixed ADR on the pendulum; larger values trust the ratio further
-                          # (better on the cartpole and the reacher, README); set 0 where P*
-                          # extrapolates well from sparse demonstrations (the synthetic problem)
+                          # (better on the cartpole and the reacher, docs/benchmark_history.md);
+                          # set 0 where P* extrapolates well from sparse demonstrations (the
+                          # synthetic problem)
 # weighted_sampling: true # stable modes: policy batches drawn in proportion to the weights and
                           # regressed unweighted (same objective in expectation; the heavy
                           # samples fill the batch instead of a few rows of it). false = uniform
@@ -90,6 +92,8 @@ preset: default
 # policy_batch_size: 256
 # policy_steps: 5000
 # policy_weight_decay: 0  # L2 added to the gradient (Adam weight decay)
+# policy_cosine_decay: true  # anneal the learning rate to 0 along a half cosine (false:
+                          # constant)
 
 # --- baselines --------------------------------------------------------------------------------
 # top_fraction: 0.2       # share of episodes (by return) kept by bc_top

@@ -4,6 +4,11 @@
 
 namespace adr_imitation::core {
 
+double cosine_learning_rate(double base, std::int64_t step, std::int64_t steps) {
+  const double progress = static_cast<double>(step - 1) / static_cast<double>(steps);
+  return base * 0.5 * (1.0 + std::cos(3.14159265358979323846 * progress));
+}
+
 template <typename Scalar>
 Adam<Scalar>::Adam(Eigen::Index size, AdamConfig config)
     : config_(config),

@@ -561,6 +561,10 @@ class Pipeline {
           factor = static_cast<double>(batch_size) * dataset_.action_dim();
         }
       }
+      if (config_.policy_cosine_decay) {
+        optimizer.set_learning_rate(
+            cosine_learning_rate(config_.policy_learning_rate, step, config_.policy_steps));
+      }
       policy_.zero_gradients();
       const double loss =
           policy_.weighted_squared_error(states, actions, batch_weights, factor, true);

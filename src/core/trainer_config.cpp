@@ -45,6 +45,7 @@ TrainerConfig TrainerConfig::reference() {
   config.weight_mode = WeightMode::kReferenceBatchMean;
   config.adversarial_weight = 1.0;
   config.vae_hidden = {750, 750};
+  config.vae_beta = 0.5;
   config.vae_batch_size = 64;
   config.vae_steps = 100000;
   config.policy_batch_size = 64;
@@ -54,6 +55,7 @@ TrainerConfig TrainerConfig::reference() {
   config.weight_baseline_actions = 0;
   config.weight_support_scale = 0.0;
   config.weighted_sampling = false;
+  config.policy_cosine_decay = false;
   return config;
 }
 
@@ -235,6 +237,7 @@ const std::vector<Field>& fields() {
       integer_field("policy_batch_size", &TrainerConfig::policy_batch_size),
       integer_field("policy_steps", &TrainerConfig::policy_steps),
       real_field("policy_weight_decay", &TrainerConfig::policy_weight_decay),
+      bool_field("policy_cosine_decay", &TrainerConfig::policy_cosine_decay),
       real_field("top_fraction", &TrainerConfig::top_fraction),
       real_field("action_margin", &TrainerConfig::action_margin),
       integer_field("progress_interval", &TrainerConfig::progress_interval),

@@ -52,6 +52,25 @@ bool apply_variant(const std::string& variant, core::TrainerConfig& config, std:
   return true;
 }
 
+const char* const kUsage =
+    "usage: adr_benchmark [options]\n"
+    "Trains every algorithm on every task x data regime x demonstration count for several\n"
+    "seeds, evaluates each final policy in closed loop in-process, and writes results.csv,\n"
+    "results.md and metrics.csv into the output directory.\n"
+    "  --tasks A,B               built-in tasks (default pendulum,cartpole,reacher)\n"
+    "  --regimes A,B             medium, replay, medium_expert (default all three)\n"
+    "  --demos 1,5               demonstration episodes per cell (default 1,5)\n"
+    "  --seeds N                 training seeds per cell (default 3)\n"
+    "  --suboptimal-episodes N   auxiliary episodes (default 40)\n"
+    "  --eval-episodes N         closed-loop evaluation episodes per seed (default 10)\n"
+    "  --algorithms A,B          algorithm[:weight_mode] list, e.g. adr_no_ade:stable_exponential\n"
+    "                            (default: ADR with ADE in every weight mode, ADR without ADE\n"
+    "                            in both stable modes, bc_demo, bc_all, bc_top)\n"
+    "  --preset NAME             default, quick or reference (default: default)\n"
+    "  --set key=value           any training parameter (repeatable)\n"
+    "  --output DIR              (default benchmark_results)\n"
+    "exit codes: 0 done, 2 bad arguments\n";
+
 struct Cell {
   std::vector<double> seed_scores;
 };
@@ -66,6 +85,7 @@ int main(int argc, char** argv) {
                                          "adr:stable_exponential",
                                          "adr:reference_batch_mean",
                                          "adr:reference_per_sample",
+                                         "adr_no_ade:stable_exponential",
                                          "adr_no_ade:stable_clipped",
                                          "bc_demo",
                                          "bc_all",
@@ -77,6 +97,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     const bool has_value = i + 1 < argc;
+    if (flag == "--help" || flag == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
     if (flag == "--tasks" && has_value)
       tasks = split(argv[++i]);
     else if (flag == "--regimes" && has_value)
@@ -107,8 +131,7 @@ int main(int argc, char** argv) {
       }
       overrides.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     } else {
-      std::fprintf(stderr,
-                   "unknown or incomplete argument '%s' (see the header of benchmark.cpp)\n",
+      std::fprintf(stderr, "unknown or incomplete argument '%s' (see adr_benchmark --help)\n",
                    flag.c_str());
       return 2;
     }

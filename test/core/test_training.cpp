@@ -32,6 +32,17 @@ TEST(Adam, MatchesHandComputedSteps) {
   EXPECT_NEAR(p(0), expected, 1e-12);
 }
 
+TEST(Adam, CosineLearningRateAnnealsFromTheBaseToZero) {
+  EXPECT_DOUBLE_EQ(cosine_learning_rate(1e-3, 1, 100), 1e-3);
+  EXPECT_NEAR(cosine_learning_rate(1e-3, 51, 100), 0.5e-3, 1e-15);
+  EXPECT_NEAR(cosine_learning_rate(1e-3, 26, 100), 1e-3 * (1.0 + std::sqrt(0.5)) / 2.0, 1e-15);
+  const double last = cosine_learning_rate(1e-3, 100, 100);
+  EXPECT_GT(last, 0.0);
+  EXPECT_LT(last, 1e-6);
+  for (std::int64_t step = 2; step <= 100; ++step)
+    EXPECT_LT(cosine_learning_rate(1e-3, step, 100), cosine_learning_rate(1e-3, step - 1, 100));
+}
+
 TEST(Adam, WeightDecayIsAddedToTheGradient) {
   Adam<double> with_decay(1, AdamConfig{0.1, 0.9, 0.999, 1e-8, 0.5});
   Adam<double> plain(1, AdamConfig{0.1});

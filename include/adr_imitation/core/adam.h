@@ -42,6 +42,11 @@ class Adam {
   std::int64_t step_count_ = 0;
 };
 
+/// Learning rate of step `step` (1..steps) of a half-cosine annealing from `base` to 0:
+/// base * (1 + cos(pi * (step - 1) / steps)) / 2; step 1 gets `base`, the last step
+/// base * (1 - cos(pi / steps)) / 2 > 0.
+double cosine_learning_rate(double base, std::int64_t step, std::int64_t steps);
+
 extern template class Adam<float>;
 extern template class Adam<double>;
 

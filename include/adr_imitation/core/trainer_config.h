@@ -31,12 +31,12 @@ using KeyValues = std::vector<std::pair<std::string, std::string>>;
 struct TrainerConfig {
   /// The default is ADR without ADE: on the benchmark's target cells (LfD(5), medium and replay,
   /// 3 tasks, 3 seeds) it scored 78.4 against 71.9 with ADE at lambda_adv = 0.01 (same 3000 VAE
-  /// steps), higher in 4 of 6 cells, and trains 4-5x faster (README, "The default"). kAdr
+  /// steps), higher in 4 of 6 cells, and trains 4-5x faster (docs/benchmark_history.md). kAdr
   /// keeps ADE one setting away; the reference preset uses it as the paper does.
   Algorithm algorithm = Algorithm::kAdrNoAde;
-  /// The default was chosen from the benchmark table (README, "Choosing the default weight
-  /// mode"): stable_exponential scored higher than stable_clipped in 17 of 18 task/regime/LfD
-  /// cells and tied it on the synthetic problem.
+  /// The default was chosen from the full benchmark table (docs/benchmark_history.md, the
+  /// quick-scale table): stable_exponential scored higher than stable_clipped in 17 of 18
+  /// task/regime/LfD cells and tied it on the synthetic problem.
   WeightMode weight_mode = WeightMode::kStableExponential;
   std::uint64_t seed = 0;
   int threads = 2;  ///< Eigen/OpenMP threads of the batched products
@@ -44,10 +44,16 @@ struct TrainerConfig {
   // density models (both VAEs)
   std::vector<int> vae_hidden = {256, 256};
   int vae_latent_dim = 0;  ///< 0 = 2 * action_dim
-  double vae_beta = 0.5;
+  /// KL weight of the ELBO; it also sets the decoder's sigma = sqrt(beta / 4) of the density
+  /// estimate. 0.125 (sigma 0.18 in normalised action units) resolves the expert's actions
+  /// sharply enough to tell them from near-miss auxiliary actions; the paper's 0.5 (sigma 0.35,
+  /// the reference preset) blurs them: on the 9 LfD(5) cells of the benchmark 0.125 scored 91.2
+  /// against 84.6 (constant policy rate; README, "The default").
+  double vae_beta = 0.125;
   double vae_learning_rate = 1e-3;
   int vae_batch_size = 256;
-  /// 12000 scored best of 3000/6000/12000/24000 on the target cells (78.4/81.7/83.1/75.3)
+  /// 12000 scored best of 3000/6000/12000/24000 on the target cells (78.4/81.7/83.1/75.3, at
+  /// beta 0.5 and a constant policy rate; docs/benchmark_history.md)
   std::int64_t vae_steps = 12000;
   double vae_log_std_min = -4.0;
   double vae_log_std_max = 15.0;
@@ -79,11 +85,11 @@ struct TrainerConfig {
   /// nearest demonstration state, h = this factor times the 90th percentile of the distances of
   /// demonstration states to the nearest state of another demonstration episode (normalised
   /// state units; with one episode, to the nearest other state). Default 2, chosen on the task
-  /// suite (README): without it P* extrapolates wrongly at states the demonstrations never visit
-  /// and ADR fails on the pendulum; too small a region hands the cartpole and the reacher back to
-  /// BC-all. The ratio's weights are normalised to mean 1 with each sample counted by its c, so
-  /// that the extrapolation far from the demonstrations does not set their scale. The reference
-  /// preset turns it off.
+  /// suite (docs/benchmark_history.md): without it P* extrapolates wrongly at states the
+  /// demonstrations never visit and ADR fails on the pendulum; too small a region hands the
+  /// cartpole and the reacher back to BC-all. The ratio's weights are normalised to mean 1 with
+  /// each sample counted by its c, so that the extrapolation far from the demonstrations does
+  /// not set their scale. The reference preset turns it off.
   double weight_support_scale = 2.0;
   /// Stable modes: draw the policy's batches with probability proportional to the weights and
   /// regress them unweighted. The objective is the same in expectation as uniform batches with
@@ -98,6 +104,12 @@ struct TrainerConfig {
   int policy_batch_size = 256;
   std::int64_t policy_steps = 5000;
   double policy_weight_decay = 0.0;
+  /// Anneal the policy's learning rate from policy_learning_rate to 0 over policy_steps along a
+  /// half cosine (false: constant). Every algorithm shares it, the baselines included. The
+  /// score is that of the final policy, and a constant rate leaves the final iterate wherever
+  /// the last batches pushed it: on the 9 LfD(5) cells ADR scored 93.4 against 91.2 (README,
+  /// "The default"). The reference preset keeps a constant rate, as the paper does.
+  bool policy_cosine_decay = true;
 
   // baselines
   double top_fraction = 0.2;  ///< share of episodes kept by kBcTop
