@@ -6,7 +6,10 @@
 # (loss histories), per task a PNG bar chart with error bars (OUT/<task>.png) and learning
 # curves (OUT/<task>_learning_curves.png). Arguments are passed to adr_benchmark, e.g.
 #   scripts/run_benchmark.sh --seeds 3 --preset default --output output/benchmark
-# The ROS loop's agreement with the in-process score is checked by scripts/run_pipeline.sh.
+# Then the first training's model (first task, seed 0) is evaluated again through the full ROS
+# loop (evaluate.launch: sim_node in lockstep, policy_server_node, evaluator_node) on the same
+# episode seeds, and the run fails unless its score equals the in-process one in results.csv.
+# ADR_BENCHMARK_ROS_CHECK=0 skips that check.
 set -eo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
@@ -16,7 +19,38 @@ args=("$@")
 for ((i = 0; i < ${#args[@]}; ++i)); do
   [[ "${args[$i]}" == "--output" ]] && out="${args[$((i + 1))]}"
 done
-"$ADR_WS/devel/lib/adr_imitation/adr_benchmark" --output "$out" "$@"
+ros_check="${ADR_BENCHMARK_ROS_CHECK:-1}"
+check_args=()
+((ros_check)) && check_args=(--save-first-model "$out/ros_check.adr")
+"$ADR_WS/devel/lib/adr_imitation/adr_benchmark" --output "$out" "${check_args[@]}" "$@"
+
+if ((ros_check)); then
+  read_check() { awk -v key="$1" '$1 == key { print $2 }' "$out/ros_check.adr.txt"; }
+  check_task="$(read_check task)"
+  check_episodes="$(read_check episodes)"
+  check_seed="$(read_check first_seed)"
+  inprocess_score="$(read_check normalized_score)"
+  port=$((20000 + RANDOM % 20000))
+  export ROS_MASTER_URI="http://localhost:$port"
+  roscore -p "$port" > "$out/ros_check_roscore.log" 2>&1 &
+  roscore_pid=$!
+  trap 'kill $roscore_pid 2>/dev/null || true; wait $roscore_pid 2>/dev/null || true' EXIT
+  for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
+  roslaunch --wait adr_imitation evaluate.launch model:="$out/ros_check.adr" task:="$check_task" \
+    episodes:="$check_episodes" seed:="$check_seed" label:=ros_check \
+    output:="$out/ros_check.csv" > "$out/ros_check.log" 2>&1 ||
+    { tail -n 30 "$out/ros_check.log" >&2; exit 1; }
+  kill "$roscore_pid" 2>/dev/null || true
+  wait "$roscore_pid" 2>/dev/null || true
+  trap - EXIT
+  ros_score=$(awk -F, 'NR > 1 { s += $6; n++ } END { printf "%.6f", s / n }' "$out/ros_check.csv")
+  echo "ROS loop vs in-process, $check_task (first training, $check_episodes episodes):" \
+    "$ros_score vs $inprocess_score"
+  if ! awk -v a="$ros_score" -v b="$inprocess_score" 'BEGIN { d = a - b; exit !(d < 1e-3 && d > -1e-3) }'; then
+    echo "benchmark: the ROS-loop score and the in-process score of the same model disagree" >&2
+    exit 1
+  fi
+fi
 
 # one chart per task: clusters = (regime, demos), bars = algorithms
 for task in $(awk -F, 'NR > 1 { print $1 }' "$out/results.csv" | sort -u); do

@@ -5,7 +5,7 @@
 //   adr_benchmark [--tasks pendulum,cartpole,reacher] [--regimes medium,replay,medium_expert]
 //                 [--demos 1,5] [--seeds 3] [--suboptimal-episodes 40] [--eval-episodes 10]
 //                 [--algorithms adr:stable_clipped,...] [--preset default] [--set key=value]...
-//                 [--output DIR]
+//                 [--save-first-model PATH] [--output DIR]
 #include <sys/stat.h>
 
 #include <cmath>
@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/statistics.h"
 #include "adr_imitation/core/trainer.h"
 #include "adr_imitation/eval/experiment.h"
@@ -68,6 +69,10 @@ const char* const kUsage =
     "                            in both stable modes, bc_demo, bc_all, bc_top)\n"
     "  --preset NAME             default, quick or reference (default: default)\n"
     "  --set key=value           any training parameter (repeatable)\n"
+    "  --save-first-model PATH   write the model of the first successful training (first task,\n"
+    "                            regime, demos and algorithm, seed 0) to PATH and its in-process\n"
+    "                            evaluation (task, episodes, first seed, score) to PATH.txt,\n"
+    "                            for a check of the same model through the ROS loop\n"
     "  --output DIR              (default benchmark_results)\n"
     "exit codes: 0 done, 2 bad arguments\n";
 
@@ -92,6 +97,7 @@ int main(int argc, char** argv) {
                                          "bc_top"};
   int seeds = 3, suboptimal_episodes = 40, eval_episodes = 10;
   std::string output = "benchmark_results";
+  std::string first_model_path;
   core::TrainerConfig base;
   core::KeyValues overrides;
   for (int i = 1; i < argc; ++i) {
@@ -117,6 +123,8 @@ int main(int argc, char** argv) {
       eval_episodes = std::atoi(argv[++i]);
     else if (flag == "--output" && has_value)
       output = argv[++i];
+    else if (flag == "--save-first-model" && has_value)
+      first_model_path = argv[++i];
     else if (flag == "--preset" && has_value) {
       if (!core::TrainerConfig::from_preset(argv[++i], &base)) {
         std::fprintf(stderr, "unknown preset '%s' (default, quick, reference)\n", argv[i]);
@@ -151,6 +159,7 @@ int main(int argc, char** argv) {
 
   // (task, regime, demos, algorithm) -> per-seed scores
   std::map<std::vector<std::string>, Cell> cells;
+  bool first_model_saved = false;
   for (const std::string& task : tasks) {
     auto loaded = sim::Environment::load(sim::builtin_task_path(task));
     if (!loaded.ok()) {
@@ -182,10 +191,23 @@ int main(int argc, char** argv) {
               seconds += phase.seconds;
             double score = std::nan(""), mean_return = std::nan("");
             if (result.ok()) {
+              const std::uint64_t first_eval_seed = 900000 + 100 * seed;
               const sim::EvaluationSummary summary =
-                  eval::evaluate_model(env, result.model, eval_episodes, 900000 + 100 * seed);
+                  eval::evaluate_model(env, result.model, eval_episodes, first_eval_seed);
               score = summary.mean_score;
               mean_return = summary.mean_return;
+              if (!first_model_path.empty() && !first_model_saved) {
+                const core::FileStatus saved = core::save_model(first_model_path, result.model);
+                if (!saved.ok) {
+                  std::fprintf(stderr, "%s\n", saved.message.c_str());
+                  return 2;
+                }
+                std::ofstream check(first_model_path + ".txt");
+                check.precision(12);
+                check << "task " << task << "\nepisodes " << eval_episodes << "\nfirst_seed "
+                      << first_eval_seed << "\nnormalized_score " << score << "\n";
+                first_model_saved = true;
+              }
             } else {
               std::fprintf(stderr, "%s/%s/LfD(%d)/%s seed %d: %s\n", task.c_str(), regime.c_str(),
                            demo_episodes, algorithm.c_str(), seed, result.message.c_str());

@@ -2,7 +2,8 @@
 # The benchmark command on a tiny configuration (scripts/run_benchmark.sh): two tasks, two
 # regimes, two algorithms, two seeds. Asserts one results.csv row per training with a finite
 # score, a table row per (task, regime, demos), the loss history of every training in
-# metrics.csv, and the bar and learning-curve charts of each task.
+# metrics.csv, the bar and learning-curve charts of each task, and that the first model's
+# score through the ROS loop equals its in-process score (run_benchmark.sh fails otherwise).
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/../.." && pwd)"
 out="$(mktemp -d /tmp/adr_benchmark_test.XXXXXX)"
@@ -25,4 +26,9 @@ for task in pendulum reacher; do
     [[ -s "$out/$file" ]] || fail "$file missing"
   done
 done
+grep -q '^ROS loop vs in-process, pendulum (first training, 2 episodes): ' "$out/log.txt" ||
+  fail "the ROS-loop check of the first model did not run"
+[[ -s "$out/ros_check.adr" ]] || fail "the first model was not saved"
+usage="$("${ADR_WS:-$repo/.ws}/devel/lib/adr_imitation/adr_benchmark" --help)"
+[[ "$usage" == "usage: adr_benchmark"* ]] || fail "adr_benchmark --help prints no usage"
 echo "benchmark test passed"
