@@ -375,5 +375,18 @@ TEST(TrainerConfig, KeyValuesRoundTripAndNameBadKeys) {
   EXPECT_EQ(copy.vae_hidden, (std::vector<int>{750, 750}));
 }
 
+TEST(TrainerConfig, ReferencePresetKeepsThePapersBetaAndAConstantRate) {
+  // the product default departs from the paper in both (README, "The default")
+  EXPECT_EQ(TrainerConfig().vae_beta, 0.125);
+  EXPECT_TRUE(TrainerConfig().policy_cosine_decay);
+  EXPECT_EQ(TrainerConfig::reference().vae_beta, 0.5);
+  EXPECT_FALSE(TrainerConfig::reference().policy_cosine_decay);
+  TrainerConfig config;
+  EXPECT_EQ(config.set("policy_cosine_decay", "false"), "");
+  EXPECT_FALSE(config.policy_cosine_decay);
+  EXPECT_EQ(config.set("policy_cosine_decay", "sometimes"),
+            "bad value 'sometimes' for training parameter 'policy_cosine_decay'");
+}
+
 }  // namespace
 }  // namespace adr_imitation::core
