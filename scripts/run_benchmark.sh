@@ -13,6 +13,7 @@
 set -eo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
+source "$repo/scripts/ros_evaluation.sh"
 set -u
 out="$repo/output/benchmark"
 args=("$@")
@@ -30,23 +31,14 @@ if ((ros_check)); then
   check_episodes="$(read_check episodes)"
   check_seed="$(read_check first_seed)"
   inprocess_score="$(read_check normalized_score)"
-  port=$((20000 + RANDOM % 20000))
-  export ROS_MASTER_URI="http://localhost:$port"
-  roscore -p "$port" > "$out/ros_check_roscore.log" 2>&1 &
-  roscore_pid=$!
-  trap 'kill $roscore_pid 2>/dev/null || true; wait $roscore_pid 2>/dev/null || true' EXIT
-  for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
-  roslaunch --wait adr_imitation evaluate.launch model:="$out/ros_check.adr" task:="$check_task" \
-    episodes:="$check_episodes" seed:="$check_seed" label:=ros_check \
-    output:="$out/ros_check.csv" > "$out/ros_check.log" 2>&1 ||
-    { tail -n 30 "$out/ros_check.log" >&2; exit 1; }
-  kill "$roscore_pid" 2>/dev/null || true
-  wait "$roscore_pid" 2>/dev/null || true
-  trap - EXIT
-  ros_score=$(awk -F, 'NR > 1 { s += $6; n++ } END { printf "%.6f", s / n }' "$out/ros_check.csv")
+  start_private_master "$out/ros_check_roscore.log"
+  evaluate_through_ros "$out/ros_check.adr" "$check_task" "$check_episodes" "$check_seed" \
+    ros_check "$out/ros_check.csv" "$out/ros_check.log" || exit 1
+  stop_private_master
+  ros_score=$(mean_score "$out/ros_check.csv")
   echo "ROS loop vs in-process, $check_task (first training, $check_episodes episodes):" \
     "$ros_score vs $inprocess_score"
-  if ! awk -v a="$ros_score" -v b="$inprocess_score" 'BEGIN { d = a - b; exit !(d < 1e-3 && d > -1e-3) }'; then
+  if ! scores_agree "$ros_score" "$inprocess_score" 1e-3; then
     echo "benchmark: the ROS-loop score and the in-process score of the same model disagree" >&2
     exit 1
   fi

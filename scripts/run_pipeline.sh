@@ -16,6 +16,7 @@
 set -eo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
+source "$repo/scripts/ros_evaluation.sh"
 set -u
 
 task="${ADR_TASK:-pendulum}"
@@ -55,28 +56,23 @@ for algorithm in $algorithms; do
 done
 
 log "3/4 evaluate through ROS: $episodes episodes per model (seeds $eval_seed...)"
-port=$((20000 + RANDOM % 20000))
-export ROS_MASTER_URI="http://localhost:$port"
-roscore -p "$port" > "$out/eval/roscore.log" 2>&1 &
-roscore_pid=$!
-trap 'kill $roscore_pid 2>/dev/null || true; wait $roscore_pid 2>/dev/null || true' EXIT
-for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
+start_private_master "$out/eval/roscore.log"
 for model in "$out"/models/*.adr; do
   name="$(basename "$model" .adr)"
-  roslaunch --wait adr_imitation evaluate.launch model:="$model" task:="$task" \
-    episodes:="$episodes" seed:="$eval_seed" label:="$name" output:="$out/eval/$name.csv" \
-    > "$out/eval/$name.log" 2>&1 || { tail -n 30 "$out/eval/$name.log" >&2; exit 1; }
+  evaluate_through_ros "$model" "$task" "$episodes" "$eval_seed" "$name" "$out/eval/$name.csv" \
+    "$out/eval/$name.log" || exit 1
   awk -F, 'NR > 1 { s += $6; n++ } END { printf "  %-36s score %7.1f (%d episodes)\n", name, s / n, n }' \
     name="$name" "$out/eval/$name.csv"
 done
 
 log "4/4 report"
 first_model="$(ls "$out"/models/*.adr | head -n 1)"
-ros_score=$(awk -F, 'NR > 1 { s += $6; n++ } END { printf "%.6f", s / n }' "$out/eval/$(basename "$first_model" .adr).csv")
+ros_score=$(mean_score "$out/eval/$(basename "$first_model" .adr).csv")
 inprocess_score=$("$bin/adr_evaluate" --task "$task" --episodes "$episodes" --seed "$eval_seed" "$first_model" \
   | awk '/normalised score/ { print $4 }')
 echo "  ROS loop vs in-process, $(basename "$first_model"): $ros_score vs $inprocess_score"
-if ! awk -v a="$ros_score" -v b="$inprocess_score" 'BEGIN { d = a - b; exit !(d < 0.5 && d > -0.5) }'; then
+# adr_evaluate prints one decimal
+if ! scores_agree "$ros_score" "$inprocess_score" 0.5; then
   echo "pipeline: the ROS-loop score and the in-process score of the same model disagree" >&2
   exit 1
 fi

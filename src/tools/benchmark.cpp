@@ -206,6 +206,11 @@ int main(int argc, char** argv) {
                 check.precision(12);
                 check << "task " << task << "\nepisodes " << eval_episodes << "\nfirst_seed "
                       << first_eval_seed << "\nnormalized_score " << score << "\n";
+                check.flush();
+                if (!check) {
+                  std::fprintf(stderr, "cannot write %s.txt\n", first_model_path.c_str());
+                  return 2;
+                }
                 first_model_saved = true;
               }
             } else {
