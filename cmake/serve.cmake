@@ -21,7 +21,8 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
-add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp)
+add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp
+            src/ros/policy_server_params.cpp src/ros/parameter_reader.cpp)
 target_include_directories(adr_serve_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(adr_serve_ros adr_serve adr_ingest ${catkin_LIBRARIES})
 add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})

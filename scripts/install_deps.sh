@@ -11,12 +11,13 @@ packages=(
   libmujoco-dev libqhull-dev libgl-dev libmujoco-samples
   libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libyaml-cpp-dev
   libdiagnostic-updater-dev libvisualization-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   python3-rostest python3-roslaunch python3-rosparam rosbash python3-tf2-msgs python3-rosbag
   python3-rostopic python3-rosservice
   clang-format gnuplot-nox
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(python3-torch libopenblas0-openmp)
+  packages+=(python3-torch libopenblas0-openmp stress-ng)
 fi
 
 missing=()

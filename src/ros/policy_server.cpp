@@ -1,11 +1,15 @@
 #include "adr_imitation/ros/policy_server.h"
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
+
+#include <Eigen/Core>
 
 #include "adr_imitation/core/model_file.h"
 
@@ -26,22 +30,6 @@ bool throttle(ros::WallTime& last, double period) {
   return true;
 }
 
-// a list parameter given as a list or as one number
-bool read_list(const ros::NodeHandle& node, const std::string& name, std::vector<double>* out,
-               std::string* error) {
-  if (!node.hasParam(name))
-    return true;
-  double scalar = 0.0;
-  if (node.getParam(name, *out))
-    return true;
-  if (node.getParam(name, scalar)) {
-    out->assign(1, scalar);
-    return true;
-  }
-  *error = "~" + name + " must be a number or a list of numbers";
-  return false;
-}
-
 std::string format_us(double seconds) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.1f us", seconds * 1e6);
@@ -49,72 +37,6 @@ std::string format_us(double seconds) {
 }
 
 }  // namespace
-
-std::string read_params(const ros::NodeHandle& p, PolicyServerParams* params) {
-  PolicyServerParams& out = *params;
-  p.param<std::string>("model_path", out.model_path, out.model_path);
-  std::string mode = "every_observation";
-  p.param<std::string>("mode", mode, mode);
-  if (mode == "every_observation") {
-    out.mode = ServeMode::kEveryObservation;
-  } else if (mode == "fixed_rate") {
-    out.mode = ServeMode::kFixedRate;
-  } else {
-    return "~mode must be 'every_observation' or 'fixed_rate', got '" + mode + "'";
-  }
-  p.param("rate", out.rate, out.rate);
-  if (out.mode == ServeMode::kFixedRate && !(out.rate > 0.0 && std::isfinite(out.rate)))
-    return "~rate must be > 0 Hz in fixed_rate mode";
-  p.param("watchdog_rate", out.watchdog_rate, out.watchdog_rate);
-  p.param<std::string>("observation_input", out.observation_input, out.observation_input);
-  if (out.observation_input != "auto" && out.observation_input != "observation_message" &&
-      out.observation_input != "data_spec") {
-    return "~observation_input must be 'auto', 'observation_message' or 'data_spec', got '" +
-           out.observation_input + "'";
-  }
-  p.param<std::string>("data_spec_file", out.data_spec_file, out.data_spec_file);
-  p.param<std::string>("trigger_topic", out.trigger_topic, out.trigger_topic);
-  p.param<std::string>("observation_topic", out.observation_topic, out.observation_topic);
-  p.param<std::string>("action_topic", out.action_topic, out.action_topic);
-  p.param<std::string>("command_topic", out.command_topic, out.command_topic);
-  p.param("publish_action", out.publish_action, out.publish_action);
-  p.param("publish_command", out.publish_command, out.publish_command);
-  p.param<std::string>("model_updates_topic", out.model_updates_topic, out.model_updates_topic);
-  p.param("queue_size", out.queue_size, out.queue_size);
-  if (out.queue_size < 1)
-    return "~queue_size must be >= 1";
-  p.param("publish_ood", out.publish_ood, out.publish_ood);
-  p.param("diagnostic_period", out.diagnostic_period, out.diagnostic_period);
-
-  serve::SafetyConfig& safety = out.safety;
-  p.param("stale_timeout", safety.stale_timeout, safety.stale_timeout);
-  std::string safe_action = serve::safe_action_mode_name(safety.safe_action);
-  p.param<std::string>("safe_action", safe_action, safe_action);
-  if (!serve::parse_safe_action_mode(safe_action, &safety.safe_action))
-    return "~safe_action must be 'hold_last', 'zero' or 'fixed', got '" + safe_action + "'";
-  std::string error;
-  if (!read_list(p, "safe_action_values", &safety.fixed_action, &error) ||
-      !read_list(p, "action_min", &safety.action_min, &error) ||
-      !read_list(p, "action_max", &safety.action_max, &error) ||
-      !read_list(p, "max_action_change", &safety.max_change, &error)) {
-    return error;
-  }
-  p.param("clamp", safety.clamp, safety.clamp);
-  p.param("ood_enabled", safety.ood_enabled, safety.ood_enabled);
-  if (p.hasParam("ood_threshold") && !p.getParam("ood_threshold", safety.ood_threshold))
-    return "~ood_threshold must be a number (leave it unset for the calibrated default)";
-  p.param("ood_margin", safety.ood_margin, safety.ood_margin);
-  p.param("ood_max_state_support", safety.ood_max_state_support, safety.ood_max_state_support);
-  p.param("ood_samples", safety.ood_samples, safety.ood_samples);
-  p.param("ood_every", safety.ood_every, safety.ood_every);
-  p.param("ood_safe_action", safety.ood_safe_action, safety.ood_safe_action);
-  int seed = static_cast<int>(safety.ood_seed);
-  p.param("ood_seed", seed, seed);
-  safety.ood_seed = static_cast<std::uint64_t>(seed);
-  if (const std::string check = safety.check(); !check.empty())
-    return "~" + check;
-  return {};
-}
 
 namespace {
 
@@ -128,10 +50,33 @@ bool read_text(const std::string& path, std::string* text) {
   return true;
 }
 
-PolicyServerParams params_or_error(const ros::NodeHandle& private_node, std::string* error) {
+PolicyServerParams params_or_error(const ros::NodeHandle& private_node, std::string* error,
+                                   std::vector<std::string>* unknown) {
   PolicyServerParams params;
-  *error = read_params(private_node, &params);
+  ParamsReport report = read_params(private_node, &params);
+  *error = report.error;
+  *unknown = std::move(report.unknown);
   return params;
+}
+
+// modification time of a file (seconds since the epoch), or -1
+double modification_time(const std::string& path) {
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0)
+    return -1.0;
+  return static_cast<double>(info.st_mtim.tv_sec) + 1e-9 * static_cast<double>(info.st_mtim.tv_nsec);
+}
+
+std::string describe_limits(const serve::SafetyConfig& c) {
+  char text[256];
+  std::snprintf(text, sizeof(text),
+                "max_action_change %g, stale_timeout %g s, clamp %s, ood_threshold %s, "
+                "ood_safe_action %s",
+                c.max_action_change, c.stale_timeout, c.clamp ? "on" : "off",
+                std::isfinite(c.ood_threshold) ? std::to_string(c.ood_threshold).c_str()
+                                               : "calibrated",
+                c.ood_safe_action ? "on" : "off");
+  return text;
 }
 
 }  // namespace
@@ -140,45 +85,22 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
                                    std::unique_ptr<ObservationInput> input)
     : node_(node),
       private_node_(private_node),
-      params_(params_or_error(private_node, &error_)),
+      params_(params_or_error(private_node, &error_, &unknown_params_)),
+      start_time_(ros::WallTime::now()),
       input_(std::move(input)),
       core_(params_.safety),
-      updater_(node, private_node) {
+      updater_(node, private_node),
+      time_jumps_(params_.time_jump_forward_threshold) {
   if (!error_.empty())
     return;
-  if (!input_) {
-    // the data spec: from ~data_spec_file, else from the start-up model
-    std::string spec_text;
-    if (!params_.data_spec_file.empty()) {
-      if (!read_text(params_.data_spec_file, &spec_text)) {
-        error_ = "~data_spec_file: cannot read '" + params_.data_spec_file + "'";
-        return;
-      }
-    } else if (params_.observation_input != "observation_message" && !params_.model_path.empty()) {
-      core::Model model;
-      const core::FileStatus status = core::load_model(params_.model_path, &model);
-      if (!status.ok) {
-        error_ = "cannot load ~model_path: " + status.message;
-        return;
-      }
-      spec_text = model.data_spec;
-    }
-    const bool use_spec = params_.observation_input == "data_spec" ||
-                          (params_.observation_input == "auto" && !spec_text.empty());
-    if (use_spec) {
-      if (spec_text.empty()) {
-        error_ =
-            "~observation_input data_spec needs ~data_spec_file or a ~model_path whose model "
-            "carries a data spec";
-        return;
-      }
-      input_ = make_data_spec_input(spec_text, params_.trigger_topic, params_.queue_size, &error_);
-      if (!input_)
-        return;
-    } else {
-      input_ = make_observation_message_input(params_.observation_topic, params_.queue_size);
-    }
-  }
+  for (const auto& unknown : unknown_params_)
+    ROS_WARN("adr policy server: %s", unknown.c_str());
+  // The act path runs on the calling thread: Eigen's products never fork a thread team here
+  // (with OpenMP, every OOD evaluation would otherwise wake a team that waits for a busy core).
+  Eigen::setNbThreads(1);
+  live_safety_ = params_.safety;
+  if (!input_ && !make_input())
+    return;
 
   // control side: publishers first, so that the first answer is never lost
   if (params_.publish_action)
@@ -204,23 +126,29 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
   }
   load_service_ =
       loader_private.advertiseService("load_policy", &PolicyServerNode::on_load_policy, this);
-  if (!params_.model_updates_topic.empty()) {
+  if (!params_.model_updates_topic.empty() && params_.follow_model_updates) {
     model_update_sub_ = loader_public.subscribe(params_.model_updates_topic, 10,
                                                 &PolicyServerNode::on_model_update, this);
   }
+  start_reconfigure_server();
   loader_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &loader_queue_);
   loader_spinner_->start();
 
   // observations, timers, diagnostics (all on the control queue)
-  input_->start(node_, ros::TransportHints().tcpNoDelay(),
-                [this](const ObservationSample& sample) { on_sample(sample); });
+  input_->start(
+      node_, ros::TransportHints().tcpNoDelay(),
+      [this](const ObservationSample& sample) { on_sample(sample); },
+      [this](const ros::Time& now) { check_clock(now); });
   if (params_.mode == ServeMode::kFixedRate) {
     rate_timer_ = node_.createSteadyTimer(ros::WallDuration(1.0 / params_.rate),
                                           &PolicyServerNode::on_rate_tick, this);
-  } else if (params_.safety.stale_timeout > 0.0 && params_.watchdog_rate > 0.0) {
+  } else if (params_.watchdog_rate > 0.0) {
+    // always created: stale_timeout can be switched on at run time (dynamic_reconfigure)
     watchdog_timer_ = node_.createSteadyTimer(ros::WallDuration(1.0 / params_.watchdog_rate),
                                               &PolicyServerNode::on_watchdog, this);
   }
+  clock_timer_ = node_.createSteadyTimer(
+      ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) { check_clock(ros::Time::now()); });
   updater_.setHardwareID("adr_policy_server");
   updater_.add("policy server", this, &PolicyServerNode::diagnose);
   if (params_.diagnostic_period > 0.0) {
@@ -233,6 +161,62 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
            input_->describe().c_str(), params_.publish_action ? action_pub_.getTopic().c_str() : "",
            params_.publish_action && params_.publish_command ? " and " : "",
            params_.publish_command ? command_pub_.getTopic().c_str() : "");
+}
+
+bool PolicyServerNode::make_input() {
+  // the data spec: from ~data_spec_file, else from the start-up model
+  std::string spec_text;
+  if (!params_.data_spec_file.empty()) {
+    if (!read_text(params_.data_spec_file, &spec_text)) {
+      error_ = "~data_spec_file: cannot read '" + params_.data_spec_file + "'";
+      return false;
+    }
+  } else if (params_.observation_input != "observation_message" && !params_.model_path.empty()) {
+    core::Model model;
+    const core::FileStatus status = core::load_model(params_.model_path, &model);
+    if (!status.ok) {
+      error_ = "cannot load ~model_path: " + status.message;
+      return false;
+    }
+    spec_text = model.data_spec;
+  }
+  const bool use_spec = params_.observation_input == "data_spec" ||
+                        (params_.observation_input == "auto" && !spec_text.empty());
+  if (!use_spec) {
+    input_ = make_observation_message_input(params_.observation_topic, params_.queue_size);
+    return true;
+  }
+  if (spec_text.empty()) {
+    error_ =
+        "~observation_input data_spec needs ~data_spec_file or a ~model_path whose model "
+        "carries a data spec";
+    return false;
+  }
+  input_ = make_data_spec_input(spec_text, params_.trigger_topic, params_.queue_size, &error_);
+  return input_ != nullptr;
+}
+
+void PolicyServerNode::start_reconfigure_server() {
+  ros::NodeHandle loader_private(private_node_);
+  loader_private.setCallbackQueue(&loader_queue_);
+  reconfigure_ = std::make_unique<dynamic_reconfigure::Server<adr_imitation::PolicyServerConfig>>(
+      reconfigure_mutex_, loader_private);
+  // show the start-up values (already validated and applied), then listen for changes
+  const serve::SafetyConfig& safety = params_.safety;
+  reconfigure_state_ = adr_imitation::PolicyServerConfig::__getDefault__();
+  reconfigure_state_.max_action_change = safety.max_action_change;
+  reconfigure_state_.stale_timeout = safety.stale_timeout;
+  reconfigure_state_.clamp = safety.clamp;
+  reconfigure_state_.ood_threshold_calibrated = !std::isfinite(safety.ood_threshold);
+  reconfigure_state_.ood_threshold =
+      std::isfinite(safety.ood_threshold) ? safety.ood_threshold : 0.0;
+  reconfigure_state_.ood_safe_action = safety.ood_safe_action;
+  adr_imitation::PolicyServerConfig shown = reconfigure_state_;
+  reconfigure_->updateConfig(shown);
+  reconfigure_->setCallback(
+      [this](adr_imitation::PolicyServerConfig& config, std::uint32_t level) {
+        on_reconfigure(config, level);
+      });
 }
 
 PolicyServerNode::~PolicyServerNode() {
@@ -253,7 +237,7 @@ bool PolicyServerNode::load(const std::string& path, std::string* message) {
   expectation.check_data_spec = [input](const core::Model& model) {
     return input ? input->check_model(model) : std::string();
   };
-  serve::LoadResult result = serve::load_served_policy(path, params_.safety, expectation);
+  serve::LoadResult result = serve::load_served_policy(path, live_safety_, expectation);
   if (!result.ok) {
     {
       std::lock_guard<std::mutex> info(info_mutex_);
@@ -277,6 +261,9 @@ bool PolicyServerNode::load(const std::string& path, std::string* message) {
                                                                 : "none: scores only");
     ood = text;
   }
+  active_model_ = std::make_shared<const core::Model>(result.policy->model);
+  active_path_ = result.policy->path;
+  active_checksum_ = result.policy->checksum;
   core_.slot().publish(std::move(result.policy));
   {
     std::lock_guard<std::mutex> info(info_mutex_);
@@ -301,14 +288,103 @@ bool PolicyServerNode::on_load_policy(adr_imitation::LoadPolicy::Request& reques
 }
 
 void PolicyServerNode::on_model_update(const std_msgs::String::ConstPtr& msg) {
+  // Precedence: a model given at start-up is not replaced by an announcement of a file written
+  // before this server started (typically the trainer's latched, older announcement).
+  if (!params_.model_path.empty()) {
+    const double written = modification_time(msg->data);
+    if (written >= 0.0 && written < start_time_.toSec()) {
+      {
+        std::lock_guard<std::mutex> info(info_mutex_);
+        ++ignored_announcements_;
+      }
+      ROS_INFO(
+          "adr policy server: ignoring the announced model %s: written before this server "
+          "started, and ~model_path (%s) takes precedence over older announcements",
+          msg->data.c_str(), params_.model_path.c_str());
+      return;
+    }
+  }
   std::string message;
   ROS_INFO("adr policy server: new model announced on %s: %s", model_update_sub_.getTopic().c_str(),
            msg->data.c_str());
   load(msg->data, &message);
 }
 
+void PolicyServerNode::on_reconfigure(adr_imitation::PolicyServerConfig& config,
+                                      std::uint32_t /*level*/) {
+  std::lock_guard<std::mutex> lock(load_mutex_);
+  adr_imitation::PolicyServerConfig& was = reconfigure_state_;
+  serve::SafetyConfig next = live_safety_;
+  // only what changed: a per-dimension rate limit or an unchanged value stays as it is
+  if (config.max_action_change != was.max_action_change)
+    next.max_action_change = config.max_action_change;
+  if (config.stale_timeout != was.stale_timeout)
+    next.stale_timeout = config.stale_timeout;
+  if (config.clamp != was.clamp)
+    next.clamp = config.clamp;
+  if (config.ood_threshold_calibrated != was.ood_threshold_calibrated ||
+      config.ood_threshold != was.ood_threshold) {
+    next.ood_threshold = config.ood_threshold_calibrated
+                             ? std::numeric_limits<double>::quiet_NaN()
+                             : config.ood_threshold;
+  }
+  if (config.ood_safe_action != was.ood_safe_action)
+    next.ood_safe_action = config.ood_safe_action;
+  was = config;
+  const std::string before = describe_limits(live_safety_), after = describe_limits(next);
+  if (before == after && next.max_change == live_safety_.max_change)
+    return;  // the start-up call, or nothing changed
+  if (const std::string check = next.check(); !check.empty()) {
+    ROS_WARN("adr policy server: reconfiguration refused: %s", check.c_str());
+    return;
+  }
+  if (active_model_) {
+    // the running model, rebuilt with the new settings on this thread; the control path adopts
+    // it between two observations like a hot reload (no lock, no allocation there)
+    serve::LoadResult rebuilt =
+        serve::make_served_policy(*active_model_, active_path_, active_checksum_, next, {});
+    if (!rebuilt.ok) {
+      ROS_WARN("adr policy server: reconfiguration refused: %s", rebuilt.message.c_str());
+      return;
+    }
+    rebuilt.policy->settings_update = true;
+    core_.slot().publish(std::move(rebuilt.policy));
+  }
+  live_safety_ = next;
+  {
+    std::lock_guard<std::mutex> info(info_mutex_);
+    ++reconfigurations_;
+    last_reconfigure_message_ = after;
+  }
+  ROS_INFO("adr policy server: reconfigured: %s", after.c_str());
+}
+
+void PolicyServerNode::check_clock(const ros::Time& now) {
+  const serve::TimeJump jump = time_jumps_.update(now.toSec(), steady_seconds());
+  if (jump == serve::TimeJump::kNone)
+    return;
+  input_->reset();
+  core_.reset_input();
+  newest_stamp_ = ros::Time();
+  ROS_WARN(
+      "adr policy server: ROS time jumped %s from %.3f s to %.3f s (a simulator restart or a new "
+      "bag replay?); cleared the stored observations, the policy serves again from the next "
+      "complete observation (%lu backward, %lu forward jumps so far)",
+      jump == serve::TimeJump::kBackward ? "back" : "forward", time_jumps_.last_jump_from(),
+      time_jumps_.last_jump_to(), static_cast<unsigned long>(time_jumps_.backward_jumps()),
+      static_cast<unsigned long>(time_jumps_.forward_jumps()));
+}
+
 void PolicyServerNode::on_sample(const ObservationSample& sample) {
   const double start = steady_seconds();
+  if (sample.timeline_restarted) {
+    core_.reset_input();
+    ++timeline_restarts_;
+    ROS_WARN(
+        "adr policy server: observation stamps went back in time (now %.4f; a bag replayed "
+        "again or a restarted driver?); restarted the pairing of the sources",
+        sample.stamp.toSec());
+  }
   observation_rate_.tick();
   newest_stamp_ = sample.stamp;
   if (params_.mode == ServeMode::kEveryObservation) {
@@ -318,7 +394,8 @@ void PolicyServerNode::on_sample(const ObservationSample& sample) {
     publish(result, sample.stamp);
     if (result.publish)
       latency_.record(steady_seconds() - start);
-    report(result, sample.stamp, sample.size);
+    report(result, sample.stamp, &sample);
+    after_publish(result, sample.stamp);
     return;
   }
   serve::StepResult rejected;
@@ -329,7 +406,7 @@ void PolicyServerNode::on_sample(const ObservationSample& sample) {
     rejected.event = sample.failure;
   }
   if (rejected.event != serve::GuardEvent::kNone)
-    report(rejected, sample.stamp, sample.size);
+    report(rejected, sample.stamp, &sample);
 }
 
 void PolicyServerNode::on_rate_tick(const ros::SteadyTimerEvent&) {
@@ -338,13 +415,22 @@ void PolicyServerNode::on_rate_tick(const ros::SteadyTimerEvent&) {
   publish(result, newest_stamp_);
   if (result.publish)
     latency_.record(steady_seconds() - start);
-  report(result, newest_stamp_, 0);
+  report(result, newest_stamp_, nullptr);
+  after_publish(result, newest_stamp_);
 }
 
 void PolicyServerNode::on_watchdog(const ros::SteadyTimerEvent&) {
   const serve::StepResult& result = core_.on_watchdog(steady_seconds());
   publish(result, newest_stamp_);
-  report(result, newest_stamp_, 0);
+  report(result, newest_stamp_, nullptr);
+}
+
+// the OOD score of the step, now that its action is out
+void PolicyServerNode::after_publish(const serve::StepResult& result, const ros::Time& stamp) {
+  if (result.ood.evaluated)
+    report_ood(result.ood, stamp);
+  else if (result.ood_pending)
+    report_ood(core_.evaluate_pending_ood(), stamp);
 }
 
 void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time& stamp) {
@@ -363,58 +449,94 @@ void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time&
   }
 }
 
+void PolicyServerNode::report_ood(const serve::OodEvaluation& ood, const ros::Time& stamp) {
+  const serve::ServedPolicy* policy = core_.policy();
+  if (policy == nullptr || !ood.evaluated)
+    return;
+  if (params_.publish_ood) {
+    ood_msg_.header.stamp = stamp;
+    ood_msg_.log_density = ood.log_density;
+    ood_msg_.state_support = ood.state_support;
+    ood_msg_.threshold = policy->ood_threshold;
+    ood_msg_.out_of_distribution = ood.out_of_distribution;
+    ood_pub_.publish(ood_msg_);
+  }
+  if (!ood.out_of_distribution || !throttle(last_ood_warning_, 1.0))
+    return;
+  const serve::SafetyConfig& settings = core_.config();
+  char why[256];
+  if (ood.low_density && ood.outside_support) {
+    std::snprintf(why, sizeof(why),
+                  "log P*(pi(s)|s) = %.3f below the threshold %.3f, and the state %.2f std "
+                  "outside the training data (limit %.2f)",
+                  ood.log_density, policy->ood_threshold, ood.state_support,
+                  settings.ood_max_state_support);
+  } else if (ood.low_density) {
+    std::snprintf(why, sizeof(why),
+                  "log P*(pi(s)|s) = %.3f below the threshold %.3f (the state is %.2f std "
+                  "outside the training data)",
+                  ood.log_density, policy->ood_threshold, ood.state_support);
+  } else {
+    std::snprintf(why, sizeof(why),
+                  "the state is %.2f std outside the training data's range "
+                  "(~ood_max_state_support %.2f; log P*(pi(s)|s) = %.3f, threshold %.3f)",
+                  ood.state_support, settings.ood_max_state_support, ood.log_density,
+                  policy->ood_threshold);
+  }
+  ROS_WARN("adr policy server: state out of distribution: %s%s (%lu OOD evaluations flagged so "
+           "far)",
+           why, settings.ood_safe_action ? "; publishing the safe action" : "",
+           static_cast<unsigned long>(core_.counters().ood_steps));
+}
+
 void PolicyServerNode::report(const serve::StepResult& result, const ros::Time& stamp,
-                              std::size_t size) {
+                              const ObservationSample* sample) {
   const serve::ServedPolicy* policy = core_.policy();
   if (result.swapped && policy != nullptr)
     ROS_INFO("adr policy server: now serving %s", policy->summary().c_str());
-  if (policy != nullptr && result.ood_evaluated && params_.publish_ood) {
-    ood_msg_.header.stamp = stamp;
-    ood_msg_.log_density = result.ood_log_density;
-    ood_msg_.state_support = result.state_support;
-    ood_msg_.threshold = policy->ood_threshold;
-    ood_msg_.out_of_distribution = result.out_of_distribution;
-    ood_pub_.publish(ood_msg_);
-  }
-  if (result.ood_evaluated && result.out_of_distribution && throttle(last_ood_warning_, 1.0)) {
-    ROS_WARN(
-        "adr policy server: state out of distribution: log P*(pi(s)|s) = %.3f below the "
-        "threshold %.3f (state support %.2f std outside the data)%s (%lu OOD evaluations so far)",
-        result.ood_log_density, policy->ood_threshold, result.state_support,
-        params_.safety.ood_safe_action ? "; publishing the safe action" : "",
-        static_cast<unsigned long>(core_.counters().ood_steps));
-  }
   const int event = static_cast<int>(result.event);
   if (result.event == serve::GuardEvent::kNone || policy == nullptr ||
       !throttle(last_warning_[event], 1.0)) {
     return;
   }
-  const char* safe = serve::safe_action_mode_name(params_.safety.safe_action);
+  const serve::SafetyConfig& settings = core_.config();
+  const char* safe = serve::safe_action_mode_name(settings.safe_action);
   const unsigned long count = static_cast<unsigned long>(core_.counters().count(result.event));
+  const std::string source =
+      sample != nullptr && sample->failed_source != nullptr ? *sample->failed_source : "";
   switch (result.event) {
     case serve::GuardEvent::kNonFiniteObservation:
       ROS_WARN(
-          "adr policy server: dropped the observation stamped %.4f: NaN or Inf values; "
+          "adr policy server: dropped the observation stamped %.4f: NaN or Inf values%s%s; "
           "published the safe action (%s) instead (%lu so far)",
-          stamp.toSec(), safe, count);
+          stamp.toSec(), source.empty() ? "" : " from ", source.c_str(), safe, count);
       break;
     case serve::GuardEvent::kWrongLength:
-      ROS_WARN(
-          "adr policy server: dropped the observation stamped %.4f: %zu values, the model "
-          "expects %d; published the safe action (%s) instead (%lu so far)",
-          stamp.toSec(), size, policy->observation_dim(), safe, count);
+      if (!source.empty()) {
+        ROS_WARN(
+            "adr policy server: dropped the observation stamped %.4f: %s does not have the "
+            "values the data spec selects (a joint or field missing, or an array of another "
+            "length); published the safe action (%s) instead (%lu so far)",
+            stamp.toSec(), source.c_str(), safe, count);
+      } else {
+        ROS_WARN(
+            "adr policy server: dropped the observation stamped %.4f: %zu values, the model "
+            "expects %d; published the safe action (%s) instead (%lu so far)",
+            stamp.toSec(), sample != nullptr ? sample->size : std::size_t{0},
+            policy->observation_dim(), safe, count);
+      }
       break;
     case serve::GuardEvent::kStale:
       ROS_WARN(
           "adr policy server: no valid observation for more than %.3f s (~stale_timeout); "
           "publishing the safe action (%s) until fresh input returns (%lu so far)",
-          params_.safety.stale_timeout, safe, count);
+          settings.stale_timeout, safe, count);
       break;
     case serve::GuardEvent::kIncompleteObservation:
       ROS_WARN(
-          "adr policy server: could not compose the observation stamped %.4f (a data-spec "
-          "source has no message within max_slop); published the safe action (%s) (%lu so far)",
-          stamp.toSec(), safe, count);
+          "adr policy server: could not compose the observation stamped %.4f (%s has no "
+          "message within max_slop); published the safe action (%s) (%lu so far)",
+          stamp.toSec(), source.empty() ? "a data-spec source" : source.c_str(), safe, count);
       break;
     case serve::GuardEvent::kNonFiniteAction:
       ROS_WARN("adr policy server: the policy produced NaN/Inf; published the safe action (%s)",
@@ -446,7 +568,18 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
     status.add("last load", last_load_message_);
     status.add("loads ok", loads_ok_);
     status.add("loads failed", loads_failed_);
+    status.add("ignored model announcements (older than ~model_path)", ignored_announcements_);
+    status.add("reconfigurations", reconfigurations_);
+    status.add("limits", last_reconfigure_message_.empty() ? describe_limits(params_.safety)
+                                                           : last_reconfigure_message_);
   }
+  status.add("unknown parameters", unknown_params_.size());
+  for (std::size_t i = 0; i < unknown_params_.size(); ++i)
+    status.add("unknown parameter " + std::to_string(i + 1), unknown_params_[i]);
+  status.add("time jumps backward", time_jumps_.backward_jumps());
+  status.add("time jumps forward", time_jumps_.forward_jumps());
+  status.add("observation timeline restarts", timeline_restarts_);
+  status.add("compute threads", Eigen::nbThreads());
   status.add("observations from", input_ ? input_->describe() : std::string());
   status.add("mode", params_.mode == ServeMode::kFixedRate ? "fixed_rate" : "every_observation");
   if (policy != nullptr) {
@@ -497,6 +630,7 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
   status.add("stale periods", counters.stale_periods);
   status.add("input stale", stale);
   status.add("policy swaps", counters.policy_swaps);
+  status.add("settings updates adopted", counters.settings_updates);
   if (policy != nullptr && policy->ood) {
     status.add("ood log density", core_.last_ood_log_density());
     status.add("ood state support", core_.last_state_support());

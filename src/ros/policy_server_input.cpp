@@ -26,8 +26,10 @@ class ObservationMessageInput : public ObservationInput {
   ObservationMessageInput(std::string topic, int queue_size)
       : topic_(std::move(topic)), queue_size_(queue_size) {}
 
-  void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler) override {
+  void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler,
+             ClockCheck clock_check) override {
     handler_ = std::move(handler);
+    clock_check_ = std::move(clock_check);
     subscriber_ = node.subscribe<adr_imitation::Observation>(
         topic_, static_cast<std::uint32_t>(queue_size_), &ObservationMessageInput::on_message, this,
         hints);
@@ -58,8 +60,11 @@ class ObservationMessageInput : public ObservationInput {
            (subscriber_ ? subscriber_.getTopic() : topic_);
   }
 
+  void reset() override {}  // nothing stored
+
  private:
   void on_message(const adr_imitation::Observation::ConstPtr& msg) {
+    clock_check_(ros::Time::now());
     ObservationSample sample;
     sample.values = msg->data.data();
     sample.size = msg->data.size();
@@ -70,6 +75,7 @@ class ObservationMessageInput : public ObservationInput {
   std::string topic_;
   int queue_size_;
   Handler handler_;
+  ClockCheck clock_check_;
   ros::Subscriber subscriber_;
 };
 
@@ -83,8 +89,10 @@ class DataSpecInput : public ObservationInput {
         queue_size_(static_cast<std::uint32_t>(queue_size)),
         normal_form_(observation_part(spec)) {}
 
-  void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler) override {
+  void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler,
+             ClockCheck clock_check) override {
     handler_ = std::move(handler);
+    clock_check_ = std::move(clock_check);
     std::vector<std::string> topics;
     for (int i = 0; i < composer_.num_sources(); ++i) {
       const ingest::ObservationSource& source = composer_.source(i);
@@ -117,7 +125,16 @@ class DataSpecInput : public ObservationInput {
           break;  // not an observation type (parse_data_spec rejects it)
       }
     }
+    // what each source is, under its resolved name (for messages)
+    source_names_.clear();
+    for (int i = 0; i < composer_.num_sources(); ++i) {
+      const ingest::ObservationSource& source = composer_.source(i);
+      source_names_.push_back(std::string(ingest::message_type_name(source.type)) + " on " +
+                              node.resolveName(relative_topic(source.topic)));
+    }
   }
+
+  void reset() override { composer_.clear(); }
 
   std::string check_model(const core::Model& model) const override {
     if (model.data_spec.empty())
@@ -135,10 +152,13 @@ class DataSpecInput : public ObservationInput {
   std::string describe() const override {
     std::string text = "data spec composer over";
     for (int i = 0; i < composer_.num_sources(); ++i) {
-      text += std::string(i ? ", " : " ") + ingest::message_type_name(composer_.source(i).type) +
-              " on " + composer_.source(i).topic;
+      text += std::string(i ? ", " : " ") +
+              (i < static_cast<int>(source_names_.size())
+                   ? source_names_[i]
+                   : std::string(ingest::message_type_name(composer_.source(i).type)) + " on " +
+                         composer_.source(i).topic);
     }
-    return text + " (triggered by " + composer_.source(trigger_source_).topic + ")";
+    return text + " (triggered by source " + std::to_string(trigger_source_ + 1) + ")";
   }
 
  private:
@@ -153,15 +173,25 @@ class DataSpecInput : public ObservationInput {
         [this, sources, triggers](const boost::shared_ptr<const Message>& msg) {
           on_message(*msg, sources, triggers);
         };
-    subscribers_.push_back(
-        node.subscribe<Message>(topic, queue_size_, callback, ros::VoidConstPtr(), hints));
+    subscribers_.push_back(node.subscribe<Message>(relative_topic(topic), queue_size_, callback,
+                                                   ros::VoidConstPtr(), hints));
   }
 
   template <typename Message>
   void on_message(const Message& msg, const std::vector<int>& sources, bool triggers) {
     const ros::Time receive = ros::Time::now();
-    for (int s : sources)
-      composer_.update(s, msg, receive);
+    clock_check_(receive);  // a jump of the ROS clock resets the composer first
+    for (int s : sources) {
+      if (!composer_.update(s, msg, receive)) {
+        // older than this source's newest message: its timeline restarted (a bag replayed
+        // again without --clock, a driver restarted with other stamps)
+        composer_.clear();
+        timeline_restarted_ = true;
+        for (int again : sources)
+          composer_.update(again, msg, receive);
+        break;
+      }
+    }
     if (!triggers)
       return;
     const std_msgs::Header* header = nullptr;
@@ -170,6 +200,8 @@ class DataSpecInput : public ObservationInput {
     const double time = composer_.message_time(trigger_source_, header, receive);
     ObservationSample sample;
     sample.stamp = header != nullptr ? header->stamp : receive;
+    sample.timeline_restarted = timeline_restarted_;
+    timeline_restarted_ = false;
     if (!composer_.dimensions_known()) {
       sample.failure = serve::GuardEvent::kIncompleteObservation;
       handler_(sample);
@@ -193,6 +225,11 @@ class DataSpecInput : public ObservationInput {
         sample.failure = serve::GuardEvent::kIncompleteObservation;
         break;
     }
+    const int failed = composer_.last_failed_source();
+    if (sample.failure != serve::GuardEvent::kNone && failed >= 0 &&
+        failed < static_cast<int>(source_names_.size())) {
+      sample.failed_source = &source_names_[failed];
+    }
     handler_(sample);
   }
 
@@ -202,11 +239,21 @@ class DataSpecInput : public ObservationInput {
   std::uint32_t queue_size_;
   std::string normal_form_;
   Handler handler_;
+  ClockCheck clock_check_;
   std::vector<ros::Subscriber> subscribers_;
+  std::vector<std::string> source_names_;
   std::vector<double> buffer_;
+  bool timeline_restarted_ = false;
 };
 
 }  // namespace
+
+std::string relative_topic(const std::string& topic) {
+  std::size_t start = 0;
+  while (start < topic.size() && topic[start] == '/')
+    ++start;
+  return topic.substr(start);
+}
 
 std::unique_ptr<ObservationInput> make_observation_message_input(const std::string& topic,
                                                                  int queue_size) {
@@ -229,7 +276,7 @@ std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_s
   if (!trigger_topic.empty()) {
     trigger = -1;
     for (std::size_t i = 0; i < parsed.spec.observation.size(); ++i) {
-      if (parsed.spec.observation[i].topic == trigger_topic) {
+      if (relative_topic(parsed.spec.observation[i].topic) == relative_topic(trigger_topic)) {
         trigger = static_cast<int>(i);
         break;
       }

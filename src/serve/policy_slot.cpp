@@ -55,6 +55,7 @@ LoadResult make_served_policy(const core::Model& model, const std::string& path,
   }
   try {
     auto policy = std::make_unique<ServedPolicy>(model, path, checksum);
+    policy->config = config;
     if (const std::string error = resolve_limits(model, config, &policy->limits); !error.empty())
       return fail(error);
     const int dim = model.action_dim;
@@ -81,6 +82,8 @@ LoadResult make_served_policy(const core::Model& model, const std::string& path,
     policy->raw_action.setZero(dim);
     policy->last_action.setZero(dim);
     policy->newest_observation.setZero(model.observation_dim);
+    policy->ood_observation.setZero(model.observation_dim);
+    policy->ood_action.setZero(dim);
     // warm up: the first evaluations size every cache, so the control path allocates nothing
     Eigen::VectorXd observation = model.normalizer.state_mean;
     policy->runtime.act(observation.data(), policy->raw_action.data());

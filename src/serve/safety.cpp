@@ -1,5 +1,6 @@
 #include "adr_imitation/serve/safety.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -51,8 +52,10 @@ const char* guard_event_name(GuardEvent event) {
 }
 
 std::string SafetyConfig::check() const {
-  if (!std::isfinite(stale_timeout))
-    return "stale_timeout must be a finite number of seconds (<= 0 disables it)";
+  if (!(stale_timeout >= 0.0) || std::isinf(stale_timeout))
+    return "stale_timeout must be a finite number of seconds >= 0 (0 disables the watchdog)";
+  if (!(max_action_change >= 0.0) || std::isinf(max_action_change))
+    return "max_action_change must be finite and >= 0 (0 disables)";
   if (safe_action == SafeActionMode::kFixed && fixed_action.empty())
     return "safe_action 'fixed' needs safe_action_values (one value per action dimension)";
   for (double value : fixed_action) {
@@ -61,7 +64,7 @@ std::string SafetyConfig::check() const {
   }
   for (double value : max_change) {
     if (!(value >= 0.0) || std::isinf(value))
-      return "max_action_change values must be finite and >= 0 (0 disables)";
+      return "max_action_change_per_dimension values must be finite and >= 0 (0 disables)";
   }
   for (const auto* list : {&action_min, &action_max}) {
     for (double value : *list) {
@@ -134,9 +137,15 @@ std::string resolve_limits(const core::Model& model, const SafetyConfig& config,
   }
   if (!config.max_change.empty() && !expand(config.max_change, dim, 0.0, &limits->max_change)) {
     std::ostringstream error;
-    error << "max_action_change has " << config.max_change.size()
+    error << "max_action_change_per_dimension has " << config.max_change.size()
           << " values; the model's action has " << dim << " dimensions (give 1 or " << dim << ")";
     return error.str();
+  }
+  if (config.max_action_change > 0.0) {
+    for (int i = 0; i < dim; ++i) {
+      double& step = limits->max_change(i);
+      step = step > 0.0 ? std::min(step, config.max_action_change) : config.max_action_change;
+    }
   }
   return {};
 }

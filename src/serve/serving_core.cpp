@@ -28,14 +28,29 @@ bool ServingCore::adopt_pending() noexcept {
     // the guards continue from what was published (hold-last, rate limit) and the newest input
     next->last_action = policy_->last_action;
     next->newest_observation = policy_->newest_observation;
+    next->ood_observation = policy_->ood_observation;
+    next->ood_action = policy_->ood_action;
   } else {
     have_last_action_ = false;
     newest_valid_ = false;
+    ood_pending_ = false;
   }
   slot_.retire(policy_);
   policy_ = next;
+  if (next->settings_update) {
+    ++counters_.settings_updates;
+    return false;
+  }
   ++counters_.policy_swaps;
   return true;
+}
+
+void ServingCore::reset_input() noexcept {
+  newest_valid_ = false;
+  newest_reason_ = GuardEvent::kNone;
+  have_observation_ = false;
+  ood_pending_ = false;
+  ++counters_.input_resets;
 }
 
 void ServingCore::begin_step() noexcept {
@@ -52,8 +67,8 @@ GuardEvent ServingCore::check(const double* values, std::size_t size) const noex
 }
 
 bool ServingCore::stale(double now) const noexcept {
-  return config_.stale_timeout > 0.0 && have_valid_ &&
-         now - last_valid_time_ > config_.stale_timeout;
+  const double timeout = config().stale_timeout;
+  return timeout > 0.0 && have_valid_ && now - last_valid_time_ > timeout;
 }
 
 const StepResult& ServingCore::on_observation(const double* values, std::size_t size,
@@ -162,32 +177,29 @@ const StepResult& ServingCore::on_watchdog(double now) noexcept {
 
 void ServingCore::act(const double* observation, double now) noexcept {
   ServedPolicy& policy = *policy_;
+  const SafetyConfig& settings = policy.config;
   policy.runtime.act(observation, policy.raw_action.data());
   const int dim = policy.action_dim();
   if (!all_finite(policy.raw_action.data(), dim)) {
     publish_safe(GuardEvent::kNonFiniteAction);
     return;
   }
-  // the OOD monitor scores the policy's own action in this state
-  if (policy.ood && policy_steps_ % static_cast<std::uint64_t>(config_.ood_every) == 0) {
-    last_ood_log_density_ = policy.ood->log_density(observation, policy.raw_action.data());
-    last_state_support_ = policy.ood->state_support(observation);
-    const bool low_density =
-        std::isfinite(policy.ood_threshold) &&
-        !(last_ood_log_density_ >= policy.ood_threshold);  // NaN density counts as OOD
-    const bool outside_support =
-        config_.ood_max_state_support > 0.0 && last_state_support_ > config_.ood_max_state_support;
-    out_of_distribution_ = low_density || outside_support;
-    ++counters_.ood_evaluations;
-    if (out_of_distribution_)
-      ++counters_.ood_steps;
-    result_.ood_evaluated = true;
-    result_.ood_log_density = last_ood_log_density_;
-    result_.state_support = last_state_support_;
+  // The OOD monitor scores the policy's own action in this state. It costs several times the
+  // policy, so it runs after the action is published, unless its verdict decides the action.
+  if (policy.ood && policy_steps_ % static_cast<std::uint64_t>(settings.ood_every) == 0) {
+    if (settings.ood_safe_action) {
+      score_ood(observation, policy.raw_action.data());
+      result_.ood = ood_result_;
+    } else {
+      policy.ood_observation = Eigen::Map<const Eigen::VectorXd>(observation, policy.observation_dim());
+      policy.ood_action = policy.raw_action;
+      ood_pending_ = true;
+      result_.ood_pending = true;
+    }
   }
   ++policy_steps_;
   result_.out_of_distribution = out_of_distribution_;
-  if (out_of_distribution_ && config_.ood_safe_action) {
+  if (out_of_distribution_ && settings.ood_safe_action) {
     publish_safe(GuardEvent::kOutOfDistribution);
     return;
   }
@@ -201,9 +213,39 @@ void ServingCore::act(const double* observation, double now) noexcept {
   finish(true);
 }
 
+void ServingCore::score_ood(const double* observation, const double* action) noexcept {
+  ServedPolicy& policy = *policy_;
+  OodEvaluation& ood = ood_result_;
+  ood.evaluated = true;
+  ood.log_density = policy.ood->log_density(observation, action);
+  ood.state_support = policy.ood->state_support(observation);
+  ood.low_density = std::isfinite(policy.ood_threshold) &&
+                    !(ood.log_density >= policy.ood_threshold);  // NaN density counts as OOD
+  const double max_support = policy.config.ood_max_state_support;
+  ood.outside_support = max_support > 0.0 && ood.state_support > max_support;
+  ood.out_of_distribution = ood.low_density || ood.outside_support;
+  last_ood_log_density_ = ood.log_density;
+  last_state_support_ = ood.state_support;
+  out_of_distribution_ = ood.out_of_distribution;
+  ++counters_.ood_evaluations;
+  if (out_of_distribution_)
+    ++counters_.ood_steps;
+}
+
+const OodEvaluation& ServingCore::evaluate_pending_ood() noexcept {
+  if (!ood_pending_ || policy_ == nullptr || !policy_->ood) {
+    ood_pending_ = false;
+    ood_result_ = OodEvaluation{};
+    return ood_result_;
+  }
+  ood_pending_ = false;
+  score_ood(policy_->ood_observation.data(), policy_->ood_action.data());
+  return ood_result_;
+}
+
 void ServingCore::publish_safe(GuardEvent reason) noexcept {
   ServedPolicy& policy = *policy_;
-  switch (config_.safe_action) {
+  switch (policy.config.safe_action) {
     case SafeActionMode::kHoldLast:
       if (have_last_action_)
         policy.action = policy.last_action;

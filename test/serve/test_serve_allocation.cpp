@@ -49,7 +49,9 @@ TEST(ServeAllocation, ActPathPerformsNoHeapAllocation) {
       t += 0.001;
       obs(0) = model.normalizer.state_mean(0) + 0.001 * i;
       core.on_observation(obs.data(), obs.size(), t);
+      core.evaluate_pending_ood();
       core.on_observation(far.data(), far.size(), t);
+      core.evaluate_pending_ood();
       obs(1) = std::numeric_limits<double>::quiet_NaN();
       core.on_observation(obs.data(), obs.size(), t);
       obs(1) = model.normalizer.state_mean(1);
@@ -57,6 +59,9 @@ TEST(ServeAllocation, ActPathPerformsNoHeapAllocation) {
       core.on_watchdog(t + 1.0);
       core.store_observation(obs.data(), obs.size(), t);
       core.on_tick(t);
+      core.evaluate_pending_ood();
+      if (i == 500)
+        core.reset_input();
       if (i == 1000 && !published_second) {
         published_second = true;
         const long before = testing::allocation_count();

@@ -10,6 +10,7 @@
 
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/serve/serving_core.h"
+#include "adr_imitation/serve/time_jump.h"
 #include "test_models.h"
 
 namespace adr_imitation::serve {
@@ -225,7 +226,8 @@ TEST(OodMonitor, StateSupportTestFlagsFarStatesIndependentlyOfTheDensity) {
     config.ood_max_state_support = max_support;
     ServingCore core(config);
     core.slot().publish(make_policy(config));
-    return core.on_observation(state.data(), state.size(), 0.0).out_of_distribution;
+    EXPECT_TRUE(core.on_observation(state.data(), state.size(), 0.0).ood_pending);
+    return core.evaluate_pending_ood().out_of_distribution;
   };
   // a threshold no density reaches down to: only the support test can flag
   EXPECT_TRUE(flagged(-1e9, 3.0, far));
@@ -262,20 +264,151 @@ TEST(OodMonitor, CalibratedThresholdSeparatesFarStates) {
   int ood_near = 0, near = 0;
   for (std::int64_t i : problem.dataset.indices_of(core::Source::kDemonstration)) {
     const Eigen::VectorXd obs = problem.dataset.observations.col(i);
-    const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
-    ASSERT_TRUE(result.ood_evaluated);
-    ood_near += result.out_of_distribution;
+    ASSERT_TRUE(core.on_observation(obs.data(), obs.size(), 0.0).ood_pending);
+    const OodEvaluation& ood = core.evaluate_pending_ood();
+    ASSERT_TRUE(ood.evaluated);
+    ood_near += ood.out_of_distribution;
     ++near;
   }
   EXPECT_LE(ood_near, near / 20) << ood_near << " of " << near;
   // far states: out of distribution, low support
   const Eigen::VectorXd far = model.normalizer.state_mean + 50.0 * model.normalizer.state_scale;
-  const StepResult& result = core.on_observation(far.data(), far.size(), 0.0);
-  EXPECT_TRUE(result.out_of_distribution) << result.ood_log_density << " vs " << threshold;
+  core.on_observation(far.data(), far.size(), 0.0);
+  const OodEvaluation result = core.evaluate_pending_ood();
+  EXPECT_TRUE(result.out_of_distribution) << result.log_density << " vs " << threshold;
+  EXPECT_TRUE(result.outside_support);
   EXPECT_GT(result.state_support, 10.0);
   // deterministic: fixed noise
-  const double first = result.ood_log_density;
-  EXPECT_EQ(core.on_observation(far.data(), far.size(), 0.0).ood_log_density, first);
+  core.on_observation(far.data(), far.size(), 0.0);
+  EXPECT_EQ(core.evaluate_pending_ood().log_density, result.log_density);
+  // nothing due twice
+  EXPECT_FALSE(core.evaluate_pending_ood().evaluated);
+}
+
+TEST(OodMonitor, ScoreComesAfterTheActionUnlessItDecidesTheAction) {
+  const core::Model& model = tiny_model();
+  const Eigen::VectorXd state = model.normalizer.state_mean + 0.2 * model.normalizer.state_scale;
+  // default: the action is computed without the monitor; its score is due afterwards, for the
+  // very observation and action of that step even after later steps without a score
+  SafetyConfig config;
+  config.ood_every = 2;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  const StepResult& first = core.on_observation(state.data(), state.size(), 0.0);
+  EXPECT_TRUE(first.publish);
+  EXPECT_FALSE(first.ood.evaluated);
+  EXPECT_TRUE(first.ood_pending);
+  EXPECT_EQ(core.counters().ood_evaluations, 0u);
+  const Eigen::VectorXd action = Eigen::Map<const Eigen::VectorXd>(first.action, 2);
+  const Eigen::VectorXd other = model.normalizer.state_mean - model.normalizer.state_scale;
+  EXPECT_FALSE(core.on_observation(other.data(), other.size(), 0.0).ood_pending);  // every 2nd
+  const OodEvaluation deferred = core.evaluate_pending_ood();
+  ASSERT_TRUE(deferred.evaluated);
+  EXPECT_EQ(core.counters().ood_evaluations, 1u);
+  OodMonitor monitor(model, config.ood_samples, config.ood_seed);
+  EXPECT_EQ(deferred.log_density, monitor.log_density(state.data(), action.data()));
+  // with ood_safe_action the verdict is needed first: scored inside the step
+  config.ood_safe_action = true;
+  ServingCore guarded(config);
+  guarded.slot().publish(make_policy(config));
+  const StepResult& inline_result = guarded.on_observation(state.data(), state.size(), 0.0);
+  EXPECT_TRUE(inline_result.ood.evaluated);
+  EXPECT_FALSE(inline_result.ood_pending);
+  EXPECT_EQ(inline_result.ood.log_density, deferred.log_density);
+}
+
+TEST(TimeJumpDetector, BackwardStepsAlwaysForwardStepsBeyondTheThreshold) {
+  TimeJumpDetector detector(5.0);
+  EXPECT_EQ(detector.update(0.0, 0.0), TimeJump::kNone);  // sim time without a clock yet
+  EXPECT_EQ(detector.update(100.0, 1.0), TimeJump::kNone);
+  EXPECT_EQ(detector.update(100.05, 1.05), TimeJump::kNone);
+  EXPECT_EQ(detector.update(100.05, 1.5), TimeJump::kNone);  // a clock standing still (pause)
+  // a simulator restart: the clock starts again near zero
+  EXPECT_EQ(detector.update(0.02, 1.6), TimeJump::kBackward);
+  EXPECT_EQ(detector.last_jump_from(), 100.05);
+  EXPECT_EQ(detector.last_jump_to(), 0.02);
+  EXPECT_EQ(detector.update(0.04, 1.62), TimeJump::kNone);
+  // forward: a step beyond the elapsed monotonic time plus the threshold
+  EXPECT_EQ(detector.update(4.0, 1.63), TimeJump::kNone);      // 3.96 s ahead: below 5
+  EXPECT_EQ(detector.update(24.0, 16.63), TimeJump::kNone);    // 20 s in 15 s of wall time
+  EXPECT_EQ(detector.update(40.0, 16.64), TimeJump::kForward);  // 16 s in 10 ms
+  EXPECT_EQ(detector.backward_jumps(), 1u);
+  EXPECT_EQ(detector.forward_jumps(), 1u);
+  TimeJumpDetector backward_only(0.0);
+  backward_only.update(1.0, 0.0);
+  EXPECT_EQ(backward_only.update(1000.0, 0.001), TimeJump::kNone);
+  EXPECT_EQ(backward_only.update(999.0, 0.002), TimeJump::kBackward);
+}
+
+TEST(ServingCore, InputResetForgetsTheOldTimelineButKeepsTheLastAction) {
+  const core::Model& model = tiny_model();
+  SafetyConfig config;
+  config.clamp = false;
+  config.ood_enabled = false;
+  config.stale_timeout = 0.0;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  const Eigen::VectorXd state = model.normalizer.state_mean;
+  ASSERT_EQ(core.store_observation(state.data(), state.size(), 0.0), GuardEvent::kNone);
+  ASSERT_TRUE(core.on_tick(0.01).publish);
+  const Eigen::VectorXd last = core.last_action();
+  core.reset_input();
+  // fixed-rate mode: the stored observation belongs to the old timeline; nothing is acted on
+  EXPECT_FALSE(core.on_tick(0.02).publish);
+  EXPECT_EQ(core.counters().input_resets, 1u);
+  EXPECT_EQ(core.last_action(), last);
+  ASSERT_EQ(core.store_observation(state.data(), state.size(), 0.03), GuardEvent::kNone);
+  const StepResult& again = core.on_tick(0.04);
+  EXPECT_TRUE(again.publish);
+  EXPECT_EQ(again.event, GuardEvent::kNone);
+}
+
+TEST(SafetyConfig, TheSmallerOfTheCommonAndThePerDimensionRateLimitApplies) {
+  SafetyConfig config;
+  config.max_action_change = 0.2;
+  config.max_change = {0.5, 0.1};
+  ActionLimits limits;
+  ASSERT_EQ(resolve_limits(tiny_model(), config, &limits), "");
+  EXPECT_EQ(limits.max_change(0), 0.2);
+  EXPECT_EQ(limits.max_change(1), 0.1);
+  config.max_change = {0.0, 0.05};
+  ASSERT_EQ(resolve_limits(tiny_model(), config, &limits), "");
+  EXPECT_EQ(limits.max_change(0), 0.2);  // 0 = off: the common limit alone
+  config.max_action_change = -0.1;
+  EXPECT_EQ(config.check(), "max_action_change must be finite and >= 0 (0 disables)");
+  config.max_action_change = 0.0;
+  config.stale_timeout = -1.0;
+  EXPECT_EQ(config.check(),
+            "stale_timeout must be a finite number of seconds >= 0 (0 disables the watchdog)");
+}
+
+TEST(ServingCore, SettingsUpdateAppliesNewLimitsWithoutCountingASwap) {
+  const core::Model& model = tiny_model();
+  SafetyConfig config;
+  config.clamp = false;
+  config.ood_enabled = false;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  const Eigen::VectorXd state = model.normalizer.state_mean + model.normalizer.state_scale;
+  const StepResult& free_result = core.on_observation(state.data(), state.size(), 0.0);
+  ASSERT_TRUE(free_result.swapped);
+  const double raw = free_result.action[0];
+  SafetyConfig tight = config;
+  tight.clamp = true;
+  tight.action_min = {-std::abs(raw) / 4};
+  tight.action_max = {std::abs(raw) / 4};
+  tight.stale_timeout = 2.0;
+  LoadResult rebuilt = make_served_policy(model, "tiny", 0, tight, {});
+  ASSERT_TRUE(rebuilt.ok) << rebuilt.message;
+  rebuilt.policy->settings_update = true;
+  core.slot().publish(std::move(rebuilt.policy));
+  const StepResult& limited = core.on_observation(state.data(), state.size(), 0.1);
+  EXPECT_FALSE(limited.swapped);
+  EXPECT_TRUE(limited.clamped);
+  EXPECT_DOUBLE_EQ(std::abs(limited.action[0]), std::abs(raw) / 4);
+  EXPECT_EQ(core.config().stale_timeout, 2.0);
+  EXPECT_EQ(core.counters().policy_swaps, 1u);
+  EXPECT_EQ(core.counters().settings_updates, 1u);
 }
 
 TEST(OodMonitor, SafeActionWhileOutOfDistributionWhenConfigured) {
@@ -301,7 +434,8 @@ TEST(OodMonitor, ModelsWithoutDensityModelsHaveNoMonitor) {
   const Eigen::VectorXd obs = bc.normalizer.state_mean;
   const StepResult& result = core.on_observation(obs.data(), obs.size(), 0.0);
   EXPECT_TRUE(result.publish);
-  EXPECT_FALSE(result.ood_evaluated);
+  EXPECT_FALSE(result.ood_pending);
+  EXPECT_FALSE(core.evaluate_pending_ood().evaluated);
   EXPECT_EQ(core.policy()->ood, nullptr);
 }
 

@@ -1,19 +1,29 @@
 // The policy server node: ROS plumbing around serve::ServingCore. Observations in (an
 // ObservationInput, tcpNoDelay), actions out (std_msgs/Float64MultiArray and
 // adr_imitation/Action carrying the answered stamp), the ~load_policy service and the trainer's
-// new-model topic for hot reload, an OOD score topic and /diagnostics.
+// new-model topic for hot reload, dynamic_reconfigure of the limits, an OOD score topic and
+// /diagnostics.
 //
 // Threads: the control thread (the node's global callback queue, spun by spin()) runs the
-// observation callbacks, the fixed-rate and watchdog timers and diagnostics; a loader thread
-// (its own callback queue) runs ~load_policy and the new-model topic, loads and validates
-// models and hands them to the control path through a lock-free slot, so control never waits
-// for a load. Parameters: config/policy_server_template.yaml.
+// observation callbacks, the fixed-rate, watchdog and clock timers and diagnostics. The action
+// is computed on it with no thread team (Eigen's products are limited to the calling thread),
+// and the OOD score after the action is published. A loader thread (its own callback queue)
+// runs ~load_policy, the new-model topic and dynamic_reconfigure; it loads and validates models
+// (or rebuilds the running one with new limits) and hands them to the control path through a
+// lock-free slot, so control never waits for a load or a reconfiguration.
+//
+// Time: ROS time moving backwards (a simulator restart, a second `rosbag play --clock`), or
+// forwards by more than ~time_jump_forward_threshold, clears the stored messages and the
+// fixed-rate observation; the next complete observation is served by the policy again.
+// Parameters: config/policy_server_template.yaml.
 #pragma once
 
 #include <adr_imitation/Action.h>
 #include <adr_imitation/LoadPolicy.h>
 #include <adr_imitation/OodScore.h>
+#include <adr_imitation/PolicyServerConfig.h>
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_msgs/Float64MultiArray.h>
@@ -24,39 +34,12 @@
 #include <string>
 
 #include "adr_imitation/ros/policy_server_input.h"
+#include "adr_imitation/ros/policy_server_params.h"
 #include "adr_imitation/serve/serving_core.h"
 #include "adr_imitation/serve/statistics.h"
+#include "adr_imitation/serve/time_jump.h"
 
 namespace adr_imitation::ros_serve {
-
-/// Act on every new observation, or at a fixed rate on the newest one.
-enum class ServeMode { kEveryObservation, kFixedRate };
-
-/// The node's parameters (read from its private namespace by read_params()).
-struct PolicyServerParams {
-  std::string model_path;  ///< loaded at start-up when not empty
-  ServeMode mode = ServeMode::kEveryObservation;
-  double rate = 100.0;          ///< Hz, kFixedRate
-  double watchdog_rate = 50.0;  ///< Hz, stale checks between observations (kEveryObservation)
-  /// "auto": the data spec of ~model_path's model (or ~data_spec_file) when it has one, else
-  /// Observation messages on observation_topic; "observation_message"; "data_spec".
-  std::string observation_input = "auto";
-  std::string data_spec_file;  ///< YAML data spec for "data_spec" without a start-up model
-  std::string trigger_topic;   ///< data spec: the source whose messages trigger (first)
-  std::string observation_topic = "adr/observation";
-  std::string action_topic = "adr/action";
-  std::string command_topic = "adr/command";
-  bool publish_action = true;
-  bool publish_command = true;
-  std::string model_updates_topic = "/adr_trainer/model_updates";  ///< "" disables
-  int queue_size = 10;
-  bool publish_ood = true;
-  double diagnostic_period = 1.0;  ///< seconds (wall)
-  serve::SafetyConfig safety;
-};
-
-/// Reads the parameters; returns an empty string or what is wrong (names the parameter).
-std::string read_params(const ros::NodeHandle& private_node, PolicyServerParams* params);
 
 class PolicyServerNode {
  public:
@@ -79,19 +62,28 @@ class PolicyServerNode {
   void spin();
 
  private:
+  bool make_input();
+  void start_reconfigure_server();
   void on_sample(const ObservationSample& sample);
   void on_rate_tick(const ros::SteadyTimerEvent&);
   void on_watchdog(const ros::SteadyTimerEvent&);
+  void check_clock(const ros::Time& now);
+  void after_publish(const serve::StepResult& result, const ros::Time& stamp);
   void publish(const serve::StepResult& result, const ros::Time& stamp);
-  void report(const serve::StepResult& result, const ros::Time& stamp, std::size_t size);
+  void report(const serve::StepResult& result, const ros::Time& stamp,
+              const ObservationSample* sample);
+  void report_ood(const serve::OodEvaluation& ood, const ros::Time& stamp);
   bool on_load_policy(adr_imitation::LoadPolicy::Request& request,
                       adr_imitation::LoadPolicy::Response& response);
   void on_model_update(const std_msgs::String::ConstPtr& msg);
+  void on_reconfigure(adr_imitation::PolicyServerConfig& config, std::uint32_t level);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   ros::NodeHandle node_, private_node_;
   std::string error_;
   PolicyServerParams params_;
+  std::vector<std::string> unknown_params_;
+  ros::WallTime start_time_;  // announcements of older files do not replace ~model_path
   std::unique_ptr<ObservationInput> input_;
   serve::ServingCore core_;
 
@@ -101,15 +93,25 @@ class PolicyServerNode {
   ros::ServiceServer load_service_;
   ros::Subscriber model_update_sub_;
   ros::Publisher active_model_pub_;
-  std::mutex load_mutex_;  // serialises loads
+  std::mutex load_mutex_;  // serialises loads and reconfigurations; guards the fields below
   int accepted_observation_dim_ = 0, accepted_action_dim_ = 0;
+  serve::SafetyConfig live_safety_;  // the settings of the newest load or reconfiguration
+  std::shared_ptr<const core::Model> active_model_;  // rebuilt with new settings on reconfigure
+  std::string active_path_;
+  std::uint32_t active_checksum_ = 0;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<adr_imitation::PolicyServerConfig>> reconfigure_;
+  adr_imitation::PolicyServerConfig reconfigure_state_;
   std::mutex info_mutex_;  // held briefly; guards the fields below (read by diagnostics)
-  std::string active_summary_, last_load_message_;
-  std::uint64_t loads_ok_ = 0, loads_failed_ = 0;
+  std::string active_summary_, last_load_message_, last_reconfigure_message_;
+  std::uint64_t loads_ok_ = 0, loads_failed_ = 0, reconfigurations_ = 0;
+  std::uint64_t ignored_announcements_ = 0;
 
   // control side
   ros::Publisher action_pub_, command_pub_, ood_pub_;
-  ros::SteadyTimer rate_timer_, watchdog_timer_, diagnostic_timer_;
+  ros::SteadyTimer rate_timer_, watchdog_timer_, diagnostic_timer_, clock_timer_;
+  serve::TimeJumpDetector time_jumps_;
+  std::uint64_t timeline_restarts_ = 0;  // a source's stamps went back (no clock jump)
   adr_imitation::Action action_msg_;
   std_msgs::Float64MultiArray command_msg_;
   adr_imitation::OodScore ood_msg_;

@@ -27,16 +27,30 @@ struct ObservationSample {
   /// source could not compose it (kNonFiniteObservation, kWrongLength,
   /// kIncompleteObservation).
   serve::GuardEvent failure = serve::GuardEvent::kNone;
+  /// With a failure: which source failed ("sensor_msgs/JointState on /robot1/joint_states"),
+  /// owned by the input (no allocation per observation); may be null.
+  const std::string* failed_source = nullptr;
+  /// A source's stamps went back in time (a replayed bag, a restarted driver): the input
+  /// forgot its stored messages before this observation; the server resets its own state.
+  bool timeline_restarted = false;
 };
 
 class ObservationInput {
  public:
   using Handler = std::function<void(const ObservationSample&)>;
+  /// Called with the current ROS time on every message before it is stored: the server's time
+  /// jump check (which may call reset()).
+  using ClockCheck = std::function<void(const ros::Time& now)>;
   virtual ~ObservationInput() = default;
 
   /// Subscribes on `node` (its callback queue is the control thread's) with `hints`; calls
-  /// `handler` once per new observation, on that queue.
-  virtual void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler) = 0;
+  /// `clock_check`, then `handler` once per new observation, on that queue. Topic names are
+  /// resolved relative to `node`'s namespace (the data spec's absolute names included), so
+  /// `__ns`, `<group ns>` and remapping work as for any ROS node.
+  virtual void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler,
+                     ClockCheck clock_check) = 0;
+  /// Forgets every stored message (ROS time jumped; control thread).
+  virtual void reset() = 0;
   /// Empty when `model`'s data spec can be composed from this source's subscriptions;
   /// otherwise why not. Called from the loader thread.
   virtual std::string check_model(const core::Model& model) const = 0;
@@ -50,6 +64,10 @@ class ObservationInput {
 /// check of the reload covers the vector's length.
 std::unique_ptr<ObservationInput> make_observation_message_input(const std::string& topic,
                                                                  int queue_size);
+
+/// A topic name of a data spec as the server subscribes to it: relative to the node's
+/// namespace ("/joint_states" -> "joint_states"; a private "~x" name stays private).
+std::string relative_topic(const std::string& topic);
 
 /// The observation composed from the topics of a data spec (YAML text, as stored in the model
 /// file) with ingest::ObservationComposer, the code bag ingestion uses, so that serving and

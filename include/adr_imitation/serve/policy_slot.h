@@ -21,6 +21,9 @@ struct ServedPolicy {
   ServedPolicy(const core::Model& loaded, std::string file_path, std::uint32_t file_checksum);
 
   core::Model model;
+  SafetyConfig config;  ///< the settings it was built with (guards, limits, OOD)
+  /// True when it only re-applies new settings to the running model (dynamic reconfigure).
+  bool settings_update = false;
   std::string path;
   std::uint32_t checksum = 0;  ///< CRC-32 of the whole file (identity of the model)
   core::PolicyRuntime runtime;
@@ -32,6 +35,8 @@ struct ServedPolicy {
 
   /// Control-path buffers, sized by the loader so that adopting the policy allocates nothing.
   Eigen::VectorXd action, raw_action, last_action, newest_observation;
+  /// The observation and raw action of the step whose OOD score is still due.
+  Eigen::VectorXd ood_observation, ood_action;
 
   int observation_dim() const { return runtime.observation_dim(); }
   int action_dim() const { return runtime.action_dim(); }

@@ -55,14 +55,17 @@ struct GuardCounters {
   std::uint64_t stale_periods = 0;    ///< times the input went stale
   std::uint64_t ood_steps = 0;        ///< OOD evaluations below the threshold
   std::uint64_t ood_evaluations = 0;  ///< OOD evaluations
-  std::uint64_t policy_swaps = 0;     ///< policies adopted by the control path
+  std::uint64_t policy_swaps = 0;     ///< models adopted by the control path
+  std::uint64_t settings_updates = 0;  ///< reconfigurations adopted (same model, new settings)
+  std::uint64_t input_resets = 0;      ///< reset_input() calls (time jumps)
 
   std::uint64_t count(GuardEvent event) const { return actions[static_cast<int>(event)]; }
 };
 
 /// Configuration of the guards and of the OOD monitor (the node reads it from parameters).
 struct SafetyConfig {
-  /// Seconds without a valid observation after which the safe action is published (<= 0: off).
+  /// Seconds without a valid observation after which the safe action is published (0: off;
+  /// negative is refused).
   double stale_timeout = 0.5;
   SafeActionMode safe_action = SafeActionMode::kHoldLast;
   /// kFixed: the safe action (action_dim values).
@@ -72,8 +75,10 @@ struct SafetyConfig {
   /// Overrides of the model's limits (empty: the model's; else action_dim values, or one value
   /// for every dimension).
   std::vector<double> action_min, action_max;
-  /// Maximum change of each value per published action (empty or 0: off; one value or
-  /// action_dim values).
+  /// Maximum change of every value per published action (0: off).
+  double max_action_change = 0.0;
+  /// Per-dimension maximum change (empty or 0: off; one value or action_dim values). Where both
+  /// limits are on, the smaller one applies.
   std::vector<double> max_change;
 
   /// Out-of-distribution monitor (needs a model with density models).
@@ -88,7 +93,9 @@ struct SafetyConfig {
   double ood_max_state_support = 3.0;
   int ood_samples = 16;          ///< importance samples per evaluation
   int ood_every = 1;             ///< evaluate on every N-th policy action
-  bool ood_safe_action = false;  ///< publish the safe action while out of distribution
+  /// Publish the safe action while out of distribution. The OOD score is then computed before
+  /// each action (on the critical path); otherwise after the action is published.
+  bool ood_safe_action = false;
   std::uint64_t ood_seed = 0;    ///< seed of the fixed estimator noise
 
   /// Empty when usable; otherwise what is wrong (names the parameter).

@@ -6,7 +6,10 @@
 //   core.slot().publish(std::move(load_served_policy(path, config, {}).policy));  // loader
 //   const StepResult& r = core.on_observation(values, size, now);                 // control
 //   if (r.publish) send(r.action, r.action_dim);
-// Nothing on the control path allocates or throws once a policy has been adopted.
+//   if (r.ood_pending) report(core.evaluate_pending_ood());   // after the action is out
+// Nothing on the control path allocates or throws once a policy has been adopted, and nothing
+// on it starts a thread: the OOD score is computed after the action (evaluate_pending_ood())
+// unless the configuration asks for OOD-triggered safe actions, which need it first.
 #pragma once
 
 #include <cstddef>
@@ -20,17 +23,29 @@
 
 namespace adr_imitation::serve {
 
+/// One evaluation of the OOD monitor.
+struct OodEvaluation {
+  bool evaluated = false;
+  bool out_of_distribution = false;
+  double log_density = 0.0;    ///< log P*(pi(s)|s), valid when evaluated
+  double state_support = 0.0;  ///< std outside the training range, valid when evaluated
+  bool low_density = false;       ///< log_density below the threshold (or NaN)
+  bool outside_support = false;   ///< state_support above ood_max_state_support
+};
+
 /// The outcome of one control step.
 struct StepResult {
   bool publish = false;  ///< false: nothing to send (no policy yet, or no input yet)
   GuardEvent event = GuardEvent::kNone;  ///< why a safe action was sent (kNone: the policy's)
   bool clamped = false;
   bool rate_limited = false;
-  bool ood_evaluated = false;
-  bool out_of_distribution = false;
-  double ood_log_density = 0.0;  ///< valid when ood_evaluated
-  double state_support = 0.0;    ///< valid when ood_evaluated
-  bool swapped = false;          ///< a new policy was adopted at this step
+  /// The OOD monitor ran inside this step (only with ood_safe_action, which needs its verdict
+  /// before the action); `ood` holds it.
+  OodEvaluation ood;
+  /// The OOD score of this step's action is due: call evaluate_pending_ood() after publishing.
+  bool ood_pending = false;
+  bool out_of_distribution = false;  ///< the newest verdict of the OOD monitor
+  bool swapped = false;              ///< a new model was adopted at this step
   const double* action = nullptr;
   int action_dim = 0;
 };
@@ -43,14 +58,17 @@ class ServingCore {
   ServingCore(const ServingCore&) = delete;
   ServingCore& operator=(const ServingCore&) = delete;
 
-  const SafetyConfig& config() const { return config_; }
+  /// The settings in force: the adopted policy's (a reconfiguration arrives as a policy built
+  /// from the same model with new settings), or the constructor's before the first policy.
+  const SafetyConfig& config() const { return policy_ != nullptr ? policy_->config : config_; }
   /// Where loaders publish new policies (thread-safe).
   PolicySlot& slot() { return slot_; }
 
   // --- control thread only ---
 
-  /// Adopts a pending policy if one was published; true when it swapped. Every on_* call
-  /// does this first.
+  /// Adopts a pending policy if one was published; true when it is another model (false for a
+  /// reconfiguration of the running one, counted in counters().settings_updates). Every on_*
+  /// call does this first.
   bool adopt_pending() noexcept;
   /// The policy in use (null before the first one).
   const ServedPolicy* policy() const { return policy_; }
@@ -77,6 +95,16 @@ class ServingCore {
   /// when the input has been stale for longer than the timeout, else publish false.
   const StepResult& on_watchdog(double now) noexcept;
 
+  /// Scores the policy action of the newest step whose result had ood_pending (its observation
+  /// and raw action were kept). Returns evaluated false when none is due. Never allocates.
+  const OodEvaluation& evaluate_pending_ood() noexcept;
+
+  /// The input's timeline restarted (ROS time jumped): forgets the stored newest observation
+  /// (fixed-rate mode) and a pending OOD evaluation, so nothing from the old timeline is acted
+  /// on. The last published action stays (hold-last and the rate limit continue from what the
+  /// actuator was last sent), and the stale watchdog, on the monotonic clock, keeps running.
+  void reset_input() noexcept;
+
   /// True while no valid observation arrived within the stale timeout (after the first one).
   bool stale(double now) const noexcept;
   const GuardCounters& counters() const { return counters_; }
@@ -93,6 +121,7 @@ class ServingCore {
  private:
   GuardEvent check(const double* values, std::size_t size) const noexcept;
   void act(const double* observation, double now) noexcept;
+  void score_ood(const double* observation, const double* action) noexcept;
   void publish_safe(GuardEvent reason) noexcept;
   void finish(bool from_policy) noexcept;
   void begin_step() noexcept;
@@ -113,6 +142,8 @@ class ServingCore {
   std::uint64_t policy_steps_ = 0;
   double last_ood_log_density_ = 0.0, last_state_support_ = 0.0;
   bool out_of_distribution_ = false;
+  bool ood_pending_ = false;
+  OodEvaluation ood_result_;
 };
 
 }  // namespace adr_imitation::serve

@@ -1,0 +1,58 @@
+// The policy server's parameters: what they are, their defaults, and their validation (types,
+// ranges, unknown names). config/policy_server_template.yaml is the manual.
+#pragma once
+
+#include <ros/node_handle.h>
+
+#include <string>
+#include <vector>
+
+#include "adr_imitation/serve/safety.h"
+
+namespace adr_imitation::ros_serve {
+
+/// Act on every new observation, or at a fixed rate on the newest one.
+enum class ServeMode { kEveryObservation, kFixedRate };
+
+/// The node's parameters (read from its private namespace by read_params()).
+struct PolicyServerParams {
+  std::string model_path;  ///< loaded at start-up when not empty
+  ServeMode mode = ServeMode::kEveryObservation;
+  double rate = 100.0;          ///< Hz, kFixedRate
+  double watchdog_rate = 50.0;  ///< Hz, stale checks between observations (kEveryObservation)
+  /// "auto": the data spec of ~model_path's model (or ~data_spec_file) when it has one, else
+  /// Observation messages on observation_topic; "observation_message"; "data_spec".
+  std::string observation_input = "auto";
+  std::string data_spec_file;  ///< YAML data spec for "data_spec" without a start-up model
+  std::string trigger_topic;   ///< data spec: the source whose messages trigger (first)
+  std::string observation_topic = "adr/observation";
+  std::string action_topic = "adr/action";
+  std::string command_topic = "adr/command";
+  bool publish_action = true;
+  bool publish_command = true;
+  /// The trainer's announcements (relative to the node's namespace); "" disables.
+  std::string model_updates_topic = "adr_trainer/model_updates";
+  /// Hot-load announced models. With a start-up model, announcements of files written before
+  /// the server started are ignored either way (the start-up model wins).
+  bool follow_model_updates = true;
+  int queue_size = 10;
+  bool publish_ood = true;
+  double diagnostic_period = 1.0;  ///< seconds (wall)
+  /// ROS time moving forward by more than this between two checks (20 Hz, and every
+  /// observation) counts as a jump, like a backward step always does; 0 disables.
+  double time_jump_forward_threshold = 10.0;
+  serve::SafetyConfig safety;
+};
+
+/// What read_params() found.
+struct ParamsReport {
+  std::string error;  ///< empty when usable; otherwise names the parameter
+  /// One line per private parameter the server does not know ("unknown parameter ~x (did you
+  /// mean ~y?)").
+  std::vector<std::string> unknown;
+};
+
+/// Reads and validates the parameters of `private_node` into `params`.
+ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams* params);
+
+}  // namespace adr_imitation::ros_serve
