@@ -1,4 +1,4 @@
-# Policy server (issue 5): the ROS-free serving core, the node, its tests and benchmark.
+# Policy server: the ROS-free serving core, the node, its tests and benchmark.
 
 # --- ROS-free serving logic: guards, OOD monitor, hot-swap slot, statistics ---
 add_library(adr_serve
@@ -41,6 +41,21 @@ if(CATKIN_ENABLE_TESTING)
   foreach(name wrong_length stale clamp rate_limit ood reload_good reload_truncated
           reload_dimensions reload_streaming fixed_rate data_spec)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_rostest)
+  endforeach()
+
+  # the conditions of a robot's computer: threads, time jumps, model precedence, namespaces,
+  # parameter mistakes, failed starts, dynamic_reconfigure
+  add_rostest_gtest(serve_field_rostest test/serve/serve_threads.test
+                    test/serve/serve_field_rostest.cpp)
+  target_link_libraries(serve_field_rostest adr_core ${catkin_LIBRARIES} GTest::gtest
+                        Threads::Threads)
+  target_include_directories(serve_field_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(serve_field_rostest
+                             PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
+  add_dependencies(serve_field_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  foreach(name time_jump model_precedence namespaces param_type param_range param_unknown
+          failed_start reconfigure)
+    add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_field_rostest)
   endforeach()
 endif()
 

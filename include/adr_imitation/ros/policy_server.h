@@ -81,8 +81,8 @@ class PolicyServerNode {
 
   ros::NodeHandle node_, private_node_;
   std::string error_;
+  std::vector<std::string> unknown_params_;  // before params_: filled by its initialiser
   PolicyServerParams params_;
-  std::vector<std::string> unknown_params_;
   ros::WallTime start_time_;  // announcements of older files do not replace ~model_path
   std::unique_ptr<ObservationInput> input_;
   serve::ServingCore core_;

@@ -1,0 +1,434 @@
+// rostests of the policy server under the conditions of a robot's computer, one behaviour per
+// .test file (test/serve/serve_*.test select their case with --gtest_filter):
+//   - the act path starts no thread team (the server's thread count stays fixed while the OOD
+//     monitor of a default-size model runs);
+//   - ROS time jumping back (a simulator restart) or forward, and observation stamps going back
+//     without the clock (a bag replayed again): the policy serves the next observation;
+//   - a start-up model wins over an older latched announcement; a newer one still hot-loads;
+//   - two servers in two namespaces, each on its own stream;
+//   - parameters of the wrong type, out of range or misspelt; a failed start's exit code;
+//   - dynamic_reconfigure of the limits while serving.
+// Cases that need a server started in a particular way start it themselves (POLICY_SERVER_BIN).
+#include <fcntl.h>
+#include <ros/network.h>
+#include <rosgraph_msgs/Clock.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <xmlrpcpp/XmlRpcClient.h>
+
+#include <dirent.h>
+
+#include "serve_client.h"
+
+extern char** environ;
+
+namespace adr_imitation {
+namespace {
+
+using namespace serve_test;
+
+// --- helpers ---
+
+// a command run with Debian's python first on PATH (the ROS tools), output discarded
+int run(const std::string& command, const std::string& log = "/dev/null") {
+  return std::system(
+      ("PATH=/usr/sbin:/usr/bin:/sbin:/bin:$PATH " + command + " > " + log + " 2>&1").c_str());
+}
+
+// A policy_server_node started by the test, its output in a file.
+class ServerProcess {
+ public:
+  explicit ServerProcess(const std::vector<std::string>& args) {
+    output_ = temp_dir() + "/server_" + std::to_string(++count_) + ".log";
+    std::vector<std::string> argv_text = {POLICY_SERVER_BIN};
+    argv_text.insert(argv_text.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& arg : argv_text)
+      argv.push_back(arg.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, output_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0)
+      pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~ServerProcess() { stop(); }
+
+  /// Waits up to `seconds` for the process to end by itself; its exit code, or -1 if it runs on.
+  int wait_exit(double seconds) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+    while (pid_ > 0 && ros::WallTime::now() < end) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        return exit_code_;
+      }
+      ros::WallDuration(0.02).sleep();
+    }
+    return pid_ > 0 ? -1 : exit_code_;
+  }
+  void stop() {
+    if (pid_ <= 0)
+      return;
+    kill(pid_, SIGINT);
+    if (wait_exit(10.0) == -1) {
+      kill(pid_, SIGKILL);
+      wait_exit(5.0);
+    }
+  }
+  std::string output() const { return read_text(output_); }
+
+ private:
+  static inline int count_ = 0;
+  pid_t pid_ = -1;
+  int exit_code_ = -1;
+  std::string output_;
+};
+
+// the process id of a node, asked through its slave API
+int node_pid(const std::string& node) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = node;
+  if (!ros::master::execute("lookupNode", args, result, payload, true))
+    return -1;
+  std::string host;
+  std::uint32_t port = 0;
+  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port))
+    return -1;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue pid_args, pid_result;
+  pid_args[0] = ros::this_node::getName();
+  if (!client.execute("getPid", pid_args, pid_result) || pid_result.size() < 3)
+    return -1;
+  return static_cast<int>(pid_result[2]);
+}
+
+int thread_count(int pid) {
+  DIR* dir = opendir(("/proc/" + std::to_string(pid) + "/task").c_str());
+  if (dir == nullptr)
+    return -1;
+  int count = 0;
+  while (const dirent* entry = readdir(dir))
+    count += entry->d_name[0] != '.';
+  closedir(dir);
+  return count;
+}
+
+// the simulator-bag data spec: one Observation source on an absolute topic
+std::string observation_spec() {
+  return "observation:\n  - topic: /adr/observation\n    type: adr_imitation/Observation\n"
+         "action:\n  topic: /adr/action\n  type: adr_imitation/Action\nmax_slop: 0.05\n";
+}
+
+// a tiny model carrying the simulator-bag data spec, saved under `name`
+std::string save_with_spec(const core::Model& base, const std::string& name) {
+  core::Model model = base;
+  model.data_spec = observation_spec();
+  const std::string path = temp_dir() + "/" + name;
+  EXPECT_TRUE(core::save_model(path, model).ok);
+  return path;
+}
+
+// --- the act path ---
+
+// launch: defaults (OOD monitor on), clamp off
+TEST(ServeField, ActPathStartsNoThreadTeam) {
+  // default network sizes: the OOD monitor's products are large enough for Eigen to
+  // parallelise them if it may
+  core::SyntheticProblemConfig problem_config;
+  problem_config.state_dim = 11;
+  problem_config.action_dim = 3;
+  problem_config.suboptimal_episodes = 10;
+  const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
+  core::TrainerConfig config = core::TrainerConfig::quick();
+  config.vae_hidden = {256, 256};
+  config.policy_hidden = {256, 256};
+  config.vae_steps = 20;
+  config.policy_steps = 20;
+  const core::TrainingResult trained = core::train(problem.dataset, config);
+  ASSERT_TRUE(trained.ok()) << trained.message;
+  const std::string path = temp_dir() + "/default_size.adrmodel";
+  ASSERT_TRUE(core::save_model(path, trained.model).ok);
+
+  Client client;
+  ASSERT_TRUE(client.load(path).success);
+  const int pid = node_pid("/policy_server");
+  ASSERT_GT(pid, 0);
+  const Eigen::VectorXd state = trained.model.normalizer.state_mean;
+  expect_near(client.ask(state), infer(trained.model, state));
+  ros::WallDuration(0.3).sleep();
+  const int before = thread_count(pid);
+  ASSERT_GT(before, 0);
+  for (int k = 0; k < 100; ++k)
+    expect_near(client.ask(state), infer(trained.model, state));
+  ASSERT_TRUE(wait_for([&] { return client.ood().size() >= 101; }, 5.0));
+  EXPECT_EQ(thread_count(pid), before) << "the server started threads while acting";
+  client.wait_for_diagnostic("compute threads", "1");
+}
+
+// --- time ---
+
+// launch: /use_sim_time, observation_input data_spec (observation_spec), stale_timeout 0,
+// safe_action zero, clamp off
+TEST(ServeField, TimeJumpsResetThePairingAndThePolicyServesAgain) {
+  ros::NodeHandle node;
+  ros::Publisher clock_pub = node.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  auto set_clock = [&](double seconds) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = ros::Time(seconds);
+    clock_pub.publish(clock);
+  };
+  ASSERT_TRUE(wait_for([&] { return clock_pub.getNumSubscribers() > 0; }, 10.0));
+  set_clock(100.0);
+  const std::string path = save_with_spec(models().a, "time_jump.adrmodel");
+  Client client;
+  const auto loaded = client.load(path);
+  ASSERT_TRUE(loaded.success) << loaded.message;
+  auto ask_at = [&](double seconds, double offset) {
+    const ros::Time stamp(seconds);
+    const Eigen::VectorXd state = typical_state(models().a, offset);
+    client.send(state, stamp);
+    std::vector<double> answer;
+    EXPECT_TRUE(wait_for([&] { return client.answer_of(stamp, &answer); }, 5.0))
+        << "no answer to the observation stamped " << stamp;
+    expect_near(answer, infer(models().a, state));
+  };
+  for (int k = 0; k < 5; ++k) {
+    set_clock(100.0 + 0.02 * k);
+    ask_at(100.0 + 0.02 * k, 0.1 * k);
+  }
+  // the simulator restarts: its clock and its stamps begin again near zero
+  set_clock(0.02);
+  client.wait_for_diagnostic("time jumps backward", "1");
+  for (int k = 0; k < 5; ++k) {
+    set_clock(0.04 + 0.02 * k);
+    ask_at(0.04 + 0.02 * k, -0.1 * k);
+  }
+  // forward by far more than the threshold (10 s)
+  set_clock(1000.0);
+  client.wait_for_diagnostic("time jumps forward", "1");
+  ask_at(1000.0, 0.3);
+  // the stamps go back while the clock does not (a bag replayed again, without --clock)
+  ask_at(500.0, 0.2);
+  ask_at(500.02, 0.1);
+  client.wait_for_diagnostic("observation timeline restarts", "1");
+  client.wait_for_diagnostic("safe actions: incomplete_observation", "0");
+}
+
+// --- model precedence ---
+
+// launch: no server (the case starts its own)
+TEST(ServeField, StartupModelWinsOverAnOlderAnnouncementANewerOneHotLoads) {
+  const std::string older = temp_dir() + "/older.adrmodel";
+  const std::string startup = temp_dir() + "/startup.adrmodel";
+  ASSERT_TRUE(core::save_model(older, models().a).ok);
+  ASSERT_TRUE(core::save_model(startup, models().b).ok);
+  // the trainer's latched announcement of a model written before the server starts
+  ros::NodeHandle node;
+  ros::Publisher announce = node.advertise<std_msgs::String>("/adr_trainer/model_updates", 1, true);
+  std_msgs::String msg;
+  msg.data = older;
+  announce.publish(msg);
+  std::mutex mutex;
+  std::vector<std::string> active;
+  ros::Subscriber active_sub = node.subscribe<std_msgs::String>(
+      "/precedence_server/active_model", 10, [&](const std_msgs::String::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        active.push_back(m->data);
+      });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ros::WallDuration(1.1).sleep();  // file times have a resolution of a few ms; be clear of it
+  ServerProcess server({"__name:=precedence_server", "_model_path:=" + startup,
+                        "_diagnostic_period:=0.2", "_observation_input:=observation_message"});
+  Client client(false, "", "precedence_server");
+  client.wait_for_diagnostic("ignored model announcements (older than ~model_path)", "1");
+  ros::WallDuration(0.5).sleep();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_FALSE(active.empty());
+    EXPECT_EQ(active.back(), startup);
+  }
+  EXPECT_NE(client.diagnostic("model path").find("startup.adrmodel"), std::string::npos)
+      << client.diagnostic("model path");
+  // a model trained after the start still hot-loads
+  const std::string newer = temp_dir() + "/newer.adrmodel";
+  ASSERT_TRUE(core::save_model(newer, models().a).ok);
+  msg.data = newer;
+  announce.publish(msg);
+  EXPECT_TRUE(wait_for(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return !active.empty() && active.back() == newer;
+      },
+      10.0));
+  client.wait_for_diagnostic("loads ok", "2");
+  spinner.stop();
+}
+
+// --- namespaces ---
+
+// launch: two servers, in ns robot1 and robot2, observation_input data_spec (observation_spec),
+// stale_timeout 0, safe_action zero, clamp off
+TEST(ServeField, TwoServersInTwoNamespacesServeTheirOwnStreams) {
+  const std::string path_a = save_with_spec(models().a, "robot1.adrmodel");
+  const std::string path_b = save_with_spec(models().b, "robot2.adrmodel");
+  Client robot1(true, "robot1"), robot2(true, "robot2");
+  ASSERT_TRUE(robot1.load(path_a).success);
+  ASSERT_TRUE(robot2.load(path_b).success);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd state = typical_state(models().a, 0.05 * k - 0.5);
+    expect_near(robot1.ask(state), infer(models().a, state));
+    expect_near(robot2.ask(state), infer(models().b, state));
+  }
+  ros::WallDuration(0.2).sleep();
+  // each server answered its own stream only
+  EXPECT_EQ(robot1.action_count(), 20u);
+  EXPECT_EQ(robot2.action_count(), 20u);
+  robot1.wait_for_diagnostic("observations", "20");
+  robot2.wait_for_diagnostic("observations", "20");
+  EXPECT_NE(robot1.diagnostic("observations from").find("/robot1/adr/observation"),
+            std::string::npos)
+      << robot1.diagnostic("observations from");
+}
+
+// --- parameters ---
+
+struct BadStart {
+  std::vector<std::string> args;
+  std::string message;
+};
+
+void expect_refused(const BadStart& bad) {
+  ServerProcess server(bad.args);
+  const int code = server.wait_exit(30.0);
+  EXPECT_EQ(code, 1) << "started with " << bad.args.back() << ":\n" << server.output();
+  EXPECT_NE(server.output().find(bad.message), std::string::npos)
+      << "expected '" << bad.message << "' in:\n"
+      << server.output();
+}
+
+// launch: no server
+TEST(ServeParams, WrongTypesStopTheNodeNamingTheParameter) {
+  expect_refused({{"__name:=type_1", "_stale_timeout:=fast"},
+                  "~stale_timeout must be a number, got a string ('fast')"});
+  expect_refused({{"__name:=type_2", "_queue_size:=2.5"},
+                  "~queue_size must be an integer, got a number (2.5)"});
+  expect_refused({{"__name:=type_3", "_clamp:=3"}, "~clamp must be true or false, got an integer (3)"});
+  // lists, as a YAML file loaded with <rosparam> gives them (the command line cannot)
+  XmlRpc::XmlRpcValue list;
+  list[0] = 1.0;
+  list[1] = true;
+  ros::param::set("/type_4/action_min", list);
+  expect_refused({{"__name:=type_4"}, "~action_min[1] must be a number, got a boolean (true)"});
+  list[1] = 0.2;
+  ros::param::set("/type_5/max_action_change", list);
+  expect_refused({{"__name:=type_5"},
+                  "give per-dimension limits as ~max_action_change_per_dimension"});
+}
+
+// launch: no server
+TEST(ServeParams, OutOfRangeValuesStopTheNodeNamingTheParameter) {
+  expect_refused({{"__name:=range_1", "_stale_timeout:=-1"},
+                  "~stale_timeout must be >= 0 s (0 = no watchdog), got -1"});
+  expect_refused({{"__name:=range_2", "_mode:=fixed_rate", "_rate:=0"},
+                  "~rate must be > 0 Hz in fixed_rate mode, got 0"});
+  expect_refused({{"__name:=range_3", "_queue_size:=0"}, "~queue_size must be >= 1, got 0"});
+  expect_refused({{"__name:=range_4", "_ood_samples:=0"}, "~ood_samples must be >= 1"});
+  expect_refused({{"__name:=range_5", "_mode:=sometimes"},
+                  "~mode must be 'every_observation' or 'fixed_rate', got 'sometimes'"});
+}
+
+// launch: no server
+TEST(ServeParams, MisspeltParametersAreReportedByName) {
+  ServerProcess server({"__name:=misspelt", "_stale_timout:=0.3", "_diagnostic_period:=0.2",
+                        "_max_action_chnage:=0.1"});
+  Client client(false, "", "misspelt");
+  client.wait_for_diagnostic("unknown parameters", "2");
+  EXPECT_EQ(client.diagnostic("unknown parameter 1"),
+            "unknown parameter ~max_action_chnage (did you mean ~max_action_change?)");
+  EXPECT_EQ(client.diagnostic("unknown parameter 2"),
+            "unknown parameter ~stale_timout (did you mean ~stale_timeout?)");
+  // the default stands, and the node says so at start-up
+  client.wait_for_diagnostic("limits",
+                             "max_action_change 0, stale_timeout 0.5 s, clamp on, ood_threshold "
+                             "calibrated, ood_safe_action off");
+  server.stop();
+  EXPECT_NE(server.output().find("unknown parameter ~stale_timout (did you mean ~stale_timeout?)"),
+            std::string::npos)
+      << server.output();
+}
+
+// launch: no server
+TEST(ServeParams, AFailedStartExitsWithCodeOne) {
+  const std::string truncated = temp_dir() + "/cut.adrmodel";
+  {
+    const std::string bytes = core::serialize_model(models().a);
+    std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  expect_refused({{"__name:=start_1", "_model_path:=" + temp_dir() + "/missing.adrmodel"},
+                  "cannot load ~model_path"});
+  expect_refused({{"__name:=start_2", "_model_path:=" + truncated}, "cannot load ~model_path"});
+  // roslaunch: serve.launch marks the server required, so roslaunch ends with it, but ROS 1's
+  // roslaunch exits 0 all the same; its log names the node's exit code (a script that needs
+  // the code runs the node with rosrun, or waits for the latched ~active_model)
+  const std::string log = temp_dir() + "/roslaunch.log";
+  const int code = run("roslaunch adr_imitation serve.launch model:=" + truncated, log);
+  const std::string text = read_text(log);
+  EXPECT_NE(text.find("REQUIRED process [policy_server-"), std::string::npos) << text;
+  EXPECT_NE(text.find("cannot load ~model_path"), std::string::npos) << text;
+  EXPECT_NE(text.find("exit code 1"), std::string::npos) << text;
+  EXPECT_EQ(code, 0) << "roslaunch now reports the failure by its exit code: update the manual";
+}
+
+// --- live tuning ---
+
+// launch: clamp off, max_action_change 0, stale_timeout 0, safe_action zero
+TEST(ServeField, DynamicReconfigureChangesTheLimitsBetweenObservations) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  const Eigen::VectorXd low = typical_state(models().a, -2.5),
+                        high = typical_state(models().a, 2.5);
+  ASSERT_GT((infer(models().a, low) - infer(models().a, high)).cwiseAbs().maxCoeff(), 0.05);
+  expect_near(client.ask(low), infer(models().a, low));
+  expect_near(client.ask(high), infer(models().a, high));  // no rate limit yet
+  ASSERT_EQ(run("rosrun dynamic_reconfigure dynparam set /policy_server max_action_change 0.01"), 0);
+  client.wait_for_diagnostic("reconfigurations", "1");
+  std::vector<double> previous = client.ask(low);
+  for (int k = 0; k < 10; ++k) {
+    const std::vector<double> action = client.ask(k % 2 ? low : high);
+    for (std::size_t i = 0; i < action.size(); ++i)
+      EXPECT_LE(std::abs(action[i] - previous[i]), 0.01 + 1e-12) << "step " << k;
+    previous = action;
+  }
+  client.wait_for_diagnostic("settings updates adopted", "1");
+  client.wait_for_diagnostic("policy swaps", "1");  // a reconfiguration is not a model swap
+  // the watchdog switched on at run time
+  ASSERT_EQ(run("rosrun dynamic_reconfigure dynparam set /policy_server stale_timeout 0.2"), 0);
+  client.wait_for_diagnostic("reconfigurations", "2");
+  client.ask(low);  // adopts the new settings
+  client.clear();
+  ros::WallDuration(0.6).sleep();
+  const auto stale = client.actions();
+  ASSERT_GE(stale.size(), 5u);
+  EXPECT_EQ(stale.back().data, std::vector<double>({0.0, 0.0}));
+  EXPECT_NE(client.diagnostic("limits").find("stale_timeout 0.2 s"), std::string::npos)
+      << client.diagnostic("limits");
+}
+
+}  // namespace
+}  // namespace adr_imitation
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "serve_field_rostest");
+  ros::NodeHandle node;
+  return RUN_ALL_TESTS();
+}
