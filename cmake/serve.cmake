@@ -78,3 +78,14 @@ target_compile_options(serve_benchmark PRIVATE -O3)
 target_compile_definitions(serve_benchmark
                            PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
 add_dependencies(serve_benchmark policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# benchmark: the server against the C++ echo floor, quiet and under a CPU load on every core
+add_executable(serve_latency_benchmark bench/serve_latency_benchmark.cpp)
+target_include_directories(serve_latency_benchmark PRIVATE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(serve_latency_benchmark adr_core ${catkin_LIBRARIES})
+target_compile_options(serve_latency_benchmark PRIVATE -O3)
+target_compile_definitions(serve_latency_benchmark
+                           PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>"
+                                   RESPONDER_BIN="$<TARGET_FILE:sim_responder>")
+add_dependencies(serve_latency_benchmark policy_server_node sim_responder
+                 ${${PROJECT_NAME}_EXPORTED_TARGETS})

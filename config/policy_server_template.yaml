@@ -3,7 +3,14 @@
 # actions from a trained model file, guards every answer, reloads models without stopping and
 # reports on /diagnostics.
 #
-# Topics (names relative to the node's namespace unless absolute; all remappable):
+# Checking: a value of the wrong type (a string for a number, 2.5 for an integer) or out of
+# range (a negative stale_timeout, rate 0 in fixed_rate mode) stops the node at start-up with a
+# message naming the parameter, exit code 1. A private parameter the server does not know (a
+# misspelling) is reported by name with the nearest known one, as a warning and in
+# /diagnostics ("unknown parameter 1", ...), and the default stays in force.
+#
+# Topics (every name, the data spec's included, resolves relative to the node's namespace, so
+# __ns:=robot1, <group ns="robot1"> and remapping work as for any ROS node):
 #   in   adr/observation           adr_imitation/Observation   (~observation_input, below)
 #   out  adr/action                adr_imitation/Action: data + observation_stamp = the stamp
 #                                  of the observation it answers
@@ -12,24 +19,42 @@
 #   out  ~active_model             std_msgs/String (latched): path of the last accepted model
 #   out  /diagnostics              model identity and training summary, observation rate,
 #                                  latency, counts of every guard event, OOD state
-#   in   /adr_trainer/model_updates std_msgs/String: a new model's path (~model_updates_topic)
+#   in   adr_trainer/model_updates  std_msgs/String: a new model's path (~model_updates_topic)
 # Services:
 #   ~load_policy  adr_imitation/LoadPolicy  path -> success, message, summary. The file is
 #                 loaded and validated (checksum, version, dimensions, data spec) on a loader
 #                 thread and swapped in atomically; the control path never waits for it. Any
 #                 failure keeps the running policy serving and the message says why.
+#   ~set_parameters (dynamic_reconfigure) the live-tunable limits, marked [live] below:
+#                 rosrun dynamic_reconfigure dynparam set /policy_server max_action_change 0.05
+#                 A change is applied between two observations: the running model is rebuilt
+#                 with the new limits on the loader thread and swapped in like a hot reload
+#                 (no lock on the act path).
+#
+# Threads: observations, the action, the timers and diagnostics run on one control thread; the
+# action is computed on it without any thread team (Eigen's products are limited to the
+# calling thread), and the OOD score after the action is published (before it only with
+# ood_safe_action). Loads, announcements and reconfigurations run on a loader thread.
 
 # --- model ---
 
 # Model file loaded at start-up ("" = start without a policy and wait for ~load_policy or the
 # trainer's topic; nothing is published until a model is loaded). A start-up model that fails
-# to load stops the node. Once a model is loaded, every replacement must have the same
-# observation and action dimensions (the subscriptions and publishers are fixed).
+# to load stops the node (exit code 1). Once a model is loaded, every replacement must have the
+# same observation and action dimensions (the subscriptions and publishers are fixed).
 model_path: ""
 
 # Topic of the trainer's new-model announcements (std_msgs/String with a model path; the
-# trainer node latches it). "" disables.
-model_updates_topic: /adr_trainer/model_updates
+# trainer node latches it). "" disables. Relative: a server in namespace robot1 listens to
+# /robot1/adr_trainer/model_updates (remap it to share one trainer).
+model_updates_topic: adr_trainer/model_updates
+# Which model serves, in order:
+#   1. ~load_policy: always loads (the caller asked for that file);
+#   2. ~model_path, at start-up; an announcement of a file written (modification time) before
+#      the server started does not replace it - typically the trainer's latched, older model;
+#   3. announcements of files written later hot-load, unless follow_model_updates is false.
+# Without ~model_path, the newest announcement (the latched one included) loads.
+follow_model_updates: true
 
 # --- observations ---
 
@@ -62,8 +87,19 @@ queue_size: 10
 #                    one arrived, until it is stale).
 mode: every_observation
 rate: 100.0
-# every_observation: how often (Hz) the stale-input watchdog checks between observations.
+# every_observation: how often (Hz) the stale-input watchdog checks between observations
+# (0 = never; then the stale timeout acts only when observations arrive).
 watchdog_rate: 50.0
+
+# ROS time (the clock, or the stamps of a source) going backwards - a simulator restart, a
+# second `rosbag play --clock` - clears the stored messages of the data-spec composer and the
+# fixed-rate mode's observation; the next complete observation is served by the policy again.
+# It is logged once per jump and counted in /diagnostics ("time jumps backward/forward",
+# "observation timeline restarts"). The clock is checked at every observation and at 20 Hz;
+# a forward step larger than this (seconds, beyond the wall time elapsed) counts as a jump too
+# (0 = only backward jumps). The stale watchdog and the rate limit run on the monotonic clock
+# and are not reset: the last published action stays what the actuator was last sent.
+time_jump_forward_threshold: 10.0
 
 # Publish adr_imitation/Action on ~action_topic and std_msgs/Float64MultiArray on
 # ~command_topic. (The lockstep simulator accepts either; with both it takes the first.)
@@ -83,21 +119,24 @@ publish_command: true
 safe_action: hold_last
 safe_action_values: []
 
-# Seconds (wall clock, monotonic) without a valid observation after which the safe action is
-# published until fresh input returns, like diff_drive_controller's cmd_vel_timeout. Counted
-# from the first observation on; 0 disables.
+# [live] Seconds (wall clock, monotonic) without a valid observation after which the safe
+# action is published until fresh input returns, like diff_drive_controller's cmd_vel_timeout.
+# Counted from the first observation on; 0 disables; negative is refused.
 stale_timeout: 0.5
 
-# Clamp every action to the limits: by default the action range of the model's training data;
-# action_min / action_max override it (one number for every dimension, or a list with one per
-# dimension; a list of the wrong length makes the load fail with a message).
+# [live] Clamp every action to the limits: by default the action range of the model's training
+# data; action_min / action_max override it (one number for every dimension, or a list with
+# one per dimension; a list of the wrong length makes the load fail with a message).
 clamp: true
 # action_min: [-2.0]
 # action_max: [2.0]
 
-# Largest change of each action value from one published action to the next (0 = off; one
-# number or a list per dimension).
+# [live] Largest change of every action value from one published action to the next (0 = off;
+# one number).
 max_action_change: 0
+# Per-dimension limits (a list, one per action value; 0 = off for that value). Where both are
+# on, the smaller applies.
+max_action_change_per_dimension: []
 
 # --- out-of-distribution monitor (models trained with density models: adr, adr_no_ade) ---
 
@@ -106,9 +145,11 @@ max_action_change: 0
 # (how far outside the training data's observation range, in standard deviations). Published
 # on ~ood and in /diagnostics.
 ood_enabled: true
-# Below this log density a state is out of distribution (warning, counted). Unset: calibrated
-# from the quantiles, stored in the model by the trainer, of log P*(pi(s)|s) for the final
-# policy's own actions at the demonstration states: q1 - ood_margin * (q50 - q1).
+# [live] Below this log density a state is out of distribution (warning, counted). Unset:
+# calibrated from the quantiles, stored in the model by the trainer, of log P*(pi(s)|s) for the
+# final policy's own actions at the demonstration states: q1 - ood_margin * (q50 - q1).
+# [live] ood_threshold_calibrated: true = the calibrated value (default unless ood_threshold is
+# given), false = ood_threshold.
 # ood_threshold: -5.0
 ood_margin: 1.0
 # A state further than this many standard deviations outside the training data's observation
@@ -118,7 +159,9 @@ ood_max_state_support: 3.0
 # Importance samples per evaluation (cost grows linearly) and evaluate on every N-th action.
 ood_samples: 16
 ood_every: 1
-# Publish the safe action while out of distribution (otherwise only warn).
+# [live] Publish the safe action while out of distribution (otherwise only warn). The score is
+# then needed before each action, so it is computed on the critical path: the action waits for
+# it (tens of microseconds with the default 256-256 VAE and 16 samples; see the benchmark).
 ood_safe_action: false
 # Seed of the fixed estimator noise.
 ood_seed: 0

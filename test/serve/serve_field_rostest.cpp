@@ -158,18 +158,21 @@ TEST(ServeField, ActPathStartsNoThreadTeam) {
   ASSERT_TRUE(core::save_model(path, trained.model).ok);
 
   Client client;
-  ASSERT_TRUE(client.load(path).success);
   const int pid = node_pid("/policy_server");
   ASSERT_GT(pid, 0);
-  const Eigen::VectorXd state = trained.model.normalizer.state_mean;
-  expect_near(client.ask(state), infer(trained.model, state));
+  // before any product ran: an OpenMP team, once started, stays (on the loader thread, which
+  // warms the model up, and on the control thread)
   ros::WallDuration(0.3).sleep();
   const int before = thread_count(pid);
   ASSERT_GT(before, 0);
+  ASSERT_TRUE(client.load(path).success);
+  const Eigen::VectorXd state = trained.model.normalizer.state_mean;
+  expect_near(client.ask(state), infer(trained.model, state));
   for (int k = 0; k < 100; ++k)
     expect_near(client.ask(state), infer(trained.model, state));
-  ASSERT_TRUE(wait_for([&] { return client.ood().size() >= 101; }, 5.0));
   EXPECT_EQ(thread_count(pid), before) << "the server started threads while acting";
+  // the monitor did run: one score per action, published after it
+  client.wait_for_diagnostic("ood evaluations", "101");
   client.wait_for_diagnostic("compute threads", "1");
 }
 

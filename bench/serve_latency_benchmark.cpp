@@ -1,0 +1,303 @@
+// The policy server against the transport floor (prints figures; not a test). One invocation
+// runs three answerers side by side, each in its own process and namespace on a private
+// roscore, and measures them interleaved in blocks, closed loop (one observation in flight):
+//   echo       a C++ node that answers each observation with a fixed action (sim_responder):
+//              the floor any ROS server pays for two TCPROS messages;
+//   defaults   policy_server_node with its default parameters (OOD monitor on, scored after
+//              the action is published);
+//   ood_off    policy_server_node with ~ood_enabled false.
+// 11-dim observations, 3-dim actions, a model with the default network sizes (policy 256-256,
+// VAEs 256-256; a few training steps: the cost does not depend on the weights). The whole set
+// runs on a quiet machine, then again with `stress-ng --cpu <cores>` loading every core.
+// Figures: round-trip p50 / p99 / max and their ratios to the echo of the same phase, answers
+// missing after 1 s, and CPU time per observation of each answerer process (all its threads,
+// from /proc/<pid>/task/*/schedstat).
+//   serve_latency_benchmark [--observations N] [--no-load]
+#include <adr_imitation/Action.h>
+#include <adr_imitation/Observation.h>
+#include <dirent.h>
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "adr_imitation/core/model_file.h"
+#include "adr_imitation/core/synthetic.h"
+#include "adr_imitation/core/trainer.h"
+#include "private_master.h"
+#include "process_group.h"
+
+namespace {
+
+using namespace adr_imitation;
+using bench::spawn;
+using bench::stop_group;
+using Clock = std::chrono::steady_clock;
+
+double now_seconds() {
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty())
+    return 0.0;
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1) + 0.5);
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[static_cast<std::size_t>(k)];
+}
+
+// CPU time (s) of every thread of a process
+double cpu_seconds(pid_t pid) {
+  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
+  DIR* tasks = opendir(dir.c_str());
+  if (tasks == nullptr)
+    return 0.0;
+  double total = 0.0;
+  while (const dirent* entry = readdir(tasks)) {
+    if (entry->d_name[0] == '.')
+      continue;
+    std::ifstream stat(dir + "/" + entry->d_name + "/schedstat");
+    double on_cpu_ns = 0.0;
+    if (stat >> on_cpu_ns)
+      total += on_cpu_ns * 1e-9;
+  }
+  closedir(tasks);
+  return total;
+}
+
+// One answerer's client: publishes observations in its namespace, waits for each answer.
+class Endpoint {
+ public:
+  Endpoint(const std::string& name, pid_t pid) : name_(name), pid_(pid), node_("/" + name) {
+    pub_ = node_.advertise<adr_imitation::Observation>("adr/observation", 10);
+    sub_ = node_.subscribe("adr/action", 10, &Endpoint::on_action, this,
+                           ros::TransportHints().tcpNoDelay());
+    msg_.data.assign(11, 0.0);
+  }
+  bool connected() const { return pub_.getNumSubscribers() > 0 && sub_.getNumPublishers() > 0; }
+  const std::string& name() const { return name_; }
+
+  // `count` observations, one in flight; appends round trips (us) and counts misses
+  void run_block(int count, const Eigen::VectorXd& state) {
+    const double cpu_before = cpu_seconds(pid_);
+    for (int i = 0; i < count; ++i) {
+      const std::uint32_t id = ++sent_;
+      msg_.header.stamp = ros::Time(1.0 + 1e-6 * id);
+      for (int k = 0; k < 11; ++k)
+        msg_.data[k] = state(k) + 1e-4 * (id % 100);
+      const double start = now_seconds();
+      pub_.publish(msg_);
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (cv_.wait_for(lock, std::chrono::seconds(1), [&] { return answered_ >= id; }))
+        round_trips_us_.push_back((arrival_ - start) * 1e6);
+      else
+        ++missed_;
+    }
+    cpu_ += cpu_seconds(pid_) - cpu_before;
+    observations_ += count;
+  }
+
+  void reset() {
+    round_trips_us_.clear();
+    missed_ = 0;
+    cpu_ = 0.0;
+    observations_ = 0;
+  }
+  const std::vector<double>& round_trips() const { return round_trips_us_; }
+  int missed() const { return missed_; }
+  double cpu_per_observation_us() const {
+    return observations_ > 0 ? cpu_ / observations_ * 1e6 : 0.0;
+  }
+
+ private:
+  void on_action(const adr_imitation::Action::ConstPtr& msg) {
+    const double t = now_seconds();
+    const auto id = static_cast<std::uint32_t>(
+        std::llround((msg->observation_stamp.toSec() - 1.0) * 1e6));
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (id > answered_) {
+        answered_ = id;
+        arrival_ = t;
+      }
+    }
+    cv_.notify_one();
+  }
+
+  std::string name_;
+  pid_t pid_;
+  ros::NodeHandle node_;
+  ros::Publisher pub_;
+  ros::Subscriber sub_;
+  adr_imitation::Observation msg_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint32_t sent_ = 0, answered_ = 0;
+  double arrival_ = 0.0;
+  std::vector<double> round_trips_us_;
+  int missed_ = 0;
+  double cpu_ = 0.0;
+  int observations_ = 0;
+};
+
+core::Model train_default_size_model() {
+  core::SyntheticProblemConfig problem_config;
+  problem_config.state_dim = 11;
+  problem_config.action_dim = 3;
+  problem_config.suboptimal_episodes = 20;
+  const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
+  core::TrainerConfig config = core::TrainerConfig::quick();
+  const core::TrainerConfig defaults;  // the product's network sizes
+  config.vae_hidden = defaults.vae_hidden;
+  config.vae_latent_dim = defaults.vae_latent_dim;
+  config.policy_hidden = defaults.policy_hidden;
+  config.vae_steps = 50;
+  config.policy_steps = 50;
+  const core::TrainingResult result = core::train(problem.dataset, config);
+  if (!result.ok()) {
+    std::printf("training failed: %s\n", result.message.c_str());
+    std::exit(1);
+  }
+  return result.model;
+}
+
+struct PhaseResult {
+  std::string phase;
+  std::vector<std::string> names;
+  std::vector<double> p50, p99, max, cpu;
+  std::vector<int> missed;
+};
+
+PhaseResult run_phase(const char* phase, std::vector<Endpoint*>& endpoints, int observations,
+                      const Eigen::VectorXd& state) {
+  for (Endpoint* e : endpoints) {
+    e->run_block(200, state);  // warm-up, not counted
+    e->reset();
+  }
+  const int block = 250;
+  for (int done = 0; done < observations; done += block) {
+    for (Endpoint* e : endpoints)
+      e->run_block(std::min(block, observations - done), state);
+  }
+  PhaseResult out;
+  out.phase = phase;
+  for (Endpoint* e : endpoints) {
+    const auto& rt = e->round_trips();
+    out.names.push_back(e->name());
+    out.p50.push_back(percentile(rt, 0.5));
+    out.p99.push_back(percentile(rt, 0.99));
+    out.max.push_back(rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()));
+    out.cpu.push_back(e->cpu_per_observation_us());
+    out.missed.push_back(e->missed());
+  }
+  return out;
+}
+
+void print_phase(const PhaseResult& r, int observations, bool loaded) {
+  std::printf("\n%s (%d observations each, interleaved in blocks of 250):\n", r.phase.c_str(),
+              observations);
+  std::printf("  %-9s %9s %9s %10s %8s %8s %10s %8s\n", "answerer", "p50 us", "p99 us",
+              "max us", "p50/echo", "p99/echo", "cpu us/obs", "missed");
+  for (std::size_t i = 0; i < r.names.size(); ++i) {
+    std::printf("  %-9s %9.1f %9.1f %10.1f %8.2f %8.2f %10.1f %8d\n", r.names[i].c_str(), r.p50[i],
+                r.p99[i], r.max[i], r.p50[i] / r.p50[0], r.p99[i] / r.p99[0], r.cpu[i],
+                r.missed[i]);
+  }
+  // targets for the server with its defaults (row 1), as ratios to the echo floor (row 0)
+  const double p50_ratio = r.p50[1] / r.p50[0], p99_ratio = r.p99[1] / r.p99[0];
+  const double cpu_extra = r.cpu[1] - r.cpu[0];
+  if (!loaded) {
+    std::printf("  defaults: p50 %.2fx echo (target <= 1.2: %s), p99 %.2fx (target <= 1.5: %s)\n",
+                p50_ratio, p50_ratio <= 1.2 ? "met" : "MISSED", p99_ratio,
+                p99_ratio <= 1.5 ? "met" : "MISSED");
+  } else {
+    std::printf("  defaults: p50 %.2fx echo (target <= 1.5: %s), %d unanswered (target 0: %s)\n",
+                p50_ratio, p50_ratio <= 1.5 ? "met" : "MISSED", r.missed[1],
+                r.missed[1] == 0 ? "met" : "MISSED");
+  }
+  std::printf("  defaults: CPU %.1f us per observation, echo + %.1f us (target <= echo + 100: %s)\n",
+              r.cpu[1], cpu_extra, cpu_extra <= 100.0 ? "met" : "MISSED");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int observations = 5000;
+  bool with_load = true;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--observations") == 0 && i + 1 < argc) {
+      observations = std::max(250, std::atoi(argv[++i]));
+    } else if (std::strcmp(argv[i], "--no-load") == 0) {
+      with_load = false;
+    } else if (std::strcmp(argv[i], "--help") == 0) {
+      std::printf("serve_latency_benchmark [--observations N (5000)] [--no-load]\n");
+      return 0;
+    }
+  }
+  const core::Model model = train_default_size_model();
+  char pattern[] = "/tmp/serve_latency_XXXXXX";
+  const std::string dir = mkdtemp(pattern);
+  const std::string model_path = dir + "/default_size.adrmodel";
+  if (!core::save_model(model_path, model).ok)
+    return 1;
+  const pid_t roscore = bench::start_private_master(argc, argv, "serve_latency_benchmark");
+  if (roscore < 0)
+    return 1;
+  const pid_t echo = spawn({RESPONDER_BIN, "__ns:=echo", "__name:=echo", "_action_dim:=3"});
+  const pid_t defaults =
+      spawn({POLICY_SERVER_BIN, "__ns:=defaults", "__name:=policy_server",
+             "_model_path:=" + model_path});
+  const pid_t ood_off = spawn({POLICY_SERVER_BIN, "__ns:=ood_off", "__name:=policy_server",
+                               "_model_path:=" + model_path, "_ood_enabled:=false"});
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  {
+    Endpoint e_echo("echo", echo), e_defaults("defaults", defaults), e_off("ood_off", ood_off);
+    std::vector<Endpoint*> endpoints = {&e_echo, &e_defaults, &e_off};
+    bool connected = false;
+    for (int i = 0; i < 300 && !connected; ++i) {
+      connected = std::all_of(endpoints.begin(), endpoints.end(),
+                              [](const Endpoint* e) { return e->connected(); });
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!connected) {
+      std::printf("an answerer did not connect\n");
+    } else {
+      const Eigen::VectorXd state = model.normalizer.state_mean;
+      std::printf("policy 11-256-256-3, VAEs 256-256 (latent %d), %u hardware threads\n",
+                  model.expert_vae_config.latent_dim, std::thread::hardware_concurrency());
+      const PhaseResult quiet = run_phase("quiet machine", endpoints, observations, state);
+      print_phase(quiet, observations, false);
+      if (with_load) {
+        const std::string cores = std::to_string(std::thread::hardware_concurrency());
+        const pid_t stress = spawn({"/usr/bin/stress-ng", "--cpu", cores, "--quiet"});
+        std::this_thread::sleep_for(std::chrono::seconds(1));
+        if (waitpid(stress, nullptr, WNOHANG) != 0) {
+          std::printf("\nstress-ng did not start (scripts/install_deps.sh --bench installs it)\n");
+        } else {
+          const PhaseResult loaded = run_phase(("stress-ng --cpu " + cores).c_str(), endpoints,
+                                               observations, state);
+          print_phase(loaded, observations, true);
+        }
+        stop_group(stress);
+      }
+    }
+    spinner.stop();
+  }
+  ros::shutdown();
+  stop_group(ood_off);
+  stop_group(defaults);
+  stop_group(echo);
+  stop_group(roscore);
+  std::remove(model_path.c_str());
+  rmdir(dir.c_str());
+  return 0;
+}
