@@ -120,8 +120,8 @@ class Endpoint {
  private:
   void on_action(const adr_imitation::Action::ConstPtr& msg) {
     const double t = now_seconds();
-    const auto id = static_cast<std::uint32_t>(
-        std::llround((msg->observation_stamp.toSec() - 1.0) * 1e6));
+    const auto id =
+        static_cast<std::uint32_t>(std::llround((msg->observation_stamp.toSec() - 1.0) * 1e6));
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (id > answered_) {
@@ -204,8 +204,8 @@ PhaseResult run_phase(const char* phase, std::vector<Endpoint*>& endpoints, int 
 void print_phase(const PhaseResult& r, int observations, bool loaded) {
   std::printf("\n%s (%d observations each, interleaved in blocks of 250):\n", r.phase.c_str(),
               observations);
-  std::printf("  %-9s %9s %9s %10s %8s %8s %10s %8s\n", "answerer", "p50 us", "p99 us",
-              "max us", "p50/echo", "p99/echo", "cpu us/obs", "missed");
+  std::printf("  %-9s %9s %9s %10s %8s %8s %10s %8s\n", "answerer", "p50 us", "p99 us", "max us",
+              "p50/echo", "p99/echo", "cpu us/obs", "missed");
   for (std::size_t i = 0; i < r.names.size(); ++i) {
     std::printf("  %-9s %9.1f %9.1f %10.1f %8.2f %8.2f %10.1f %8d\n", r.names[i].c_str(), r.p50[i],
                 r.p99[i], r.max[i], r.p50[i] / r.p50[0], r.p99[i] / r.p99[0], r.cpu[i],
@@ -223,8 +223,9 @@ void print_phase(const PhaseResult& r, int observations, bool loaded) {
                 p50_ratio, p50_ratio <= 1.5 ? "met" : "MISSED", r.missed[1],
                 r.missed[1] == 0 ? "met" : "MISSED");
   }
-  std::printf("  defaults: CPU %.1f us per observation, echo + %.1f us (target <= echo + 100: %s)\n",
-              r.cpu[1], cpu_extra, cpu_extra <= 100.0 ? "met" : "MISSED");
+  std::printf(
+      "  defaults: CPU %.1f us per observation, echo + %.1f us (target <= echo + 100: %s)\n",
+      r.cpu[1], cpu_extra, cpu_extra <= 100.0 ? "met" : "MISSED");
 }
 
 }  // namespace
@@ -252,9 +253,8 @@ int main(int argc, char** argv) {
   if (roscore < 0)
     return 1;
   const pid_t echo = spawn({RESPONDER_BIN, "__ns:=echo", "__name:=echo", "_action_dim:=3"});
-  const pid_t defaults =
-      spawn({POLICY_SERVER_BIN, "__ns:=defaults", "__name:=policy_server",
-             "_model_path:=" + model_path});
+  const pid_t defaults = spawn(
+      {POLICY_SERVER_BIN, "__ns:=defaults", "__name:=policy_server", "_model_path:=" + model_path});
   const pid_t ood_off = spawn({POLICY_SERVER_BIN, "__ns:=ood_off", "__name:=policy_server",
                                "_model_path:=" + model_path, "_ood_enabled:=false"});
   ros::AsyncSpinner spinner(1);
@@ -272,8 +272,8 @@ int main(int argc, char** argv) {
       std::printf("an answerer did not connect\n");
     } else {
       const Eigen::VectorXd state = model.normalizer.state_mean;
-      std::printf("policy 11-256-256-3, VAEs 256-256 (latent %d), %u hardware threads\n",
-                  model.expert_vae_config.latent_dim, std::thread::hardware_concurrency());
+      std::printf("policy 11-256-256-3, VAEs 256-256, OOD 16 samples, %u hardware threads\n",
+                  std::thread::hardware_concurrency());
       const PhaseResult quiet = run_phase("quiet machine", endpoints, observations, state);
       print_phase(quiet, observations, false);
       if (with_load) {
@@ -283,8 +283,8 @@ int main(int argc, char** argv) {
         if (waitpid(stress, nullptr, WNOHANG) != 0) {
           std::printf("\nstress-ng did not start (scripts/install_deps.sh --bench installs it)\n");
         } else {
-          const PhaseResult loaded = run_phase(("stress-ng --cpu " + cores).c_str(), endpoints,
-                                               observations, state);
+          const PhaseResult loaded =
+              run_phase(("stress-ng --cpu " + cores).c_str(), endpoints, observations, state);
           print_phase(loaded, observations, true);
         }
         stop_group(stress);

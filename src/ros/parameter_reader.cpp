@@ -58,7 +58,7 @@ bool is_number(const XmlRpc::XmlRpcValue& value) {
 
 double number(XmlRpc::XmlRpcValue& value) {
   return value.getType() == XmlRpc::XmlRpcValue::TypeInt ? static_cast<int>(value)
-                                                           : static_cast<double>(value);
+                                                         : static_cast<double>(value);
 }
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {

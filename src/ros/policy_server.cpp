@@ -64,18 +64,19 @@ double modification_time(const std::string& path) {
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0)
     return -1.0;
-  return static_cast<double>(info.st_mtim.tv_sec) + 1e-9 * static_cast<double>(info.st_mtim.tv_nsec);
+  return static_cast<double>(info.st_mtim.tv_sec) +
+         1e-9 * static_cast<double>(info.st_mtim.tv_nsec);
 }
 
 std::string describe_limits(const serve::SafetyConfig& c) {
   char text[256];
-  std::snprintf(text, sizeof(text),
-                "max_action_change %g, stale_timeout %g s, clamp %s, ood_threshold %s, "
-                "ood_safe_action %s",
-                c.max_action_change, c.stale_timeout, c.clamp ? "on" : "off",
-                std::isfinite(c.ood_threshold) ? std::to_string(c.ood_threshold).c_str()
-                                               : "calibrated",
-                c.ood_safe_action ? "on" : "off");
+  std::snprintf(
+      text, sizeof(text),
+      "max_action_change %g, stale_timeout %g s, clamp %s, ood_threshold %s, "
+      "ood_safe_action %s",
+      c.max_action_change, c.stale_timeout, c.clamp ? "on" : "off",
+      std::isfinite(c.ood_threshold) ? std::to_string(c.ood_threshold).c_str() : "calibrated",
+      c.ood_safe_action ? "on" : "off");
   return text;
 }
 
@@ -148,7 +149,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
                                               &PolicyServerNode::on_watchdog, this);
   }
   clock_timer_ = node_.createSteadyTimer(
-      ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) { check_clock(ros::Time::now()); });
+      ros::WallDuration(0.05),
+      [this](const ros::SteadyTimerEvent&) { check_clock(ros::Time::now()); });
   updater_.setHardwareID("adr_policy_server");
   updater_.add("policy server", this, &PolicyServerNode::diagnose);
   if (params_.diagnostic_period > 0.0) {
@@ -213,10 +215,9 @@ void PolicyServerNode::start_reconfigure_server() {
   reconfigure_state_.ood_safe_action = safety.ood_safe_action;
   adr_imitation::PolicyServerConfig shown = reconfigure_state_;
   reconfigure_->updateConfig(shown);
-  reconfigure_->setCallback(
-      [this](adr_imitation::PolicyServerConfig& config, std::uint32_t level) {
-        on_reconfigure(config, level);
-      });
+  reconfigure_->setCallback([this](adr_imitation::PolicyServerConfig& config, std::uint32_t level) {
+    on_reconfigure(config, level);
+  });
 }
 
 PolicyServerNode::~PolicyServerNode() {
@@ -324,9 +325,8 @@ void PolicyServerNode::on_reconfigure(adr_imitation::PolicyServerConfig& config,
     next.clamp = config.clamp;
   if (config.ood_threshold_calibrated != was.ood_threshold_calibrated ||
       config.ood_threshold != was.ood_threshold) {
-    next.ood_threshold = config.ood_threshold_calibrated
-                             ? std::numeric_limits<double>::quiet_NaN()
-                             : config.ood_threshold;
+    next.ood_threshold = config.ood_threshold_calibrated ? std::numeric_limits<double>::quiet_NaN()
+                                                         : config.ood_threshold;
   }
   if (config.ood_safe_action != was.ood_safe_action)
     next.ood_safe_action = config.ood_safe_action;
@@ -483,10 +483,11 @@ void PolicyServerNode::report_ood(const serve::OodEvaluation& ood, const ros::Ti
                   ood.state_support, settings.ood_max_state_support, ood.log_density,
                   policy->ood_threshold);
   }
-  ROS_WARN("adr policy server: state out of distribution: %s%s (%lu OOD evaluations flagged so "
-           "far)",
-           why, settings.ood_safe_action ? "; publishing the safe action" : "",
-           static_cast<unsigned long>(core_.counters().ood_steps));
+  ROS_WARN(
+      "adr policy server: state out of distribution: %s%s (%lu OOD evaluations flagged so "
+      "far)",
+      why, settings.ood_safe_action ? "; publishing the safe action" : "",
+      static_cast<unsigned long>(core_.counters().ood_steps));
 }
 
 void PolicyServerNode::report(const serve::StepResult& result, const ros::Time& stamp,

@@ -191,7 +191,8 @@ void ServingCore::act(const double* observation, double now) noexcept {
       score_ood(observation, policy.raw_action.data());
       result_.ood = ood_result_;
     } else {
-      policy.ood_observation = Eigen::Map<const Eigen::VectorXd>(observation, policy.observation_dim());
+      policy.ood_observation =
+          Eigen::Map<const Eigen::VectorXd>(observation, policy.observation_dim());
       policy.ood_action = policy.raw_action;
       ood_pending_ = true;
       result_.ood_pending = true;

@@ -29,7 +29,6 @@
 
 namespace adr_imitation::serve_test {
 
-
 inline bool wait_for(const std::function<bool()>& done, double seconds) {
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
   while (ros::WallTime::now() < end) {
@@ -231,7 +230,7 @@ inline Eigen::VectorXd typical_state(const core::Model& model, double offset = 0
 }
 
 inline void expect_near(const std::vector<double>& actual, const Eigen::VectorXd& expected,
-                 double tolerance = 1e-12) {
+                        double tolerance = 1e-12) {
   ASSERT_EQ(actual.size(), static_cast<std::size_t>(expected.size()));
   for (int i = 0; i < expected.size(); ++i)
     EXPECT_NEAR(actual[i], expected(i), tolerance) << "value " << i;

@@ -324,7 +324,8 @@ TEST(ServeParams, WrongTypesStopTheNodeNamingTheParameter) {
                   "~stale_timeout must be a number, got a string ('fast')"});
   expect_refused({{"__name:=type_2", "_queue_size:=2.5"},
                   "~queue_size must be an integer, got a number (2.5)"});
-  expect_refused({{"__name:=type_3", "_clamp:=3"}, "~clamp must be true or false, got an integer (3)"});
+  expect_refused(
+      {{"__name:=type_3", "_clamp:=3"}, "~clamp must be true or false, got an integer (3)"});
   // lists, as a YAML file loaded with <rosparam> gives them (the command line cannot)
   XmlRpc::XmlRpcValue list;
   list[0] = 1.0;
@@ -333,8 +334,8 @@ TEST(ServeParams, WrongTypesStopTheNodeNamingTheParameter) {
   expect_refused({{"__name:=type_4"}, "~action_min[1] must be a number, got a boolean (true)"});
   list[1] = 0.2;
   ros::param::set("/type_5/max_action_change", list);
-  expect_refused({{"__name:=type_5"},
-                  "give per-dimension limits as ~max_action_change_per_dimension"});
+  expect_refused(
+      {{"__name:=type_5"}, "give per-dimension limits as ~max_action_change_per_dimension"});
 }
 
 // launch: no server
@@ -402,7 +403,8 @@ TEST(ServeField, DynamicReconfigureChangesTheLimitsBetweenObservations) {
   ASSERT_GT((infer(models().a, low) - infer(models().a, high)).cwiseAbs().maxCoeff(), 0.05);
   expect_near(client.ask(low), infer(models().a, low));
   expect_near(client.ask(high), infer(models().a, high));  // no rate limit yet
-  ASSERT_EQ(run("rosrun dynamic_reconfigure dynparam set /policy_server max_action_change 0.01"), 0);
+  ASSERT_EQ(run("rosrun dynamic_reconfigure dynparam set /policy_server max_action_change 0.01"),
+            0);
   client.wait_for_diagnostic("reconfigurations", "1");
   std::vector<double> previous = client.ask(low);
   for (int k = 0; k < 10; ++k) {

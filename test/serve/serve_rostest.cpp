@@ -270,7 +270,6 @@ TEST(Serve, FixedRateModeActsOnTheNewestObservation) {
   EXPECT_GT(client.command_count(), 20u);  // Float64MultiArray published alongside
 }
 
-
 // launch: observation_input data_spec from test/serve/serve_data_spec.yaml, safe_action zero,
 // clamp off, stale_timeout 0
 TEST(Serve, DataSpecComposerBuildsTheObservationFromItsTopics) {

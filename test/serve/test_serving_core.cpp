@@ -329,8 +329,8 @@ TEST(TimeJumpDetector, BackwardStepsAlwaysForwardStepsBeyondTheThreshold) {
   EXPECT_EQ(detector.last_jump_to(), 0.02);
   EXPECT_EQ(detector.update(0.04, 1.62), TimeJump::kNone);
   // forward: a step beyond the elapsed monotonic time plus the threshold
-  EXPECT_EQ(detector.update(4.0, 1.63), TimeJump::kNone);      // 3.96 s ahead: below 5
-  EXPECT_EQ(detector.update(24.0, 16.63), TimeJump::kNone);    // 20 s in 15 s of wall time
+  EXPECT_EQ(detector.update(4.0, 1.63), TimeJump::kNone);       // 3.96 s ahead: below 5
+  EXPECT_EQ(detector.update(24.0, 16.63), TimeJump::kNone);     // 20 s in 15 s of wall time
   EXPECT_EQ(detector.update(40.0, 16.64), TimeJump::kForward);  // 16 s in 10 ms
   EXPECT_EQ(detector.backward_jumps(), 1u);
   EXPECT_EQ(detector.forward_jumps(), 1u);

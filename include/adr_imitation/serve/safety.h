@@ -50,12 +50,12 @@ struct GuardCounters {
   /// Observations rejected per reason (kNonFiniteObservation, kWrongLength,
   /// kIncompleteObservation).
   std::array<std::uint64_t, static_cast<int>(GuardEvent::kCount)> rejected{};
-  std::uint64_t clamped = 0;          ///< actions with at least one value clamped
-  std::uint64_t rate_limited = 0;     ///< actions with at least one value rate limited
-  std::uint64_t stale_periods = 0;    ///< times the input went stale
-  std::uint64_t ood_steps = 0;        ///< OOD evaluations below the threshold
-  std::uint64_t ood_evaluations = 0;  ///< OOD evaluations
-  std::uint64_t policy_swaps = 0;     ///< models adopted by the control path
+  std::uint64_t clamped = 0;           ///< actions with at least one value clamped
+  std::uint64_t rate_limited = 0;      ///< actions with at least one value rate limited
+  std::uint64_t stale_periods = 0;     ///< times the input went stale
+  std::uint64_t ood_steps = 0;         ///< OOD evaluations below the threshold
+  std::uint64_t ood_evaluations = 0;   ///< OOD evaluations
+  std::uint64_t policy_swaps = 0;      ///< models adopted by the control path
   std::uint64_t settings_updates = 0;  ///< reconfigurations adopted (same model, new settings)
   std::uint64_t input_resets = 0;      ///< reset_input() calls (time jumps)
 
@@ -91,12 +91,12 @@ struct SafetyConfig {
   /// observation range is out of distribution whatever the density says (the VAE's density
   /// extrapolates far from its data); 0 disables this test.
   double ood_max_state_support = 3.0;
-  int ood_samples = 16;          ///< importance samples per evaluation
-  int ood_every = 1;             ///< evaluate on every N-th policy action
+  int ood_samples = 16;  ///< importance samples per evaluation
+  int ood_every = 1;     ///< evaluate on every N-th policy action
   /// Publish the safe action while out of distribution. The OOD score is then computed before
   /// each action (on the critical path); otherwise after the action is published.
   bool ood_safe_action = false;
-  std::uint64_t ood_seed = 0;    ///< seed of the fixed estimator noise
+  std::uint64_t ood_seed = 0;  ///< seed of the fixed estimator noise
 
   /// Empty when usable; otherwise what is wrong (names the parameter).
   std::string check() const;

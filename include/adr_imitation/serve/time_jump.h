@@ -28,7 +28,8 @@ class TimeJumpDetector {
       if (step < 0.0) {
         jump = TimeJump::kBackward;
         ++backward_;
-      } else if (forward_threshold_ > 0.0 && step - (steady_now - last_steady_) > forward_threshold_) {
+      } else if (forward_threshold_ > 0.0 &&
+                 step - (steady_now - last_steady_) > forward_threshold_) {
         jump = TimeJump::kForward;
         ++forward_;
       }
