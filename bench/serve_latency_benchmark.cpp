@@ -5,14 +5,16 @@
 //              the floor any ROS server pays for two TCPROS messages;
 //   defaults   policy_server_node with its default parameters (OOD monitor on, scored after
 //              the action is published);
-//   ood_off    policy_server_node with ~ood_enabled false.
+//   ood_off    policy_server_node with ~ood_enabled false;
+//   ood_every  policy_server_node scoring every action (~ood_max_rate 0): the monitor's cost.
 // 11-dim observations, 3-dim actions, a model with the default network sizes (policy 256-256,
 // VAEs 256-256; a few training steps: the cost does not depend on the weights). The whole set
 // runs on a quiet machine, then again with `stress-ng --cpu <cores>` loading every core.
 // Figures: round-trip p50 / p99 / max and their ratios to the echo of the same phase, answers
 // missing after 1 s, and CPU time per observation of each answerer process (all its threads,
 // from /proc/<pid>/task/*/schedstat).
-//   serve_latency_benchmark [--observations N] [--no-load]
+//   serve_latency_benchmark [--observations N] [--no-load] [--server-arg _name:=value ...]
+// (--server-arg: extra parameters for the "defaults" server, for experiments)
 #include <adr_imitation/Action.h>
 #include <adr_imitation/Observation.h>
 #include <dirent.h>
@@ -233,13 +235,18 @@ void print_phase(const PhaseResult& r, int observations, bool loaded) {
 int main(int argc, char** argv) {
   int observations = 5000;
   bool with_load = true;
+  std::vector<std::string> extra_args;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--observations") == 0 && i + 1 < argc) {
       observations = std::max(250, std::atoi(argv[++i]));
     } else if (std::strcmp(argv[i], "--no-load") == 0) {
       with_load = false;
+    } else if (std::strcmp(argv[i], "--server-arg") == 0 && i + 1 < argc) {
+      extra_args.push_back(argv[++i]);
     } else if (std::strcmp(argv[i], "--help") == 0) {
-      std::printf("serve_latency_benchmark [--observations N (5000)] [--no-load]\n");
+      std::printf(
+          "serve_latency_benchmark [--observations N (5000)] [--no-load] "
+          "[--server-arg _name:=value ...]\n");
       return 0;
     }
   }
@@ -253,15 +260,20 @@ int main(int argc, char** argv) {
   if (roscore < 0)
     return 1;
   const pid_t echo = spawn({RESPONDER_BIN, "__ns:=echo", "__name:=echo", "_action_dim:=3"});
-  const pid_t defaults = spawn(
-      {POLICY_SERVER_BIN, "__ns:=defaults", "__name:=policy_server", "_model_path:=" + model_path});
+  std::vector<std::string> defaults_command = {
+      POLICY_SERVER_BIN, "__ns:=defaults", "__name:=policy_server", "_model_path:=" + model_path};
+  defaults_command.insert(defaults_command.end(), extra_args.begin(), extra_args.end());
+  const pid_t defaults = spawn(defaults_command);
   const pid_t ood_off = spawn({POLICY_SERVER_BIN, "__ns:=ood_off", "__name:=policy_server",
                                "_model_path:=" + model_path, "_ood_enabled:=false"});
+  const pid_t ood_every = spawn({POLICY_SERVER_BIN, "__ns:=ood_every", "__name:=policy_server",
+                                 "_model_path:=" + model_path, "_ood_max_rate:=0"});
   ros::AsyncSpinner spinner(1);
   spinner.start();
   {
-    Endpoint e_echo("echo", echo), e_defaults("defaults", defaults), e_off("ood_off", ood_off);
-    std::vector<Endpoint*> endpoints = {&e_echo, &e_defaults, &e_off};
+    Endpoint e_echo("echo", echo), e_defaults("defaults", defaults), e_off("ood_off", ood_off),
+        e_every("ood_every", ood_every);
+    std::vector<Endpoint*> endpoints = {&e_echo, &e_defaults, &e_off, &e_every};
     bool connected = false;
     for (int i = 0; i < 300 && !connected; ++i) {
       connected = std::all_of(endpoints.begin(), endpoints.end(),
@@ -293,6 +305,7 @@ int main(int argc, char** argv) {
     spinner.stop();
   }
   ros::shutdown();
+  stop_group(ood_every);
   stop_group(ood_off);
   stop_group(defaults);
   stop_group(echo);

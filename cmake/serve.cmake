@@ -4,6 +4,7 @@
 add_library(adr_serve
   src/serve/safety.cpp
   src/serve/ood_monitor.cpp
+  src/serve/ood_worker.cpp
   src/serve/policy_slot.cpp
   src/serve/statistics.cpp
   src/serve/serving_core.cpp)

@@ -159,6 +159,13 @@ ood_max_state_support: 3.0
 # Importance samples per evaluation (cost grows linearly) and evaluate on every N-th action.
 ood_samples: 16
 ood_every: 1
+# At most this many scores per second (Hz, 0 = every ood_every-th action). The scores after the
+# action run on a nice-19 thread, but on a machine with few cores they still take CPU from the
+# control loop: with the default 256-256 VAE and 16 samples, scoring every action of a closed
+# loop at ~7000 observations/s added ~45 us to the p50 round trip on a 2-core machine (see the
+# README's benchmark); at 100 Hz the cost is not measurable. With ood_safe_action the score
+# decides the action, so every ood_every-th action is scored, before it, whatever this says.
+ood_max_rate: 100.0
 # [live] Publish the safe action while out of distribution (otherwise only warn). The score is
 # then needed before each action, so it is computed on the critical path: the action waits for
 # it (tens of microseconds with the default 256-256 VAE and 16 samples; see the benchmark).

@@ -2,7 +2,13 @@
        roslaunch adr_imitation serve.launch model:=/path/to/model.adr
        roslaunch adr_imitation serve.launch model:=/path/to/model.adr sim:=true task:=pendulum
      Hot reload:  rosservice call /policy_server/load_policy "path: '/path/to/new.adr'"
+     Live limits: rosrun dynamic_reconfigure dynparam set /policy_server max_action_change 0.05
      Watch:       rostopic echo /policy_server/ood ; rostopic echo /diagnostics
+     Namespaces:  ROS_NAMESPACE=robot1 roslaunch adr_imitation serve.launch model:=...
+                  (every topic, the data spec's included, resolves under /robot1)
+     A failed start (bad parameter, missing or corrupt model) stops the required server with
+     exit code 1 and roslaunch with it; roslaunch itself exits 0, so a script waits for the
+     latched /policy_server/active_model instead.
      Parameters:  config/policy_server_template.yaml (the manual). -->
 <launch>
   <arg name="model" default=""/>

@@ -102,6 +102,9 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
   live_safety_ = params_.safety;
   if (!input_ && !make_input())
     return;
+  ood_worker_ = std::make_unique<serve::OodWorker>([this](const serve::OodWorker::Score& score) {
+    report_ood(score, background_ood_msg_, last_background_ood_warning_, ood_worker_->flagged());
+  });
 
   // control side: publishers first, so that the first answer is never lost
   if (params_.publish_action)
@@ -221,6 +224,7 @@ void PolicyServerNode::start_reconfigure_server() {
 }
 
 PolicyServerNode::~PolicyServerNode() {
+  ood_worker_.reset();  // joins the OOD thread before the publishers it uses go
   if (loader_spinner_)
     loader_spinner_->stop();
 }
@@ -427,10 +431,21 @@ void PolicyServerNode::on_watchdog(const ros::SteadyTimerEvent&) {
 
 // the OOD score of the step, now that its action is out
 void PolicyServerNode::after_publish(const serve::StepResult& result, const ros::Time& stamp) {
-  if (result.ood.evaluated)
-    report_ood(result.ood, stamp);
-  else if (result.ood_pending)
-    report_ood(core_.evaluate_pending_ood(), stamp);
+  const serve::ServedPolicy* policy = core_.policy();
+  if (policy == nullptr)
+    return;
+  if (result.ood.evaluated) {
+    // ood_safe_action: scored inline, before the action
+    serve::OodWorker::Score score;
+    score.ood = result.ood;
+    score.threshold = policy->ood_threshold;
+    score.max_support = policy->config.ood_max_state_support;
+    score.stamp = stamp.toSec();
+    report_ood(score, ood_msg_, last_ood_warning_, core_.counters().ood_steps);
+  } else if (result.ood_pending) {
+    ood_worker_->submit(*policy, policy->ood_observation.data(), policy->ood_action.data(),
+                        stamp.toSec());
+  }
 }
 
 void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time& stamp) {
@@ -449,45 +464,44 @@ void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time&
   }
 }
 
-void PolicyServerNode::report_ood(const serve::OodEvaluation& ood, const ros::Time& stamp) {
-  const serve::ServedPolicy* policy = core_.policy();
-  if (policy == nullptr || !ood.evaluated)
+void PolicyServerNode::report_ood(const serve::OodWorker::Score& score,
+                                  adr_imitation::OodScore& msg, ros::WallTime& last_warning,
+                                  std::uint64_t flagged) {
+  const serve::OodEvaluation& ood = score.ood;
+  if (!ood.evaluated)
     return;
   if (params_.publish_ood) {
-    ood_msg_.header.stamp = stamp;
-    ood_msg_.log_density = ood.log_density;
-    ood_msg_.state_support = ood.state_support;
-    ood_msg_.threshold = policy->ood_threshold;
-    ood_msg_.out_of_distribution = ood.out_of_distribution;
-    ood_pub_.publish(ood_msg_);
+    msg.header.stamp = ros::Time(score.stamp);
+    msg.log_density = ood.log_density;
+    msg.state_support = ood.state_support;
+    msg.threshold = score.threshold;
+    msg.out_of_distribution = ood.out_of_distribution;
+    ood_pub_.publish(msg);
   }
-  if (!ood.out_of_distribution || !throttle(last_ood_warning_, 1.0))
+  if (!ood.out_of_distribution || !throttle(last_warning, 1.0))
     return;
-  const serve::SafetyConfig& settings = core_.config();
   char why[256];
   if (ood.low_density && ood.outside_support) {
     std::snprintf(why, sizeof(why),
                   "log P*(pi(s)|s) = %.3f below the threshold %.3f, and the state %.2f std "
                   "outside the training data (limit %.2f)",
-                  ood.log_density, policy->ood_threshold, ood.state_support,
-                  settings.ood_max_state_support);
+                  ood.log_density, score.threshold, ood.state_support, score.max_support);
   } else if (ood.low_density) {
     std::snprintf(why, sizeof(why),
                   "log P*(pi(s)|s) = %.3f below the threshold %.3f (the state is %.2f std "
                   "outside the training data)",
-                  ood.log_density, policy->ood_threshold, ood.state_support);
+                  ood.log_density, score.threshold, ood.state_support);
   } else {
     std::snprintf(why, sizeof(why),
                   "the state is %.2f std outside the training data's range "
                   "(~ood_max_state_support %.2f; log P*(pi(s)|s) = %.3f, threshold %.3f)",
-                  ood.state_support, settings.ood_max_state_support, ood.log_density,
-                  policy->ood_threshold);
+                  ood.state_support, score.max_support, ood.log_density, score.threshold);
   }
   ROS_WARN(
       "adr policy server: state out of distribution: %s%s (%lu OOD evaluations flagged so "
       "far)",
-      why, settings.ood_safe_action ? "; publishing the safe action" : "",
-      static_cast<unsigned long>(core_.counters().ood_steps));
+      why, &msg == &ood_msg_ ? "; publishing the safe action" : "",
+      static_cast<unsigned long>(flagged));
 }
 
 void PolicyServerNode::report(const serve::StepResult& result, const ros::Time& stamp,
@@ -559,7 +573,8 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
     status.summary(DiagnosticStatus::ERROR, "no policy loaded (call ~load_policy)");
   } else if (stale) {
     status.summary(DiagnosticStatus::WARN, "input stale: publishing the safe action");
-  } else if (core_.out_of_distribution()) {
+  } else if (policy->config.ood_safe_action ? core_.out_of_distribution()
+                                            : ood_worker_->out_of_distribution()) {
     status.summary(DiagnosticStatus::WARN, "state out of distribution");
   } else {
     status.summary(DiagnosticStatus::OK, "serving");
@@ -633,14 +648,22 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
   status.add("policy swaps", counters.policy_swaps);
   status.add("settings updates adopted", counters.settings_updates);
   if (policy != nullptr && policy->ood) {
-    status.add("ood log density", core_.last_ood_log_density());
-    status.add("ood state support", core_.last_state_support());
+    // inline scores (ood_safe_action) and the worker's
+    const bool inline_scores = policy->config.ood_safe_action;
+    status.add("ood log density",
+               inline_scores ? core_.last_ood_log_density() : ood_worker_->last_log_density());
+    status.add("ood state support",
+               inline_scores ? core_.last_state_support() : ood_worker_->last_state_support());
     status.add("ood threshold", policy->ood_threshold);
     status.add("ood threshold source",
                policy->ood_threshold_calibrated ? "calibrated from the model" : "~ood_threshold");
-    status.add("ood out of distribution", core_.out_of_distribution());
-    status.add("ood evaluations", counters.ood_evaluations);
-    status.add("ood steps flagged", counters.ood_steps);
+    status.add("ood out of distribution",
+               inline_scores ? core_.out_of_distribution() : ood_worker_->out_of_distribution());
+    status.add("ood evaluations", counters.ood_evaluations + ood_worker_->evaluations());
+    status.add("ood steps flagged", counters.ood_steps + ood_worker_->flagged());
+    status.add("ood steps not scored (monitor behind)", ood_worker_->dropped());
+    status.add("ood computed", inline_scores ? "before each action (ood_safe_action)"
+                                             : "after each action, on a nice-19 thread");
   } else {
     status.add("ood monitor", "off (no density models in the model, or ~ood_enabled false)");
   }

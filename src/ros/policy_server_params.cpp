@@ -87,6 +87,8 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
   p.get("ood_max_state_support", &safety.ood_max_state_support);
   p.get("ood_samples", &safety.ood_samples);
   p.get("ood_every", &safety.ood_every);
+  p.get("ood_max_rate", &safety.ood_max_rate);
+  p.require_at_least("ood_max_rate", safety.ood_max_rate, 0.0, false, " Hz (0 = no limit)");
   p.get("ood_safe_action", &safety.ood_safe_action);
   int seed = static_cast<int>(safety.ood_seed);
   p.get("ood_seed", &seed);

@@ -71,6 +71,8 @@ LoadResult make_served_policy(const core::Model& model, const std::string& path,
     policy->ood_threshold = std::numeric_limits<double>::quiet_NaN();
     if (config.ood_enabled && model.has_density_models) {
       policy->ood = std::make_unique<OodMonitor>(model, config.ood_samples, config.ood_seed);
+      policy->background_ood =
+          std::make_shared<OodMonitor>(model, config.ood_samples, config.ood_seed);
       if (std::isfinite(config.ood_threshold)) {
         policy->ood_threshold = config.ood_threshold;
       } else {
@@ -87,8 +89,10 @@ LoadResult make_served_policy(const core::Model& model, const std::string& path,
     // warm up: the first evaluations size every cache, so the control path allocates nothing
     Eigen::VectorXd observation = model.normalizer.state_mean;
     policy->runtime.act(observation.data(), policy->raw_action.data());
-    if (policy->ood)
+    if (policy->ood) {
       policy->ood->log_density(observation.data(), policy->raw_action.data());
+      policy->background_ood->log_density(observation.data(), policy->raw_action.data());
+    }
     policy->raw_action.setZero();
     result.ok = true;
     result.policy = std::move(policy);

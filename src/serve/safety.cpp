@@ -76,6 +76,8 @@ std::string SafetyConfig::check() const {
     return "ood_samples must be >= 1";
   if (ood_every < 1)
     return "ood_every must be >= 1";
+  if (!(ood_max_rate >= 0.0) || std::isinf(ood_max_rate))
+    return "ood_max_rate must be finite and >= 0 (0 = no limit)";
   if (!(ood_margin >= 0.0) || std::isinf(ood_margin))
     return "ood_margin must be finite and >= 0";
   if (!(ood_max_state_support >= 0.0) || std::isinf(ood_max_state_support))

@@ -190,7 +190,10 @@ void ServingCore::act(const double* observation, double now) noexcept {
     if (settings.ood_safe_action) {
       score_ood(observation, policy.raw_action.data());
       result_.ood = ood_result_;
-    } else {
+    } else if (settings.ood_max_rate <= 0.0 || !have_ood_time_ ||
+               now - last_ood_time_ >= 1.0 / settings.ood_max_rate) {
+      have_ood_time_ = true;
+      last_ood_time_ = now;
       policy.ood_observation =
           Eigen::Map<const Eigen::VectorXd>(observation, policy.observation_dim());
       policy.ood_action = policy.raw_action;

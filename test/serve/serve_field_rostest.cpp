@@ -171,8 +171,20 @@ TEST(ServeField, ActPathStartsNoThreadTeam) {
   for (int k = 0; k < 100; ++k)
     expect_near(client.ask(state), infer(trained.model, state));
   EXPECT_EQ(thread_count(pid), before) << "the server started threads while acting";
-  // the monitor did run: one score per action, published after it
-  client.wait_for_diagnostic("ood evaluations", "101");
+  // the monitor did run, on its own thread: every action scored, or counted as not scored
+  // when the monitor fell behind
+  EXPECT_TRUE(wait_for(
+      [&] {
+        const std::string evaluated = client.diagnostic("ood evaluations");
+        const std::string dropped = client.diagnostic("ood steps not scored (monitor behind)");
+        return !evaluated.empty() && !dropped.empty() &&
+               std::stoul(evaluated) + std::stoul(dropped) == 101 && std::stoul(evaluated) > 0;
+      },
+      5.0))
+      << client.diagnostic("ood evaluations") << " + "
+      << client.diagnostic("ood steps not scored (monitor behind)");
+  EXPECT_EQ(client.ood().size(),
+            static_cast<std::size_t>(std::stoul(client.diagnostic("ood evaluations"))));
   client.wait_for_diagnostic("compute threads", "1");
 }
 

@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "adr_imitation/core/model_file.h"
+#include "adr_imitation/serve/ood_worker.h"
 #include "adr_imitation/serve/serving_core.h"
 #include "adr_imitation/serve/time_jump.h"
 #include "test_models.h"
@@ -224,6 +227,7 @@ TEST(OodMonitor, StateSupportTestFlagsFarStatesIndependentlyOfTheDensity) {
     SafetyConfig config;
     config.ood_threshold = threshold;
     config.ood_max_state_support = max_support;
+    config.ood_max_rate = 0.0;
     ServingCore core(config);
     core.slot().publish(make_policy(config));
     EXPECT_TRUE(core.on_observation(state.data(), state.size(), 0.0).ood_pending);
@@ -246,6 +250,7 @@ TEST(OodMonitor, CalibratedThresholdSeparatesFarStates) {
   ASSERT_TRUE(calibrated_threshold(model, 1.0, &threshold));
   EXPECT_LT(threshold, model.metric(kDemoQuantile1, 0.0));
   SafetyConfig config;
+  config.ood_max_rate = 0.0;  // every action scored
   ServingCore core(config);
   core.slot().publish(make_policy(config));
   ASSERT_NE(core.slot().published(), 0u);
@@ -338,6 +343,102 @@ TEST(TimeJumpDetector, BackwardStepsAlwaysForwardStepsBeyondTheThreshold) {
   backward_only.update(1.0, 0.0);
   EXPECT_EQ(backward_only.update(1000.0, 0.001), TimeJump::kNone);
   EXPECT_EQ(backward_only.update(999.0, 0.002), TimeJump::kBackward);
+}
+
+TEST(OodWorker, ScoresOnItsOwnThreadLikeTheInlineMonitorAndTheNewestStepWins) {
+  const core::Model& model = tiny_model();
+  SafetyConfig config;
+  config.ood_max_rate = 0.0;
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  std::mutex mutex;
+  std::vector<OodWorker::Score> scores;
+  std::vector<std::thread::id> threads;
+  std::condition_variable scored;
+  OodWorker worker([&](const OodWorker::Score& score) {
+    std::lock_guard<std::mutex> lock(mutex);
+    scores.push_back(score);
+    threads.push_back(std::this_thread::get_id());
+    scored.notify_all();
+  });
+  const Eigen::VectorXd near = model.normalizer.state_mean;
+  const Eigen::VectorXd far = model.normalizer.state_mean + 50.0 * model.normalizer.state_scale;
+  // the inline verdicts of the same steps
+  const auto inline_score = [&](const Eigen::VectorXd& state) {
+    ServingCore reference(config);
+    reference.slot().publish(make_policy(config));
+    reference.on_observation(state.data(), state.size(), 0.0);
+    return reference.evaluate_pending_ood();
+  };
+  const OodEvaluation near_expected = inline_score(near), far_expected = inline_score(far);
+  for (const auto& [state, stamp] : {std::pair{near, 1.0}, std::pair{far, 2.0}}) {
+    const StepResult& result = core.on_observation(state.data(), state.size(), 0.0);
+    ASSERT_TRUE(result.ood_pending);
+    const ServedPolicy& policy = *core.policy();
+    ASSERT_TRUE(
+        worker.submit(policy, policy.ood_observation.data(), policy.ood_action.data(), stamp));
+    std::unique_lock<std::mutex> lock(mutex);
+    ASSERT_TRUE(scored.wait_for(lock, std::chrono::seconds(10),
+                                [&] { return scores.size() == (stamp == 1.0 ? 1u : 2u); }));
+  }
+  EXPECT_EQ(scores[0].stamp, 1.0);
+  EXPECT_EQ(scores[0].ood.log_density, near_expected.log_density);
+  EXPECT_FALSE(scores[0].ood.out_of_distribution);
+  EXPECT_EQ(scores[1].ood.log_density, far_expected.log_density);
+  EXPECT_TRUE(scores[1].ood.out_of_distribution);
+  EXPECT_TRUE(scores[1].ood.outside_support);
+  EXPECT_NE(threads[0], std::this_thread::get_id());
+  EXPECT_EQ(worker.evaluations(), 2u);
+  EXPECT_EQ(worker.flagged(), 1u);
+  EXPECT_TRUE(worker.out_of_distribution());
+  // a burst faster than the monitor: some steps are dropped, the newest one is always scored
+  for (int i = 0; i < 200; ++i) {
+    const StepResult& result = core.on_observation(near.data(), near.size(), 0.0);
+    const ServedPolicy& policy = *core.policy();
+    if (result.ood_pending)
+      worker.submit(policy, policy.ood_observation.data(), policy.ood_action.data(), 10.0 + i);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (worker.evaluations() + worker.dropped() < 202u &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(worker.evaluations() + worker.dropped(), 202u);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(scores.size(), worker.evaluations());
+    for (std::size_t i = 1; i < scores.size(); ++i)
+      EXPECT_GT(scores[i].stamp, scores[i - 1].stamp);  // in order, never an older step again
+  }
+  // a model without density models: nothing to score
+  const core::Model bc = serve_test::train_tiny_model(4, 2, 3, false);
+  std::unique_ptr<ServedPolicy> plain = make_policy(config, bc);
+  EXPECT_FALSE(worker.submit(*plain, near.data(), near.data(), 0.0));
+}
+
+TEST(OodMonitor, DeferredScoresAreLimitedToTheirRateInlineOnesAreNot) {
+  const core::Model& model = tiny_model();
+  const Eigen::VectorXd state = model.normalizer.state_mean;
+  SafetyConfig config;
+  config.ood_max_rate = 10.0;  // one score per 0.1 s
+  ServingCore core(config);
+  core.slot().publish(make_policy(config));
+  std::vector<double> scored_at;
+  for (int k = 0; k <= 25; ++k) {
+    const double now = 0.01 * k;
+    if (core.on_observation(state.data(), state.size(), now).ood_pending)
+      scored_at.push_back(now);
+  }
+  ASSERT_EQ(scored_at.size(), 3u);
+  EXPECT_DOUBLE_EQ(scored_at[1], 0.1);
+  EXPECT_DOUBLE_EQ(scored_at[2], 0.2);
+  config.ood_safe_action = true;  // the verdict decides the action: every step
+  ServingCore guarded(config);
+  guarded.slot().publish(make_policy(config));
+  for (int k = 0; k < 5; ++k)
+    EXPECT_TRUE(guarded.on_observation(state.data(), state.size(), 0.001 * k).ood.evaluated);
+  config.ood_max_rate = -1.0;
+  EXPECT_EQ(config.check(), "ood_max_rate must be finite and >= 0 (0 = no limit)");
 }
 
 TEST(ServingCore, InputResetForgetsTheOldTimelineButKeepsTheLastAction) {

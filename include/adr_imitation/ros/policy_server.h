@@ -6,8 +6,10 @@
 //
 // Threads: the control thread (the node's global callback queue, spun by spin()) runs the
 // observation callbacks, the fixed-rate, watchdog and clock timers and diagnostics. The action
-// is computed on it with no thread team (Eigen's products are limited to the calling thread),
-// and the OOD score after the action is published. A loader thread (its own callback queue)
+// is computed on it with no thread team (Eigen's products are limited to the calling thread).
+// The OOD score is computed by a worker thread at nice 19 (serve::OodWorker), handed the newest
+// step without blocking; only with ~ood_safe_action, whose verdict decides the action, is it
+// computed on the control thread before the action. A loader thread (its own callback queue)
 // runs ~load_policy, the new-model topic and dynamic_reconfigure; it loads and validates models
 // (or rebuilds the running one with new limits) and hands them to the control path through a
 // lock-free slot, so control never waits for a load or a reconfiguration.
@@ -35,6 +37,7 @@
 
 #include "adr_imitation/ros/policy_server_input.h"
 #include "adr_imitation/ros/policy_server_params.h"
+#include "adr_imitation/serve/ood_worker.h"
 #include "adr_imitation/serve/serving_core.h"
 #include "adr_imitation/serve/statistics.h"
 #include "adr_imitation/serve/time_jump.h"
@@ -72,7 +75,9 @@ class PolicyServerNode {
   void publish(const serve::StepResult& result, const ros::Time& stamp);
   void report(const serve::StepResult& result, const ros::Time& stamp,
               const ObservationSample* sample);
-  void report_ood(const serve::OodEvaluation& ood, const ros::Time& stamp);
+  // publishes a score and warns (throttled); callable from the control or the OOD thread
+  void report_ood(const serve::OodWorker::Score& score, adr_imitation::OodScore& msg,
+                  ros::WallTime& last_warning, std::uint64_t flagged);
   bool on_load_policy(adr_imitation::LoadPolicy::Request& request,
                       adr_imitation::LoadPolicy::Response& response);
   void on_model_update(const std_msgs::String::ConstPtr& msg);
@@ -114,7 +119,9 @@ class PolicyServerNode {
   std::uint64_t timeline_restarts_ = 0;  // a source's stamps went back (no clock jump)
   adr_imitation::Action action_msg_;
   std_msgs::Float64MultiArray command_msg_;
-  adr_imitation::OodScore ood_msg_;
+  adr_imitation::OodScore ood_msg_, background_ood_msg_;
+  ros::WallTime last_background_ood_warning_;
+  std::unique_ptr<serve::OodWorker> ood_worker_;  // scores the actions at the lowest priority
   ros::Time newest_stamp_;
   serve::LatencyStatistics latency_;
   serve::RateMeter observation_rate_;

@@ -30,7 +30,10 @@ struct ServedPolicy {
   ActionLimits limits;
   Eigen::VectorXd fixed_action;     ///< SafeActionMode::kFixed
   std::unique_ptr<OodMonitor> ood;  ///< null without density models or when disabled
-  double ood_threshold = 0.0;       ///< NaN: OOD scores are published, never flagged
+  /// A second monitor for OodWorker (its buffers are the worker's); shared so that it outlives
+  /// a swap while the worker scores with it. Null when `ood` is.
+  std::shared_ptr<OodMonitor> background_ood;
+  double ood_threshold = 0.0;  ///< NaN: OOD scores are published, never flagged
   bool ood_threshold_calibrated = false;
 
   /// Control-path buffers, sized by the loader so that adopting the policy allocates nothing.

@@ -93,6 +93,9 @@ struct SafetyConfig {
   double ood_max_state_support = 3.0;
   int ood_samples = 16;  ///< importance samples per evaluation
   int ood_every = 1;     ///< evaluate on every N-th policy action
+  /// At most this many scores per second (monotonic clock) after the action; 0 = every N-th
+  /// action. Scores that decide the action (ood_safe_action) are never rate limited.
+  double ood_max_rate = 100.0;
   /// Publish the safe action while out of distribution. The OOD score is then computed before
   /// each action (on the critical path); otherwise after the action is published.
   bool ood_safe_action = false;

@@ -143,6 +143,8 @@ class ServingCore {
   double last_ood_log_density_ = 0.0, last_state_support_ = 0.0;
   bool out_of_distribution_ = false;
   bool ood_pending_ = false;
+  bool have_ood_time_ = false;
+  double last_ood_time_ = 0.0;  // the newest deferred score (ood_max_rate)
   OodEvaluation ood_result_;
 };
 
