@@ -19,7 +19,6 @@ find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs rosgraph_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs message_generation)
 find_package(Eigen3 REQUIRED)
-find_package(OpenMP REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)

@@ -13,6 +13,7 @@
 
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/policy.h"
+#include "adr_imitation/core/thread_pool.h"
 #include "adr_imitation/core/threading.h"
 #include "adr_imitation/core/vae.h"
 
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
   }
   configure_threads(threads);
   std::printf("adr_core_benchmark  threads=%d  S=%d A=%d batch=%d latent=%d hidden=750/256\n",
-              Eigen::nbThreads(), state_dim, action_dim, batch, 2 * action_dim);
+              product_pool().threads(), state_dim, action_dim, batch, 2 * action_dim);
 
   Rng rng(0);
   Matrix pool_states(state_dim, 100000), pool_actions(action_dim, 100000);

@@ -1,4 +1,4 @@
-# Layer 1: the ROS-free learning core (Eigen + OpenMP only; no ROS include anywhere).
+# Layer 1: the ROS-free learning core (Eigen and threads only; no ROS include anywhere).
 add_library(adr_core
   src/core/adam.cpp
   src/core/dataset.cpp
@@ -7,6 +7,7 @@ add_library(adr_core
   src/core/policy.cpp
   src/core/policy_runtime.cpp
   src/core/synthetic.cpp
+  src/core/thread_pool.cpp
   src/core/threading.cpp
   src/core/trainer.cpp
   src/core/trainer_config.cpp
@@ -14,7 +15,7 @@ add_library(adr_core
   src/core/weighting.cpp)
 target_include_directories(adr_core PUBLIC include)
 target_include_directories(adr_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(adr_core PUBLIC OpenMP::OpenMP_CXX)
+target_link_libraries(adr_core PUBLIC Threads::Threads)
 target_compile_options(adr_core PRIVATE -O3)
 
 add_executable(adr_synthetic_table src/tools/synthetic_table.cpp)
@@ -24,7 +25,7 @@ if(CATKIN_ENABLE_TESTING)
   # plain gtests, no roscore; each target is referenced right after creation so that a missing
   # gtest is a configure error instead of a silently skipped test
   set(ADR_TEST_EXTRA_allocation test/common/allocation_counter.cpp)
-  foreach(name gradients density training dataset model_file allocation sampling)
+  foreach(name gradients density training dataset model_file allocation sampling thread_pool)
     catkin_add_gtest(core_${name}_test test/core/test_${name}.cpp ${ADR_TEST_EXTRA_${name}})
     target_link_libraries(core_${name}_test adr_core GTest::gtest_main)
   endforeach()
@@ -34,3 +35,8 @@ endif()
 add_executable(adr_core_benchmark bench/core_benchmark.cpp)
 target_link_libraries(adr_core_benchmark adr_core)
 target_compile_options(adr_core_benchmark PRIVATE -O3)
+
+# Benchmark: training with 1 and 2 threads, quiet and under stress-ng (prints figures).
+add_executable(training_threads_benchmark bench/training_threads_benchmark.cpp)
+target_link_libraries(training_threads_benchmark adr_core)
+target_compile_options(training_threads_benchmark PRIVATE -O3)

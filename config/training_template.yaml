@@ -37,9 +37,12 @@ preset: default
                           #                      per batch (the paper's form (a))
                           # reference_per_sample loss = sum weight_lambda * w_i |pi(s_i) - a_i|^2
                           #                      per batch (the paper's form (b))
-# seed: 0                 # every random draw (init, batches, noise); same seed + data + threads
+# seed: 0                 # every random draw (init, batches, noise); same seed + data
                           # + build = same model
-# threads: 2              # Eigen/OpenMP threads of the batched products
+# threads: 0              # threads of the batched products; 0 = the cores available to the
+                          # process (affinity, cgroup quota). With 2 or more, products are
+                          # cut into fixed chunks: the model is the same for any count >= 2,
+                          # and a thread descheduled by another process delays one chunk only
 
 # --- density models (both conditional VAEs) ---------------------------------------------------
 # vae_hidden: 256,256     # hidden layer widths (a YAML list [256, 256] works too)

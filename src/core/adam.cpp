@@ -1,6 +1,9 @@
 #include "adr_imitation/core/adam.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "adr_imitation/core/thread_pool.h"
 
 namespace adr_imitation::core {
 
@@ -28,16 +31,27 @@ void Adam<Scalar>::step(Eigen::Ref<Vector> parameters, const Eigen::Ref<const Ve
   const Scalar inverse_sqrt_correction2 = static_cast<Scalar>(1.0 / std::sqrt(bias_correction2));
   const Scalar epsilon = static_cast<Scalar>(config_.epsilon);
 
-  // effective gradient (with torch's coupled L2 weight decay)
-  if (config_.weight_decay != 0.0) {
-    work_ = gradients + static_cast<Scalar>(config_.weight_decay) * parameters;
-  } else {
-    work_ = gradients;
-  }
-  first_moment_ = beta1 * first_moment_ + (Scalar(1) - beta1) * work_;
-  second_moment_ = beta2 * second_moment_ + (Scalar(1) - beta2) * work_.cwiseAbs2();
-  parameters.array() -= step_size * first_moment_.array() /
-                        (second_moment_.array().sqrt() * inverse_sqrt_correction2 + epsilon);
+  // element-wise, in segments spread over the product pool (each element is independent, so
+  // the result does not depend on the split)
+  const Scalar decay = static_cast<Scalar>(config_.weight_decay);
+  const Eigen::Index size = parameters.size();
+  constexpr Eigen::Index kSegment = 1 << 15;
+  product_pool().parallel_for(static_cast<int>((size + kSegment - 1) / kSegment), [&](int segment) {
+    const Eigen::Index start = segment * kSegment, length = std::min(kSegment, size - start);
+    auto work = work_.segment(start, length);
+    auto first = first_moment_.segment(start, length);
+    auto second = second_moment_.segment(start, length);
+    auto values = parameters.segment(start, length);
+    // effective gradient (with torch's coupled L2 weight decay)
+    if (decay != Scalar(0))
+      work = gradients.segment(start, length) + decay * values;
+    else
+      work = gradients.segment(start, length);
+    first = beta1 * first + (Scalar(1) - beta1) * work;
+    second = beta2 * second + (Scalar(1) - beta2) * work.cwiseAbs2();
+    values.array() -=
+        step_size * first.array() / (second.array().sqrt() * inverse_sqrt_correction2 + epsilon);
+  });
 }
 
 template class Adam<float>;

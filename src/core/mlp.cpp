@@ -1,10 +1,59 @@
 #include "adr_imitation/core/mlp.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <stdexcept>
 
+#include "adr_imitation/core/thread_pool.h"
+
 namespace adr_imitation::core {
+
+namespace {
+
+// With several threads, every batched product is cut into (at most) four chunks of the rows of
+// the weight-shaped operand, so that each chunk packs its own part of the weights and only the
+// batch-sized operand is packed again per chunk. The chunk boundaries depend on the shapes
+// only, so the floating-point results are the same for any number of threads >= 2; the product
+// pool spreads the chunks over its threads. With one thread a product is not cut at all (no
+// repacking: a chunk costs up to a third of its time at the default 256-wide layers).
+constexpr Eigen::Index kMaxChunks = 4, kMinChunkRows = 64, kRowAlignment = 16;
+
+Eigen::Index chunk_rows(Eigen::Index rows) {
+  const Eigen::Index quarter = (rows + kMaxChunks - 1) / kMaxChunks;
+  const Eigen::Index aligned = (quarter + kRowAlignment - 1) / kRowAlignment * kRowAlignment;
+  return std::max(kMinChunkRows, aligned);
+}
+
+// out = lhs * rhs, by chunks of lhs's (and out's) rows
+template <typename Out, typename Lhs, typename Rhs>
+void multiply_by_rows(Out& out, const Lhs& lhs, const Rhs& rhs) {
+  if (product_pool().threads() == 1) {
+    out.noalias() = lhs * rhs;
+    return;
+  }
+  const Eigen::Index rows = lhs.rows(), step = chunk_rows(rows);
+  product_pool().parallel_for(static_cast<int>((rows + step - 1) / step), [&](int chunk) {
+    const Eigen::Index start = chunk * step, height = std::min(step, rows - start);
+    out.middleRows(start, height).noalias() = lhs.middleRows(start, height) * rhs;
+  });
+}
+
+// out += lhs * rhs^T, by chunks of lhs's (and out's) rows
+template <typename Out, typename Lhs, typename Rhs>
+void add_product_with_transpose(Out& out, const Lhs& lhs, const Rhs& rhs) {
+  if (product_pool().threads() == 1) {
+    out.noalias() += lhs * rhs.transpose();
+    return;
+  }
+  const Eigen::Index rows = lhs.rows(), step = chunk_rows(rows);
+  product_pool().parallel_for(static_cast<int>((rows + step - 1) / step), [&](int chunk) {
+    const Eigen::Index start = chunk * step, height = std::min(step, rows - start);
+    out.middleRows(start, height).noalias() += lhs.middleRows(start, height) * rhs.transpose();
+  });
+}
+
+}  // namespace
 
 const char* activation_name(Activation activation) {
   switch (activation) {
@@ -152,7 +201,7 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
   for (int layer = 0; layer < layer_count(); ++layer) {
     Matrix& out = outputs_[layer];
     out.resize(shape_.sizes[layer + 1], input.cols());
-    out.noalias() = weight(layer) * (*current);
+    multiply_by_rows(out, weight(layer), *current);
     out.colwise() += bias(layer);
     const bool last = layer + 1 == layer_count();
     apply_activation(last ? shape_.output : shape_.hidden, out);
@@ -174,15 +223,18 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
   multiply_by_derivative(shape_.output, delta_, outputs_[last]);
   for (int layer = last; layer >= 0; --layer) {
     const Matrix& layer_input = layer == 0 ? *input_ : outputs_[layer - 1];
-    weight_gradient(layer).noalias() += delta_ * layer_input.transpose();
+    MatrixMap weight_grad = weight_gradient(layer);
+    add_product_with_transpose(weight_grad, delta_, layer_input);
     bias_gradient(layer) += delta_.rowwise().sum();
     if (layer == 0) {
-      if (input_gradient != nullptr)
-        input_gradient->noalias() = weight(0).transpose() * delta_;
+      if (input_gradient != nullptr) {
+        input_gradient->resize(shape_.sizes[0], delta_.cols());
+        multiply_by_rows(*input_gradient, weight(0).transpose(), delta_);
+      }
       break;
     }
     delta_next_.resize(shape_.sizes[layer], delta_.cols());
-    delta_next_.noalias() = weight(layer).transpose() * delta_;
+    multiply_by_rows(delta_next_, weight(layer).transpose(), delta_);
     multiply_by_derivative(shape_.hidden, delta_next_, outputs_[layer - 1]);
     delta_.swap(delta_next_);
   }

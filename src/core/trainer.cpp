@@ -12,6 +12,7 @@
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/policy.h"
 #include "adr_imitation/core/sampling.h"
+#include "adr_imitation/core/thread_pool.h"
 #include "adr_imitation/core/threading.h"
 #include "adr_imitation/core/vae.h"
 
@@ -231,7 +232,7 @@ class Pipeline {
     }
     if (!select_policy_pool())
       return false;
-    configure_threads(config_.threads);
+    configure_threads(config_.threads > 0 ? config_.threads : available_cores());
     normalizer_ = Normalizer::fit(dataset_, config_.action_margin, &result_.warnings);
     states_ = normalizer_.normalize_states(dataset_.observations);
     actions_ = normalizer_.normalize_actions(dataset_.actions);

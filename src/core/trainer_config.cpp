@@ -283,7 +283,8 @@ std::string TrainerConfig::validate() const {
     if (error.tellp() == 0 && !(value > 0.0))
       error << key << " must be > 0 (got " << value << ")";
   };
-  positive("threads", threads);
+  if (error.tellp() == 0 && threads < 0)
+    error << "threads must be >= 0 (0 = the cores available to the process; got " << threads << ")";
   positive("vae_beta", vae_beta);
   positive("vae_learning_rate", vae_learning_rate);
   positive("vae_batch_size", vae_batch_size);

@@ -276,6 +276,31 @@ TEST(Trainer, SameSeedGivesTheSameModelFileByteForByte) {
   EXPECT_NE(first, serialize_model(train(problem.dataset, config).model));
 }
 
+TEST(Trainer, TheModelIsTheSameForAnyThreadCountFromTwoOn) {
+  const SyntheticProblem problem = small_problem(3);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_hidden = {160, 96};  // several product chunks along rows and columns
+  config.policy_hidden = {160, 96};
+  config.vae_steps = 60;
+  config.policy_steps = 80;
+  config.seed = 5;
+  config.threads = 2;
+  const Model two = train(problem.dataset, config).model;
+  // the same chunks on three threads, claimed in another order
+  config.threads = 3;
+  const Model three = train(problem.dataset, config).model;
+  ASSERT_GT(two.policy_parameters.size(), 0);
+  EXPECT_EQ(two.policy_parameters, three.policy_parameters);
+  EXPECT_EQ(two.expert_vae_parameters, three.expert_vae_parameters);
+  EXPECT_EQ(two.suboptimal_vae_parameters, three.suboptimal_vae_parameters);
+  // and twice on two threads, byte for byte
+  config.threads = 2;
+  EXPECT_EQ(serialize_model(train(problem.dataset, config).model), serialize_model(two));
+  config.threads = -1;
+  EXPECT_EQ(config.validate(),
+            "threads must be >= 0 (0 = the cores available to the process; got -1)");
+}
+
 TEST(Trainer, ReportsProgressForEveryPhase) {
   const SyntheticProblem problem = small_problem(3);
   TrainerConfig config = TrainerConfig::quick();

@@ -3,10 +3,10 @@
 
 namespace adr_imitation::core {
 
-/// Sets the number of threads of Eigen's matrix products and turns on flush-to-zero and
-/// denormals-are-zero in the calling thread and in every OpenMP worker. Tiny gradients (the
-/// ADE coefficient sigmoid'(e) * e of low-density samples) otherwise produce denormal floats
-/// that slow every product they enter by an order of magnitude.
+/// Sets the number of threads of the batched products (core/thread_pool.h) and turns on
+/// flush-to-zero and denormals-are-zero in the calling thread and in every pool worker. Tiny
+/// gradients (the ADE coefficient sigmoid'(e) * e of low-density samples) otherwise produce
+/// denormal floats that slow every product they enter by an order of magnitude.
 void configure_threads(int threads);
 
 }  // namespace adr_imitation::core

@@ -39,7 +39,10 @@ struct TrainerConfig {
   /// task/regime/LfD cells and tied it on the synthetic problem.
   WeightMode weight_mode = WeightMode::kStableExponential;
   std::uint64_t seed = 0;
-  int threads = 2;  ///< Eigen/OpenMP threads of the batched products
+  /// Threads of the batched products (core/thread_pool.h); 0 = the cores available to the
+  /// process (affinity mask and cgroup quota). The model is the same for any count >= 2 (one
+  /// thread rounds the unsplit products differently).
+  int threads = 0;
 
   // density models (both VAEs)
   std::vector<int> vae_hidden = {256, 256};

@@ -1,0 +1,81 @@
+// The product pool: every chunk runs exactly once, calls from several threads at once are safe,
+// a product gives the same bits with any thread count >= 2, and the available cores are counted.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "adr_imitation/core/mlp.h"
+#include "adr_imitation/core/thread_pool.h"
+#include "adr_imitation/core/threading.h"
+
+namespace adr_imitation::core {
+namespace {
+
+TEST(ThreadPool, EveryChunkRunsExactlyOnce) {
+  for (int threads : {1, 2, 4}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(pool.threads(), threads);
+    for (int count : {0, 1, 2, 7, 64, 1000}) {
+      std::vector<std::atomic<int>> runs(count);
+      pool.parallel_for(count, [&](int i) { runs[i].fetch_add(1); });
+      for (int i = 0; i < count; ++i)
+        ASSERT_EQ(runs[i].load(), 1) << "chunk " << i << " of " << count << ", " << threads;
+    }
+  }
+}
+
+TEST(ThreadPool, CallsFromSeveralThreadsAtOnceAllComplete) {
+  ThreadPool pool(2);
+  std::atomic<long> total{0};
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 3; ++t) {
+    callers.emplace_back([&] {
+      for (int round = 0; round < 200; ++round)
+        pool.parallel_for(8, [&](int i) { total.fetch_add(i + 1); });
+    });
+  }
+  for (auto& caller : callers)
+    caller.join();
+  EXPECT_EQ(total.load(), 3L * 200 * 36);
+}
+
+TEST(ThreadPool, AProductGivesTheSameBitsWithAnyThreadCountFromTwoOn) {
+  MlpShape shape;
+  shape.sizes = {40, 200, 130, 3};
+  Mlp<float> net(shape);
+  Eigen::VectorXf parameters(shape.parameter_count()), gradients(shape.parameter_count());
+  Eigen::VectorXf first_gradients;
+  Eigen::MatrixXf input = Eigen::MatrixXf::Random(40, 300), first_output;
+  for (int threads : {2, 3, 4}) {
+    configure_threads(threads);
+    parameters.setConstant(0.0f);
+    for (Eigen::Index i = 0; i < parameters.size(); ++i)
+      parameters(i) = 0.01f * static_cast<float>((i * 7919) % 200 - 100);
+    gradients.setZero();
+    net.bind(parameters.data(), gradients.data());
+    const Eigen::MatrixXf output = net.forward(input);
+    Eigen::MatrixXf input_gradient;
+    net.backward(Eigen::MatrixXf::Ones(output.rows(), output.cols()), &input_gradient);
+    if (threads == 2) {
+      first_output = output;
+      first_gradients = gradients;
+      continue;
+    }
+    EXPECT_EQ(output, first_output) << threads << " threads";
+    EXPECT_EQ(gradients, first_gradients) << threads << " threads";
+  }
+  configure_threads(1);
+}
+
+TEST(ThreadPool, AvailableCoresAreWithinTheMachine) {
+  const int cores = available_cores();
+  EXPECT_GE(cores, 1);
+  EXPECT_LE(cores, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+}
+
+}  // namespace
+}  // namespace adr_imitation::core
