@@ -1,4 +1,4 @@
-# ROS adapters, nodes and tools of the offline trainer (issue 4).
+# ROS adapters, nodes and tools of the offline trainer.
 
 # --- Layer 3: bag ingestion, data spec, observation composer, the training job ---
 # (the composer is shared with the policy server: link adr_ingest to reuse it)
@@ -9,7 +9,7 @@ add_library(adr_ingest
   src/ingest/bag_ingest.cpp
   src/ingest/training_job.cpp)
 target_include_directories(adr_ingest PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(adr_ingest PUBLIC adr_core yaml-cpp ${catkin_LIBRARIES})
+target_link_libraries(adr_ingest PUBLIC adr_core yaml-cpp ${catkin_LIBRARIES} roslz4 bz2)
 target_compile_options(adr_ingest PRIVATE -O2)
 add_dependencies(adr_ingest ${${PROJECT_NAME}_EXPORTED_TARGETS})
 

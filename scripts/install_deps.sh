@@ -7,7 +7,7 @@ set -euo pipefail
 
 packages=(
   g++ make cmake pkg-config
-  ros-core-dev libtf2-ros-dev libtf2-geometry-msgs-dev
+  ros-core-dev libtf2-ros-dev libtf2-geometry-msgs-dev libroslz4-dev libbz2-dev
   libmujoco-dev libqhull-dev libgl-dev libmujoco-samples
   libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libyaml-cpp-dev
   libdiagnostic-updater-dev libvisualization-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev

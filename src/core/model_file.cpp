@@ -1,6 +1,8 @@
 #include "adr_imitation/core/model_file.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <array>
@@ -466,11 +468,39 @@ FileStatus deserialize_model(const std::string& bytes, const std::string& source
   return {};
 }
 
+namespace {
+
+// Removes PATH.tmp.<pid> files left by writers that died before their rename (kill -9, power
+// loss): those of processes that no longer exist. A live writer's file is left alone.
+void remove_stale_temporaries(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::string directory = slash == std::string::npos ? "." : path.substr(0, slash);
+  const std::string prefix = (slash == std::string::npos ? path : path.substr(slash + 1)) + ".tmp.";
+  DIR* dir = ::opendir(directory.empty() ? "/" : directory.c_str());
+  if (dir == nullptr)
+    return;
+  while (const dirent* entry = ::readdir(dir)) {
+    const std::string name = entry->d_name;
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0)
+      continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9)
+      continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid > 0 && pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH)
+      ::unlink(((directory.empty() ? std::string() : directory) + "/" + name).c_str());
+  }
+  ::closedir(dir);
+}
+
+}  // namespace
+
 FileStatus save_model(const std::string& path, const Model& model) {
   const std::string inconsistency = model.check_consistency();
   if (!inconsistency.empty()) {
     return FileStatus::failure("refusing to write an inconsistent model: " + inconsistency);
   }
+  remove_stale_temporaries(path);
   const std::string bytes = serialize_model(model);
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

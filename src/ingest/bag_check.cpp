@@ -1,6 +1,8 @@
 #include "adr_imitation/ingest/bag_check.h"
 
+#include <bzlib.h>
 #include <fcntl.h>
+#include <roslz4/lz4s.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -168,13 +170,12 @@ void check_connection_header(const std::uint8_t* data, std::size_t length,
 
 struct Chunk {
   std::uint64_t position = 0;
-  bool compressed = false;
   // offsets (in the uncompressed data) of message records -> connection id
   std::unordered_map<std::uint32_t, std::uint32_t> messages;
   std::set<std::uint32_t> connections_used;
 };
 
-// the records nested in an uncompressed chunk's data
+// the records nested in a chunk's (uncompressed or decompressed) data
 void check_chunk_data(const std::uint8_t* data, std::size_t length, Chunk& chunk,
                       std::set<std::uint32_t>& chunk_connections) {
   std::size_t pos = 0;
@@ -255,6 +256,8 @@ void check_structure(const File& file) {
           fail(
               "unindexed (the recording did not finish; `rosbag reindex` may recover it, or the "
               "file was truncated)");
+        if (index_position == file.size() && connection_count == 0 && chunk_count == 0)
+          fail("empty: the bag holds no messages (no connections, no chunks)");
         if (index_position >= file.size())
           fail("truncated: the bag header places the index at byte " +
                std::to_string(index_position) + " but the file has " + std::to_string(file.size()) +
@@ -273,10 +276,29 @@ void check_structure(const File& file) {
           file.read(record.data_position, record.data_length, buffer);
           check_chunk_data(buffer.data(), record.data_length, *chunk, chunk_connections);
         } else if (compression == "bz2" || compression == "lz4") {
-          chunk->compressed = true;
-          if (size > (1u << 30))
-            fail("corrupted: compressed chunk at byte " + std::to_string(position) + " declares " +
-                 std::to_string(size) + " uncompressed bytes");
+          // decompressed here, into a buffer of the declared size, and its records checked like
+          // an uncompressed chunk's: the rosbag API trusts both the size and the records
+          const bool lz4 = compression == "lz4";
+          const std::uint64_t limit =
+              lz4 ? 256ull * record.data_length + 1024 : std::uint64_t{1} << 30;
+          if (size > (1u << 30) || size > limit)
+            fail("corrupted: " + compression + " chunk at byte " + std::to_string(position) +
+                 " declares " + std::to_string(size) + " uncompressed bytes from " +
+                 std::to_string(record.data_length) + " compressed ones");
+          file.read(record.data_position, record.data_length, buffer);
+          std::vector<std::uint8_t> plain(size);
+          unsigned int produced = size;
+          const int status =
+              lz4 ? roslz4_buffToBuffDecompress(reinterpret_cast<char*>(buffer.data()),
+                                                record.data_length,
+                                                reinterpret_cast<char*>(plain.data()), &produced)
+                  : BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(plain.data()), &produced,
+                                               reinterpret_cast<char*>(buffer.data()),
+                                               record.data_length, 0, 0);
+          if (status != (lz4 ? ROSLZ4_OK : BZ_OK) || produced != size)
+            fail("corrupted: " + compression + " chunk at byte " + std::to_string(position) +
+                 " does not decompress to its declared " + std::to_string(size) + " bytes");
+          check_chunk_data(plain.data(), size, *chunk, chunk_connections);
         } else {
           fail("corrupted: chunk at byte " + std::to_string(position) +
                " has unknown compression '" + compression + "'");
@@ -298,17 +320,15 @@ void check_structure(const File& file) {
           fail("corrupted: index record at byte " + std::to_string(position) + " counts " +
                std::to_string(count) + " entries in " + std::to_string(record.data_length) +
                " bytes");
-        if (!current_chunk->compressed) {
-          file.read(record.data_position, record.data_length, buffer);
-          for (std::uint32_t k = 0; k < count; ++k) {
-            const std::uint32_t offset = read_u32(buffer.data() + 12 * k + 8);
-            auto it = current_chunk->messages.find(offset);
-            if (it == current_chunk->messages.end() || it->second != connection)
-              fail("corrupted: index record at byte " + std::to_string(position) +
-                   " points at offset " + std::to_string(offset) +
-                   ", which is not a message of connection " + std::to_string(connection) +
-                   " in the chunk at byte " + std::to_string(current_chunk->position));
-          }
+        file.read(record.data_position, record.data_length, buffer);
+        for (std::uint32_t k = 0; k < count; ++k) {
+          const std::uint32_t offset = read_u32(buffer.data() + 12 * k + 8);
+          auto it = current_chunk->messages.find(offset);
+          if (it == current_chunk->messages.end() || it->second != connection)
+            fail("corrupted: index record at byte " + std::to_string(position) +
+                 " points at offset " + std::to_string(offset) +
+                 ", which is not a message of connection " + std::to_string(connection) +
+                 " in the chunk at byte " + std::to_string(current_chunk->position));
         }
         current_chunk->connections_used.insert(connection);
         break;

@@ -1,6 +1,7 @@
 // Model file round trip, atomic writes and every corruption case.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -190,6 +191,26 @@ TEST_F(ModelFile, MissingFileAndFailedSaveLeaveTheGoodFileAlone) {
   const FileStatus unwritable = save_model(path("no/such/dir/m.adr"), trained_model());
   EXPECT_FALSE(unwritable.ok);
   EXPECT_NE(unwritable.message.find("cannot create"), std::string::npos);
+}
+
+TEST_F(ModelFile, TheNextWriteRemovesTemporariesOfDeadWriters) {
+  // a writer killed between its write and its rename left MODEL.tmp.<pid> behind
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0)
+    _exit(0);
+  ASSERT_EQ(waitpid(child, nullptr, 0), child);  // its pid is free now
+  const std::string dead = path("m.adr.tmp." + std::to_string(child));
+  const std::string live = path("m.adr.tmp.1");  // init: alive, writing, left alone
+  const std::string other = path("other.adr.tmp." + std::to_string(child));
+  for (const auto& file : {dead, live, other})
+    write(file, "partial");
+  ASSERT_TRUE(save_model(path("m.adr"), trained_model()).ok);
+  EXPECT_FALSE(std::ifstream(dead).good()) << "the dead writer's temporary is still there";
+  EXPECT_TRUE(std::ifstream(live).good());
+  EXPECT_TRUE(std::ifstream(other).good());  // another model's: not this write's business
+  Model loaded;
+  EXPECT_TRUE(load_model(path("m.adr"), &loaded).ok);
 }
 
 }  // namespace

@@ -55,8 +55,13 @@ adr_imitation::Action action(double t, std::vector<double> data) {
 
 // a simple sim-like bag: `steps` observation/action pairs at 50 Hz from t0 with obs dim 3,
 // action dim 1, and an episode result at the end
-void write_simple_bag(const std::string& path, int steps, double t0 = 1.0, double value = 0.1) {
+void write_simple_bag(
+    const std::string& path, int steps, double t0 = 1.0, double value = 0.1,
+    rosbag::compression::CompressionType compression = rosbag::compression::Uncompressed) {
   rosbag::Bag bag(path, rosbag::bagmode::Write);
+  bag.setCompression(compression);
+  if (compression != rosbag::compression::Uncompressed)
+    bag.setChunkThreshold(4096);  // several chunks, as a long recording has
   for (int k = 0; k < steps; ++k) {
     const double t = t0 + 0.02 * k;
     bag.write("/adr/observation", ros::Time(t), observation(t, {k * 0.1, 1.0 + k, -k * 0.5}));
@@ -276,14 +281,15 @@ TEST_F(Ingest, ByteCorruptedBag) {
 }
 
 // random byte corruption: every copy gives an error or ingests; none crashes or allocates
-// without bound (each runs in a child process with a 2 GB address-space limit)
-TEST_F(Ingest, RandomlyCorruptedBagsNeverCrash) {
-  // ADR_FUZZ_COPIES raises the number of copies for a longer manual run
-  const int copies =
-      std::getenv("ADR_FUZZ_COPIES") ? std::atoi(std::getenv("ADR_FUZZ_COPIES")) : 60;
-  write_simple_bag(path("full.bag"), copies > 60 ? 3000 : 60);
-  const std::string original = read_bytes(path("full.bag"));
-  std::mt19937 rng(2024);
+// without bound (each runs in a child process with a 2 GB address-space limit). Returns the
+// number of copies refused with an error that names the bag.
+int corrupt_and_ingest(const std::string& dir, rosbag::compression::CompressionType compression,
+                       int copies, std::uint32_t seed) {
+  const std::string full = dir + "/full.bag";
+  const int steps = compression == rosbag::compression::Uncompressed ? 60 : 200;
+  write_simple_bag(full, copies > 60 ? 3000 : steps, 1.0, 0.1, compression);
+  const std::string original = read_bytes(full);
+  std::mt19937 rng(seed);
   int errors = 0;
   for (int copy = 0; copy < copies; ++copy) {
     std::string bytes = original;
@@ -293,10 +299,10 @@ TEST_F(Ingest, RandomlyCorruptedBagsNeverCrash) {
     const std::size_t start = where(rng);
     for (int k = 0; k < count; ++k)
       bytes[(start + k * 7) % bytes.size()] = static_cast<char>(byte(rng));
-    const std::string file = path("corrupt" + std::to_string(copy) + ".bag");
+    const std::string file = dir + "/corrupt" + std::to_string(copy) + ".bag";
     write_bytes(file, bytes);
     const pid_t pid = fork();
-    ASSERT_GE(pid, 0);
+    EXPECT_GE(pid, 0);
     if (pid == 0) {
       struct rlimit limit = {2ul << 30, 2ul << 30};
       setrlimit(RLIMIT_AS, &limit);
@@ -305,12 +311,43 @@ TEST_F(Ingest, RandomlyCorruptedBagsNeverCrash) {
     }
     int status = 0;
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFEXITED(status)) << "copy " << copy << " crashed (signal "
+    EXPECT_TRUE(WIFEXITED(status)) << "copy " << copy << " crashed (signal "
                                    << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << ")";
-    ASSERT_NE(WEXITSTATUS(status), 2) << "copy " << copy << ": error does not name the bag";
-    errors += WEXITSTATUS(status) == 1;
+    EXPECT_NE(WEXITSTATUS(status), 2) << "copy " << copy << ": error does not name the bag";
+    errors += WIFEXITED(status) && WEXITSTATUS(status) == 1;
+    std::remove(file.c_str());
   }
-  EXPECT_GT(errors, 20);
+  return errors;
+}
+
+int fuzz_copies(int normal) {
+  // ADR_FUZZ_COPIES raises the number of copies for a longer manual run
+  return std::getenv("ADR_FUZZ_COPIES") ? std::atoi(std::getenv("ADR_FUZZ_COPIES")) : normal;
+}
+
+TEST_F(Ingest, RandomlyCorruptedBagsNeverCrash) {
+  EXPECT_GT(corrupt_and_ingest(dir_, rosbag::compression::Uncompressed, fuzz_copies(60), 2024), 20);
+}
+
+// compressed chunks are decompressed into a bounded buffer and their records checked before the
+// rosbag API reads them
+TEST_F(Ingest, RandomlyCorruptedLz4BagsNeverCrash) {
+  EXPECT_GT(corrupt_and_ingest(dir_, rosbag::compression::LZ4, fuzz_copies(50), 7), 20);
+}
+
+TEST_F(Ingest, RandomlyCorruptedBz2BagsNeverCrash) {
+  EXPECT_GT(corrupt_and_ingest(dir_, rosbag::compression::BZ2, fuzz_copies(50), 11), 20);
+}
+
+TEST_F(Ingest, AValidEmptyBagIsReportedAsEmpty) {
+  { rosbag::Bag bag(path("empty.bag"), rosbag::bagmode::Write); }
+  EXPECT_EQ(check_bag_structure(path("empty.bag")),
+            "bag '" + path("empty.bag") +
+                "': empty: the bag holds no messages (no connections, "
+                "no chunks)");
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("empty.bag")}, {});
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("empty: the bag holds no messages"), std::string::npos) << r.error;
 }
 
 TEST_F(Ingest, MissingTopic) {

@@ -14,13 +14,13 @@ namespace adr_imitation::ingest {
 
 /// Checks the record structure of the bag at `path`: the "#ROSBAG V2.0" line, every record's
 /// header and data lengths against the file size, the header fields each record kind needs, the
-/// records nested in uncompressed chunks, that every index entry points at a message record of
-/// its connection inside its chunk, that every chunk-info record points at a chunk, the
+/// records nested in every chunk (a bz2 or lz4 chunk is decompressed into a buffer of its
+/// declared size first), that every index entry points at a message record of its connection
+/// inside its chunk, that every chunk-info record points at a chunk, the
 /// connection records and the bag header's index position and counts. Returns "" when the
 /// structure is sound, otherwise a message starting with "bag '<path>': " that says what is
 /// wrong and where ("truncated: ...", "corrupted: ...", "not a rosbag ...", "cannot open ...",
 /// "unindexed ...").
-/// Compressed chunks (bz2, lz4) are checked from the outside only.
 std::string check_bag_structure(const std::string& path);
 
 /// The message kinds whose serialized form check_message_bytes() understands: the observation
