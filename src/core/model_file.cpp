@@ -323,6 +323,37 @@ std::string Model::check_consistency() const {
   return error.str();
 }
 
+namespace {
+// index of the first value that is not finite, or -1
+template <typename Vector>
+Eigen::Index first_non_finite(const Vector& values) {
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(static_cast<double>(values(i))))
+      return i;
+  }
+  return -1;
+}
+}  // namespace
+
+std::string Model::check_finite() const {
+  const std::pair<const char*, Eigen::Index> parts[] = {
+      {"the normaliser's observation means", first_non_finite(normalizer.state_mean)},
+      {"the normaliser's observation scales", first_non_finite(normalizer.state_scale)},
+      {"the normaliser's action centres", first_non_finite(normalizer.action_center)},
+      {"the normaliser's action scales", first_non_finite(normalizer.action_scale)},
+      {"the policy parameters", first_non_finite(policy_parameters)},
+      {"the expert density model's parameters", first_non_finite(expert_vae_parameters)},
+      {"the auxiliary density model's parameters", first_non_finite(suboptimal_vae_parameters)},
+  };
+  for (const auto& [name, index] : parts) {
+    if (index >= 0) {
+      return std::string(name) + " hold NaN or Inf (first at index " + std::to_string(index) +
+             "; a diverged training?)";
+    }
+  }
+  return {};
+}
+
 std::string Model::check_dimensions(int expected_observation_dim, int expected_action_dim) const {
   if (observation_dim == expected_observation_dim && action_dim == expected_action_dim)
     return "";
@@ -460,6 +491,8 @@ FileStatus deserialize_model(const std::string& bytes, const std::string& source
   } catch (const Malformed& error) {
     return FileStatus::failure(prefix + error.what());
   }
+  if (const std::string non_finite = parsed.check_finite(); !non_finite.empty())
+    return FileStatus::failure(prefix + "non-finite values: " + non_finite);
   const std::string inconsistency = parsed.check_consistency();
   if (!inconsistency.empty()) {
     return FileStatus::failure(prefix + "inconsistent dimensions: " + inconsistency);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 
@@ -157,6 +158,7 @@ std::string Ingestion::add_bag(const std::string& path, core::Source source, Bag
 
 std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report) {
   const std::string prefix = "bag '" + path + "'";
+  std::set<int> reported_sources;  // sources whose first mismatch is in report.problems
   // which topic plays which role, and what type it must have
   std::map<std::string, TopicRole> roles;
   std::map<std::string, std::pair<std::string, std::string>> expected;  // topic -> type, md5
@@ -399,6 +401,12 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
         case MessageType::kAction:
           break;
       }
+      if (status == ValueStatus::kWrongDimension && role.type == MessageType::kJointState &&
+          reported_sources.insert(s).second) {
+        const std::string why = composer_.describe_mismatch(s, joint_state);
+        if (!why.empty())
+          report.problems.push_back(where() + ": " + why);
+      }
       const int dim = composer_.source_dimension(s);
       if (dim == 0)
         return where() + " is an empty array";
@@ -507,8 +515,14 @@ std::string Ingestion::pair_and_split(const std::string& path, core::Source sour
     if (report.dropped_short_episodes > 0)
       reasons += (reasons.empty() ? "" : ", ") + std::string("short_episodes ") +
                  std::to_string(report.dropped_short_episodes);
-    return prefix + ": all " + std::to_string(action_count) + " pairs dropped (" + reasons +
-           "); check the topics' stamps, max_slop and time offsets in the data spec";
+    std::string first_problems;
+    for (const auto& problem : report.problems)
+      first_problems += "; first mismatch: " + problem;
+    return prefix + ": all " + std::to_string(action_count) + " pairs dropped (" + reasons + ")" +
+           first_problems +
+           (first_problems.empty()
+                ? "; check the topics' stamps, max_slop and time offsets in the data spec"
+                : "");
   }
   const double fraction = static_cast<double>(dropped) / static_cast<double>(action_count);
   if (fraction > spec_.max_dropped_fraction) {
@@ -643,6 +657,8 @@ std::string IngestionReport::to_text() const {
     out << ", no_episode_return " << bag.dropped_no_episode_return << ")";
     if (bag.dropped_short_episodes > 0)
       out << "; " << bag.dropped_short_episodes << " pairs in episodes below min_length";
+    for (const auto& problem : bag.problems)
+      out << "\n  first mismatch: " << problem;
     out << "\n  episodes " << bag.episode_lengths.size() << ", lengths";
     for (std::size_t i = 0; i < bag.episode_lengths.size() && i < 50; ++i)
       out << " " << bag.episode_lengths[i];

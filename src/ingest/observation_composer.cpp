@@ -1,5 +1,7 @@
 #include "adr_imitation/ingest/observation_composer.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace adr_imitation::ingest {
@@ -208,6 +210,29 @@ ValueStatus ObservationComposer::extract(int index, const sensor_msgs::JointStat
     }
   }
   return finite_status(out, written);
+}
+
+std::string ObservationComposer::describe_mismatch(int index,
+                                                   const sensor_msgs::JointState& msg) const {
+  const Slot& slot = sources_[index];
+  std::string names;
+  for (const auto& name : msg.name)
+    names += (names.empty() ? "" : ", ") + name;
+  for (const std::string& joint : slot.spec.joints) {
+    if (std::find(msg.name.begin(), msg.name.end(), joint) == msg.name.end())
+      return "joint '" + joint + "' is not in the message (it names: " +
+             (names.empty() ? std::string("no joints") : names) + ")";
+  }
+  for (const std::string& field : slot.spec.fields) {
+    const std::vector<double>& values = field == "position"   ? msg.position
+                                        : field == "velocity" ? msg.velocity
+                                                              : msg.effort;
+    if (values.size() < msg.name.size()) {
+      return field + " has " + std::to_string(values.size()) + " values for " +
+             std::to_string(msg.name.size()) + " joints";
+    }
+  }
+  return {};
 }
 
 ValueStatus ObservationComposer::extract(int index, const adr_imitation::Observation& msg,

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "adr_imitation/core/model_file.h"
@@ -191,6 +192,25 @@ TEST_F(ModelFile, MissingFileAndFailedSaveLeaveTheGoodFileAlone) {
   const FileStatus unwritable = save_model(path("no/such/dir/m.adr"), trained_model());
   EXPECT_FALSE(unwritable.ok);
   EXPECT_NE(unwritable.message.find("cannot create"), std::string::npos);
+}
+
+TEST_F(ModelFile, NonFiniteParametersHaveTheirOwnMessage) {
+  Model model = trained_model();
+  model.policy_parameters(7) = std::numeric_limits<float>::quiet_NaN();
+  // written the way a file from elsewhere would be: a valid checksum around NaN parameters
+  write(path("nan.adr"), serialize_model(model));
+  Model loaded;
+  EXPECT_EQ(load_model(path("nan.adr"), &loaded).message,
+            "model file '" + path("nan.adr") +
+                "': non-finite values: the policy parameters hold NaN or Inf (first at index 7; "
+                "a diverged training?)");
+  model = trained_model();
+  model.normalizer.state_scale(1) = std::numeric_limits<double>::infinity();
+  write(path("inf.adr"), serialize_model(model));
+  EXPECT_NE(load_model(path("inf.adr"), &loaded)
+                .message.find("non-finite values: the normaliser's observation scales hold NaN "
+                              "or Inf (first at index 1"),
+            std::string::npos);
 }
 
 TEST_F(ModelFile, TheNextWriteRemovesTemporariesOfDeadWriters) {

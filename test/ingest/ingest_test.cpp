@@ -192,6 +192,41 @@ max_dropped_fraction: 0.5
   EXPECT_EQ(result.report.observation_names[3], "/pose:orientation.w");
 }
 
+// a data-spec joint the bag's JointState never names: the error names the joint
+TEST_F(Ingest, AMissingJointIsNamed) {
+  {
+    rosbag::Bag bag(path("joints.bag"), rosbag::bagmode::Write);
+    for (int k = 0; k < 20; ++k) {
+      const double t = 10.0 + 0.02 * k;
+      sensor_msgs::JointState js;
+      js.header.stamp = ros::Time(t);
+      js.name = {"shoulder", "wrist"};
+      js.position = {0.1, 0.2};
+      bag.write("/joint_states", ros::Time(t), js);
+      std_msgs::Float64MultiArray command;
+      command.data = {t};
+      bag.write("/command", ros::Time(t + 0.001), command);
+    }
+  }
+  const DataSpecResult parsed = parse_data_spec(R"(
+observation:
+  - {topic: /joint_states, type: sensor_msgs/JointState, joints: [shoulder, elbow], fields: [position]}
+action: {topic: /command, type: std_msgs/Float64MultiArray}
+max_slop: 0.1
+)");
+  ASSERT_TRUE(parsed.ok) << parsed.error;
+  const IngestionResult result = ingest_bags(parsed.spec, {path("joints.bag")}, {});
+  ASSERT_FALSE(result.ok);
+  EXPECT_NE(result.error.find("all 20 pairs dropped (wrong_dimension 20); first mismatch: bag '" +
+                              path("joints.bag") + "', topic '/joint_states': message 0"),
+            std::string::npos)
+      << result.error;
+  EXPECT_NE(result.error.find(": joint 'elbow' is not in the message (it names: shoulder, wrist)"),
+            std::string::npos)
+      << result.error;
+  EXPECT_NE(result.report.to_text().find("first mismatch: "), std::string::npos);
+}
+
 // jittered rates, checked against a brute-force search
 TEST_F(Ingest, JitteredRatesMatchBruteForce) {
   std::mt19937 rng(5);

@@ -37,8 +37,12 @@ struct Model {
 
   /// Value of a metric, or `fallback` when absent.
   double metric(const std::string& name, double fallback) const;
-  /// Empty when every stored dimension agrees; otherwise what disagrees.
+  /// Empty when every stored dimension agrees and every value is finite; otherwise what is
+  /// wrong.
   std::string check_consistency() const;
+  /// Empty when the normaliser, the policy and the density models hold only finite values (and
+  /// positive scales); otherwise which part does not, and the first bad index.
+  std::string check_finite() const;
   /// Empty when the model maps `observation_dim` inputs to `action_dim` outputs; otherwise a
   /// "wrong dimensions" message with both.
   std::string check_dimensions(int observation_dim, int action_dim) const;

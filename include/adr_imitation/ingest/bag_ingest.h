@@ -35,7 +35,10 @@ struct BagReport {
   std::int64_t dropped[static_cast<int>(PairStatus::kCount)] = {};
   std::int64_t dropped_no_episode_return = 0;  ///< pairs after the last EpisodeResult
   std::int64_t dropped_short_episodes = 0;     ///< pairs of episodes below min_length
-  std::vector<std::int64_t> episode_lengths;   ///< pairs per kept episode
+  /// The first message of each source whose values could not be selected, and why
+  /// ("bag 'a.bag', topic '/joint_states': message 3 (t=...): joint 'elbow' is not in ...").
+  std::vector<std::string> problems;
+  std::vector<std::int64_t> episode_lengths;  ///< pairs per kept episode
   std::int64_t total_dropped() const;
 };
 

@@ -93,6 +93,10 @@ class ObservationComposer {
   /// first message of an array source without `dim` fixes its dimension). The overload must
   /// match the source's type (a mismatch returns kWrongDimension).
   ValueStatus extract(int index, const sensor_msgs::JointState& msg, double* out);
+  /// Why extract() gave kWrongDimension for `msg` ("joint 'elbow' is not in the message (it
+  /// names: shoulder, wrist)", "velocity has 2 values for 3 joints"); "" when it would not.
+  /// For reports: it allocates.
+  std::string describe_mismatch(int index, const sensor_msgs::JointState& msg) const;
   ValueStatus extract(int index, const adr_imitation::Observation& msg, double* out);
   ValueStatus extract(int index, const std_msgs::Float64MultiArray& msg, double* out);
   ValueStatus extract(int index, const geometry_msgs::PoseStamped& msg, double* out);
