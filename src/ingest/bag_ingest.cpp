@@ -116,6 +116,25 @@ class Ingestion {
  private:
   std::string read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report);
   std::string pair_and_split(const std::string& path, core::Source source, BagReport& report);
+  // records where the first value above the absurd-magnitude limit is (source `s`'s `dim`
+  // values); true when one was found
+  template <typename Where>
+  bool report_absurd(int s, int dim, const double* values, const Where& where, BagReport& report) {
+    const double limit = core::ValidationLimits{}.absurd_magnitude;
+    for (int k = 0; k < dim; ++k) {
+      if (std::abs(values[k]) > limit) {
+        const std::vector<std::string> names = composer_.value_names();
+        const std::size_t index = static_cast<std::size_t>(composer_.source_offset(s) + k);
+        char value[32];
+        std::snprintf(value, sizeof(value), "%g", values[k]);
+        report.problems.push_back(where() + ": value " + value + " in " +
+                                  (index < names.size() ? names[index] : std::string("?")) +
+                                  " (above the absurd-magnitude limit; the run is refused)");
+        return true;
+      }
+    }
+    return false;
+  }
 
   const DataSpec& spec_;
   ObservationComposer composer_;
@@ -159,6 +178,7 @@ std::string Ingestion::add_bag(const std::string& path, core::Source source, Bag
 std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report) {
   const std::string prefix = "bag '" + path + "'";
   std::set<int> reported_sources;  // sources whose first mismatch is in report.problems
+  bool absurd_reported = false;    // the bag's first absurd value is in report.problems
   // which topic plays which role, and what type it must have
   std::map<std::string, TopicRole> roles;
   std::map<std::string, std::pair<std::string, std::string>> expected;  // topic -> type, md5
@@ -359,6 +379,19 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
       else
         action_stream_.times.push_back(action_stream_.times.back());
       action_stream_.status.push_back(status);
+      if (status == PairStatus::kOk && !absurd_reported) {
+        for (int k = 0; k < action_.dimension(); ++k) {
+          if (std::abs(scratch_[k]) > core::ValidationLimits{}.absurd_magnitude) {
+            char value[32];
+            std::snprintf(value, sizeof(value), "%g", scratch_[k]);
+            report.problems.push_back(where() + ": value " + value + " in action[" +
+                                      std::to_string(k) +
+                                      "] (above the absurd-magnitude limit; the run is refused)");
+            absurd_reported = true;
+            break;
+          }
+        }
+      }
       for (int k = 0; k < action_.dimension(); ++k)
         action_stream_.values.push_back(status == PairStatus::kOk ? scratch_[k] : 0.0);
       continue;
@@ -410,6 +443,8 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
       const int dim = composer_.source_dimension(s);
       if (dim == 0)
         return where() + " is an empty array";
+      if (status == ValueStatus::kOk && !absurd_reported)
+        absurd_reported = report_absurd(s, dim, scratch_.data(), where, report);
       stream.times.push_back(time);
       stream.status.push_back(status);
       for (int k = 0; k < dim; ++k)
@@ -813,6 +848,13 @@ IngestionResult ingest_bags(const DataSpec& spec,
   report.warnings = validation.warnings;
   if (!validation.ok()) {
     result.error = "the ingested dataset is invalid:\n" + validation.to_string();
+    // where the first absurd values came from
+    for (const BagReport& bag : report.bags) {
+      for (const auto& problem : bag.problems) {
+        if (problem.find("absurd-magnitude") != std::string::npos)
+          result.error += "\n  at " + problem;
+      }
+    }
     return result;
   }
   result.ok = true;

@@ -192,6 +192,31 @@ max_dropped_fraction: 0.5
   EXPECT_EQ(result.report.observation_names[3], "/pose:orientation.w");
 }
 
+// one absurd value refuses the run (a unit or driver error), and the error says where it is
+TEST_F(Ingest, AnAbsurdValueIsNamedWithItsBagTopicTimeAndField) {
+  {
+    rosbag::Bag bag(path("absurd.bag"), rosbag::bagmode::Write);
+    for (int k = 0; k < 30; ++k) {
+      const double t = 1.0 + 0.02 * k;
+      bag.write("/adr/observation", ros::Time(t),
+                observation(t, {0.1 * k, k == 17 ? 1e30 : 1.0, -0.5}));
+      bag.write("/adr/action", ros::Time(t), action(t, {0.1}));
+    }
+    adr_imitation::EpisodeResult result;
+    result.header.stamp = ros::Time(2.0);
+    result.length = 30;
+    bag.write("/adr/episode_result", ros::Time(2.0), result);
+  }
+  const IngestionResult r = ingest_bags(default_data_spec(), {path("absurd.bag")}, {});
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("\n  at bag '" + path("absurd.bag") +
+                         "', topic '/adr/observation': message 17 (t=1.340000): value 1e+30 in "
+                         "/adr/observation:data[1] (above the absurd-magnitude limit; the run is "
+                         "refused)"),
+            std::string::npos)
+      << r.error;
+}
+
 // a data-spec joint the bag's JointState never names: the error names the joint
 TEST_F(Ingest, AMissingJointIsNamed) {
   {
