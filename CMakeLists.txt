@@ -47,6 +47,15 @@ include(cmake/serve.cmake)
 include(cmake/eval.cmake)
 
 if(CATKIN_ENABLE_TESTING)
+  # Every launch file parses and names packages and executables that exist (required args such
+  # as evaluate.launch's model have no default; their absence is not an error here).
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)
+  # scripts/setup.sh keeps the user's ROS_HOSTNAME / ROS_IP / ROS_MASTER_URI
+  add_test(NAME setup_environment_test
+           COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/setup_environment_test.sh)
+  set_tests_properties(setup_environment_test PROPERTIES
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # Formatting is part of the test suite: a file that clang-format would change fails CI.
   add_test(NAME clang_format_check
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh

@@ -36,41 +36,18 @@
 #include "adr_imitation/serve/serving_core.h"
 #include "private_master.h"
 #include "process_group.h"
+#include "timing.h"
 
 namespace {
 
 using namespace adr_imitation;
 using Clock = std::chrono::steady_clock;
 
-double now_seconds() {
-  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
-}
-
-double percentile(std::vector<double> values, double q) {
-  if (values.empty())
-    return 0.0;
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[static_cast<std::size_t>(k)];
-}
+using bench::now_seconds;
+using bench::percentile;
 
 core::Model train_model(const std::vector<int>& vae_hidden) {
-  core::SyntheticProblemConfig problem_config;
-  problem_config.state_dim = 17;
-  problem_config.action_dim = 6;
-  problem_config.suboptimal_episodes = 20;
-  const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
-  core::TrainerConfig config = core::TrainerConfig::quick();
-  config.policy_hidden = {256, 256};
-  config.vae_hidden = vae_hidden;
-  config.vae_steps = 100;
-  config.policy_steps = 100;
-  const core::TrainingResult result = core::train(problem.dataset, config);
-  if (!result.ok()) {
-    std::printf("training failed: %s\n", result.message.c_str());
-    std::exit(1);
-  }
-  return result.model;
+  return bench::train_sized_model(17, 6, vae_hidden, {256, 256}, 100);
 }
 
 // median over batches of `per_batch` calls of the time per call (us)

@@ -36,6 +36,7 @@
 #include "adr_imitation/core/trainer.h"
 #include "private_master.h"
 #include "process_group.h"
+#include "timing.h"
 
 namespace {
 
@@ -44,17 +45,8 @@ using bench::spawn;
 using bench::stop_group;
 using Clock = std::chrono::steady_clock;
 
-double now_seconds() {
-  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
-}
-
-double percentile(std::vector<double> values, double q) {
-  if (values.empty())
-    return 0.0;
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[static_cast<std::size_t>(k)];
-}
+using bench::now_seconds;
+using bench::percentile;
 
 // CPU time (s) of every thread of a process
 double cpu_seconds(pid_t pid) {
@@ -151,24 +143,8 @@ class Endpoint {
 };
 
 core::Model train_default_size_model() {
-  core::SyntheticProblemConfig problem_config;
-  problem_config.state_dim = 11;
-  problem_config.action_dim = 3;
-  problem_config.suboptimal_episodes = 20;
-  const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
-  core::TrainerConfig config = core::TrainerConfig::quick();
   const core::TrainerConfig defaults;  // the product's network sizes
-  config.vae_hidden = defaults.vae_hidden;
-  config.vae_latent_dim = defaults.vae_latent_dim;
-  config.policy_hidden = defaults.policy_hidden;
-  config.vae_steps = 50;
-  config.policy_steps = 50;
-  const core::TrainingResult result = core::train(problem.dataset, config);
-  if (!result.ok()) {
-    std::printf("training failed: %s\n", result.message.c_str());
-    std::exit(1);
-  }
-  return result.model;
+  return bench::train_sized_model(11, 3, defaults.vae_hidden, defaults.policy_hidden, 50);
 }
 
 struct PhaseResult {

@@ -7,13 +7,15 @@ set -euo pipefail
 
 packages=(
   g++ make cmake pkg-config
-  ros-core-dev libtf2-ros-dev libtf2-geometry-msgs-dev libroslz4-dev libbz2-dev
+  ros-core-dev libtf2-ros-dev libroslz4-dev libbz2-dev
   libmujoco-dev libqhull-dev libgl-dev libmujoco-samples
-  libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libyaml-cpp-dev
+  libgtest-dev libeigen3-dev libyaml-cpp-dev
   libdiagnostic-updater-dev libvisualization-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   python3-rostest python3-roslaunch python3-rosparam rosbash python3-tf2-msgs python3-rosbag
   python3-rostopic python3-rosservice
+  python3-std-srvs python3-diagnostic-msgs python3-sensor-msgs python3-visualization-msgs
+  python3-geometry-msgs
   clang-format gnuplot-nox
 )
 if [[ "${1:-}" == "--bench" ]]; then

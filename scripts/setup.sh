@@ -38,7 +38,10 @@ adr_setup_main() {
   # shellcheck disable=SC1091
   source "$ws/devel/setup.bash"
   ((had_nounset)) && set -u
-  export ROS_HOSTNAME=localhost
+  # a single-machine default only: a user's ROS_HOSTNAME or ROS_IP (multi-machine) is kept
+  if [[ -z "${ROS_HOSTNAME:-}" && -z "${ROS_IP:-}" ]]; then
+    export ROS_HOSTNAME=localhost
+  fi
   export ROS_HOME="${ROS_HOME:-$ws/.ros_home}"
   export ADR_WS="$ws" ADR_REPO="$repo"
   echo "setup: built in $ws"

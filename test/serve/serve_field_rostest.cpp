@@ -142,20 +142,9 @@ std::string save_with_spec(const core::Model& base, const std::string& name) {
 TEST(ServeField, ActPathStartsNoThreadTeam) {
   // default network sizes: the OOD monitor's products are large enough for Eigen to
   // parallelise them if it may
-  core::SyntheticProblemConfig problem_config;
-  problem_config.state_dim = 11;
-  problem_config.action_dim = 3;
-  problem_config.suboptimal_episodes = 10;
-  const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
-  core::TrainerConfig config = core::TrainerConfig::quick();
-  config.vae_hidden = {256, 256};
-  config.policy_hidden = {256, 256};
-  config.vae_steps = 20;
-  config.policy_steps = 20;
-  const core::TrainingResult trained = core::train(problem.dataset, config);
-  ASSERT_TRUE(trained.ok()) << trained.message;
+  const core::Model model = serve_test::train_sized_model(11, 3, {256, 256}, {256, 256}, 20);
   const std::string path = temp_dir() + "/default_size.adrmodel";
-  ASSERT_TRUE(core::save_model(path, trained.model).ok);
+  ASSERT_TRUE(core::save_model(path, model).ok);
 
   Client client;
   const int pid = node_pid("/policy_server");
@@ -166,10 +155,10 @@ TEST(ServeField, ActPathStartsNoThreadTeam) {
   const int before = thread_count(pid);
   ASSERT_GT(before, 0);
   ASSERT_TRUE(client.load(path).success);
-  const Eigen::VectorXd state = trained.model.normalizer.state_mean;
-  expect_near(client.ask(state), infer(trained.model, state));
+  const Eigen::VectorXd state = model.normalizer.state_mean;
+  expect_near(client.ask(state), infer(model, state));
   for (int k = 0; k < 100; ++k)
-    expect_near(client.ask(state), infer(trained.model, state));
+    expect_near(client.ask(state), infer(model, state));
   EXPECT_EQ(thread_count(pid), before) << "the server started threads while acting";
   // the monitor did run, on its own thread: every action scored, or counted as not scored
   // when the monitor fell behind
