@@ -75,7 +75,7 @@ max_dropped_fraction: 0.1
 
 # --- episodes -----------------------------------------------------------------------------------
 #   split: per_bag  - one episode per bag
-#          topic    - a message on `topic` (any type, placed at its bag receive time) ends the
+#          topic    - a message on `topic` (any type; placed per `stamp`, below) ends the
 #                     episode: actions at or before it belong to it (adr_imitation/EpisodeResult
 #                     from the simulator, or any marker your robot publishes)
 #          time_gap - a gap of more than `gap` seconds between consecutive actions starts a new
@@ -84,6 +84,10 @@ max_dropped_fraction: 0.1
 episodes:
   split: topic
   topic: /adr/episode_result
+  # split: topic places each marker at its header stamp when its type has a header (the
+  # default; bags from `rosbag record` receive the marker later than it was stamped, after the
+  # next episode's first actions), or at the bag's receive time with `stamp: receive`
+  stamp: header
   gap: 1.0
   min_length: 1
 

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <set>
 #include <sstream>
@@ -20,6 +21,24 @@
 namespace adr_imitation::ingest {
 
 namespace {
+
+// True when a message definition's first field is a std_msgs/Header ("Header header").
+bool has_header(const std::string& definition) {
+  std::size_t start = 0;
+  while (start < definition.size()) {
+    std::size_t end = definition.find('\n', start);
+    if (end == std::string::npos)
+      end = definition.size();
+    std::string line = definition.substr(start, end - start);
+    start = end + 1;
+    const std::size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#')
+      continue;
+    line = line.substr(first);
+    return line.rfind("Header ", 0) == 0 || line.rfind("std_msgs/Header ", 0) == 0;
+  }
+  return false;
+}
 
 constexpr int kReasons = static_cast<int>(PairStatus::kCount);
 
@@ -178,7 +197,8 @@ std::string Ingestion::add_bag(const std::string& path, core::Source source, Bag
 std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report) {
   const std::string prefix = "bag '" + path + "'";
   std::set<int> reported_sources;  // sources whose first mismatch is in report.problems
-  bool absurd_reported = false;    // the bag's first absurd value is in report.problems
+  std::map<std::string, bool> marker_has_header;  // episode topic -> its type has a header
+  bool absurd_reported = false;  // the bag's first absurd value is in report.problems
   // which topic plays which role, and what type it must have
   std::map<std::string, TopicRole> roles;
   std::map<std::string, std::pair<std::string, std::string>> expected;  // topic -> type, md5
@@ -292,7 +312,22 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
              ")";
 
     if (role.role == Role::kEpisode) {
-      marker_times_.push_back(receive.toSec());
+      // the marker's header stamp (the first field of a type with a header: seq, then the
+      // stamp's sec and nsec), unless the spec asks for the receive time
+      double marker_time = receive.toSec();
+      if (spec_.episodes.stamp == StampSource::kHeader && bytes_.size() >= 12) {
+        auto known = marker_has_header.find(topic);
+        if (known == marker_has_header.end())
+          known = marker_has_header.emplace(topic, has_header(m.getMessageDefinition())).first;
+        if (known->second) {
+          std::uint32_t sec = 0, nsec = 0;
+          std::memcpy(&sec, bytes_.data() + 4, 4);
+          std::memcpy(&nsec, bytes_.data() + 8, 4);
+          if (sec != 0 || nsec != 0)
+            marker_time = static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);
+        }
+      }
+      marker_times_.push_back(marker_time);
       if (spec_.reward.source == RewardSource::kEpisodeReturn) {
         decode(bytes_, episode_result);
         marker_returns_.push_back(episode_result.episode_return);
@@ -496,6 +531,24 @@ std::string Ingestion::pair_and_split(const std::string& path, core::Source sour
   std::vector<std::int64_t> local(pairs, 0);
   std::int64_t local_count = 1;
   if (spec_.episodes.split == EpisodeSplit::kTopic) {
+    // markers in time order (header stamps need not arrive in order), their returns with them
+    if (!std::is_sorted(marker_times_.begin(), marker_times_.end())) {
+      std::vector<std::size_t> order(marker_times_.size());
+      for (std::size_t i = 0; i < order.size(); ++i)
+        order[i] = i;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return marker_times_[a] < marker_times_[b];
+      });
+      std::vector<double> times, returns;
+      for (std::size_t i : order) {
+        times.push_back(marker_times_[i]);
+        if (i < marker_returns_.size())
+          returns.push_back(marker_returns_[i]);
+      }
+      marker_times_.swap(times);
+      if (returns.size() == marker_returns_.size())
+        marker_returns_.swap(returns);
+    }
     local_count = static_cast<std::int64_t>(marker_times_.size()) + 1;
     for (std::size_t i = 0; i < pairs; ++i) {
       const double t = action_stream_.times[kept[i]];

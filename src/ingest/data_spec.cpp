@@ -341,7 +341,7 @@ DataSpec parse(const YAML::Node& root) {
   }
   if (root["episodes"]) {
     const YAML::Node node = root["episodes"];
-    check_keys(node, "episodes", {"split", "topic", "gap", "min_length"});
+    check_keys(node, "episodes", {"split", "topic", "stamp", "gap", "min_length"});
     if (node["split"]) {
       const std::string split = get_string(node["split"], "episodes.split");
       if (split == "per_bag")
@@ -359,6 +359,15 @@ DataSpec parse(const YAML::Node& root) {
       spec.episodes.gap = get_double(node["gap"], "episodes.gap");
     if (node["min_length"])
       spec.episodes.min_length = get_int(node["min_length"], "episodes.min_length");
+    if (node["stamp"]) {
+      const std::string stamp = get_string(node["stamp"], "episodes.stamp");
+      if (stamp == "header")
+        spec.episodes.stamp = StampSource::kHeader;
+      else if (stamp == "receive")
+        spec.episodes.stamp = StampSource::kReceive;
+      else
+        fail("episodes.stamp", "must be 'header' or 'receive', got '" + stamp + "'");
+    }
     if (spec.episodes.split == EpisodeSplit::kTopic && spec.episodes.topic.empty())
       fail("episodes.topic", "split 'topic' needs the marker topic");
     if (spec.episodes.split == EpisodeSplit::kTimeGap && !(spec.episodes.gap > 0))
@@ -571,8 +580,9 @@ std::string to_yaml(const DataSpec& spec) {
                       : spec.episodes.split == EpisodeSplit::kTopic ? "topic"
                                                                     : "time_gap";
   out << "episodes:\n  split: " << split << "\n  topic: \"" << spec.episodes.topic
-      << "\"\n  gap: " << number(spec.episodes.gap)
-      << "\n  min_length: " << spec.episodes.min_length << "\n";
+      << "\"\n  stamp: " << stamp_source_name(spec.episodes.stamp)
+      << "\n  gap: " << number(spec.episodes.gap) << "\n  min_length: " << spec.episodes.min_length
+      << "\n";
   const char* reward = spec.reward.source == RewardSource::kNone    ? "none"
                        : spec.reward.source == RewardSource::kTopic ? "topic"
                                                                     : "episode_return";

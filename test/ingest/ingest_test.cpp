@@ -217,6 +217,41 @@ TEST_F(Ingest, AnAbsurdValueIsNamedWithItsBagTopicTimeAndField) {
       << r.error;
 }
 
+// a bag as `rosbag record` writes it: every receive time lags its stamp, the episode marker's
+// by more than the next episode's first actions; episodes split at the marker's header stamp
+TEST_F(Ingest, EpisodesSplitAtTheMarkersHeaderStampNotItsReceiveTime) {
+  {
+    rosbag::Bag bag(path("recorded.bag"), rosbag::bagmode::Write);
+    double t = 1.0;
+    for (int episode = 0; episode < 3; ++episode) {
+      for (int k = 0; k < 10; ++k, t += 0.02) {
+        bag.write("/adr/observation", ros::Time(t + 0.004), observation(t, {0.1 * k, 1.0, 0.0}));
+        bag.write("/adr/action", ros::Time(t + 0.006), action(t, {0.1}));
+      }
+      adr_imitation::EpisodeResult result;
+      result.header.stamp = ros::Time(t - 0.01);  // after the episode's last step
+      result.episode_return = -1.0 - episode;
+      result.length = 10;
+      // received 0.07 s late: after the next episode's first three actions
+      bag.write("/adr/episode_result", ros::Time(t + 0.05), result);
+    }
+  }
+  const IngestionResult by_stamp = ingest_bags(default_data_spec(), {path("recorded.bag")}, {});
+  ASSERT_TRUE(by_stamp.ok) << by_stamp.error;
+  EXPECT_EQ(by_stamp.report.bags[0].episode_lengths, (std::vector<std::int64_t>{10, 10, 10}));
+  // the old placement, on request: the first actions of each episode land in the previous one
+  DataSpec receive = default_data_spec();
+  receive.episodes.stamp = StampSource::kReceive;
+  const IngestionResult by_receive = ingest_bags(receive, {path("recorded.bag")}, {});
+  ASSERT_TRUE(by_receive.ok) << by_receive.error;
+  EXPECT_EQ(by_receive.report.bags[0].episode_lengths, (std::vector<std::int64_t>{13, 10, 7}));
+  EXPECT_EQ(parse_data_spec("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                            "action: {topic: /a, type: adr_imitation/Action}\n"
+                            "episodes: {split: topic, topic: /e, stamp: now}\n")
+                .error,
+            "data spec: episodes.stamp: must be 'header' or 'receive', got 'now'");
+}
+
 // a data-spec joint the bag's JointState never names: the error names the joint
 TEST_F(Ingest, AMissingJointIsNamed) {
   {

@@ -84,7 +84,10 @@ enum class EpisodeSplit {
 
 struct EpisodeSpec {
   EpisodeSplit split = EpisodeSplit::kPerBag;
-  std::string topic;   ///< kTopic: the marker topic (placed at bag receive time)
+  std::string topic;  ///< kTopic: the marker topic
+  /// kTopic: where a marker is placed: its header stamp when its type has a header (the
+  /// default: `rosbag record` receive times lag the stamps), or the bag's receive time.
+  StampSource stamp = StampSource::kHeader;
   double gap = 1.0;    ///< kTimeGap: seconds
   int min_length = 1;  ///< episodes with fewer pairs are dropped (counted in the report)
 };
