@@ -1,6 +1,5 @@
-// Helpers of the benchmarks: a monotonic clock in seconds, percentiles and training a model of
-// given network sizes on the synthetic problem (a few steps: latency does not depend on the
-// weights).
+// Helpers of the benchmarks: a monotonic clock in seconds, percentiles and a model of given
+// network sizes (a few training steps: latency does not depend on the weights).
 #pragma once
 
 #include <algorithm>
@@ -11,7 +10,6 @@
 #include <vector>
 
 #include "adr_imitation/core/synthetic.h"
-#include "adr_imitation/core/trainer.h"
 
 namespace adr_imitation::bench {
 
@@ -28,27 +26,17 @@ inline double percentile(std::vector<double> values, double q) {
   return values[static_cast<std::size_t>(k)];
 }
 
-/// ADR (with density models) of the given sizes on the synthetic problem, `steps` VAE and
-/// policy steps; exits with a message when training fails.
+/// core::train_sized_synthetic_model(), or exit with a message when training fails.
 inline core::Model train_sized_model(int state_dim, int action_dim,
                                      const std::vector<int>& vae_hidden,
                                      const std::vector<int>& policy_hidden, int steps) {
-  core::SyntheticProblemConfig problem_config;
-  problem_config.state_dim = state_dim;
-  problem_config.action_dim = action_dim;
-  problem_config.suboptimal_episodes = 20;
-  const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
-  core::TrainerConfig config = core::TrainerConfig::quick();
-  config.vae_hidden = vae_hidden;
-  config.policy_hidden = policy_hidden;
-  config.vae_steps = steps;
-  config.policy_steps = steps;
-  const core::TrainingResult result = core::train(problem.dataset, config);
+  core::TrainingResult result =
+      core::train_sized_synthetic_model(state_dim, action_dim, vae_hidden, policy_hidden, steps);
   if (!result.ok()) {
     std::printf("training failed: %s\n", result.message.c_str());
     std::exit(1);
   }
-  return result.model;
+  return std::move(result.model);
 }
 
 }  // namespace adr_imitation::bench

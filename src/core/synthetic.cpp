@@ -89,4 +89,21 @@ double expert_action_error(const SyntheticProblem& problem,
   return total / (problem.test_states.cols() * problem.config.action_dim);
 }
 
+TrainingResult train_sized_synthetic_model(int state_dim, int action_dim,
+                                           const std::vector<int>& vae_hidden,
+                                           const std::vector<int>& policy_hidden,
+                                           std::int64_t steps) {
+  SyntheticProblemConfig problem_config;
+  problem_config.state_dim = state_dim;
+  problem_config.action_dim = action_dim;
+  problem_config.suboptimal_episodes = 20;
+  const SyntheticProblem problem = make_synthetic_problem(problem_config);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_hidden = vae_hidden;
+  config.policy_hidden = policy_hidden;
+  config.vae_steps = steps;
+  config.policy_steps = steps;
+  return train(problem.dataset, config);
+}
+
 }  // namespace adr_imitation::core

@@ -36,25 +36,15 @@ inline core::Model train_tiny_model(int state_dim = 4, int action_dim = 2, std::
   return result.model;
 }
 
-/// ADR of the given network sizes on the synthetic problem, `steps` VAE and policy steps (the
-/// cost of serving depends on the sizes, not on the weights).
+/// core::train_sized_synthetic_model(), throwing when training fails.
 inline core::Model train_sized_model(int state_dim, int action_dim,
                                      const std::vector<int>& vae_hidden,
                                      const std::vector<int>& policy_hidden, int steps) {
-  core::SyntheticProblemConfig problem_config;
-  problem_config.state_dim = state_dim;
-  problem_config.action_dim = action_dim;
-  problem_config.suboptimal_episodes = 10;
-  const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
-  core::TrainerConfig config = core::TrainerConfig::quick();
-  config.vae_hidden = vae_hidden;
-  config.policy_hidden = policy_hidden;
-  config.vae_steps = steps;
-  config.policy_steps = steps;
-  const core::TrainingResult result = core::train(problem.dataset, config);
+  core::TrainingResult result =
+      core::train_sized_synthetic_model(state_dim, action_dim, vae_hidden, policy_hidden, steps);
   if (!result.ok())
     throw std::runtime_error("train_sized_model: " + result.message);
-  return result.model;
+  return std::move(result.model);
 }
 
 /// Trains and saves; returns the path.

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "adr_imitation/core/dataset.h"
+#include "adr_imitation/core/trainer.h"
 
 namespace adr_imitation::core {
 
@@ -44,5 +45,13 @@ SyntheticProblem make_synthetic_problem(const SyntheticProblemConfig& config);
 /// Mean over test states of |policy(s) - a*(s)|^2 / action_dim.
 double expert_action_error(const SyntheticProblem& problem,
                            const std::function<void(const double*, double*)>& policy);
+
+/// ADR (with density models) of the given network sizes trained for `steps` VAE and policy
+/// steps on a synthetic problem with `state_dim` -> `action_dim` (quick preset otherwise): the
+/// model of the serving tests and benchmarks, whose cost depends on the sizes, not the weights.
+TrainingResult train_sized_synthetic_model(int state_dim, int action_dim,
+                                           const std::vector<int>& vae_hidden,
+                                           const std::vector<int>& policy_hidden,
+                                           std::int64_t steps);
 
 }  // namespace adr_imitation::core
