@@ -60,4 +60,16 @@ double OodMonitor::state_support(const double* observation) const noexcept {
   return worst;
 }
 
+OodEvaluation OodMonitor::evaluate(const double* observation, const double* action,
+                                   double threshold, double max_support) noexcept {
+  OodEvaluation ood;
+  ood.evaluated = true;
+  ood.log_density = log_density(observation, action);
+  ood.state_support = state_support(observation);
+  ood.low_density = std::isfinite(threshold) && !(ood.log_density >= threshold);
+  ood.outside_support = max_support > 0.0 && ood.state_support > max_support;
+  ood.out_of_distribution = ood.low_density || ood.outside_support;
+  return ood;
+}
+
 }  // namespace adr_imitation::serve

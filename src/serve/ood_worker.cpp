@@ -4,8 +4,6 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
-#include <cmath>
-
 namespace adr_imitation::serve {
 
 OodWorker::OodWorker(Callback callback, int nice) : callback_(std::move(callback)) {
@@ -30,14 +28,9 @@ bool OodWorker::submit(const ServedPolicy& policy, const double* observation, co
     dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;  // the worker is taking the previous step: skip this one
   }
-  const int obs_dim = policy.observation_dim(), action_dim = policy.action_dim();
-  if (pending_observation_.size() != obs_dim || pending_action_.size() != action_dim) {
-    // a model of other dimensions: the one allocation, at the first step after its adoption
-    pending_observation_.resize(obs_dim);
-    pending_action_.resize(action_dim);
-  }
-  pending_observation_ = Eigen::Map<const Eigen::VectorXd>(observation, obs_dim);
-  pending_action_ = Eigen::Map<const Eigen::VectorXd>(action, action_dim);
+  // sized once per model dimensions (the assignment allocates only when they change)
+  pending_observation_ = Eigen::Map<const Eigen::VectorXd>(observation, policy.observation_dim());
+  pending_action_ = Eigen::Map<const Eigen::VectorXd>(action, policy.action_dim());
   if (pending_)
     dropped_.fetch_add(1, std::memory_order_relaxed);  // the waiting step is replaced
   pending_monitor_ = policy.background_ood;            // a reference count, no allocation
@@ -72,13 +65,8 @@ void OodWorker::run(int nice) {
       score.stamp = pending_stamp_;
       pending_ = false;
     }
-    OodEvaluation& ood = score.ood;
-    ood.evaluated = true;
-    ood.log_density = monitor->log_density(observation.data(), action.data());
-    ood.state_support = monitor->state_support(observation.data());
-    ood.low_density = std::isfinite(threshold) && !(ood.log_density >= threshold);
-    ood.outside_support = max_support > 0.0 && ood.state_support > max_support;
-    ood.out_of_distribution = ood.low_density || ood.outside_support;
+    score.ood = monitor->evaluate(observation.data(), action.data(), threshold, max_support);
+    const OodEvaluation& ood = score.ood;
     score.threshold = threshold;
     score.max_support = max_support;
     last_log_density_.store(ood.log_density, std::memory_order_relaxed);

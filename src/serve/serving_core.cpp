@@ -219,18 +219,11 @@ void ServingCore::act(const double* observation, double now) noexcept {
 
 void ServingCore::score_ood(const double* observation, const double* action) noexcept {
   ServedPolicy& policy = *policy_;
-  OodEvaluation& ood = ood_result_;
-  ood.evaluated = true;
-  ood.log_density = policy.ood->log_density(observation, action);
-  ood.state_support = policy.ood->state_support(observation);
-  ood.low_density = std::isfinite(policy.ood_threshold) &&
-                    !(ood.log_density >= policy.ood_threshold);  // NaN density counts as OOD
-  const double max_support = policy.config.ood_max_state_support;
-  ood.outside_support = max_support > 0.0 && ood.state_support > max_support;
-  ood.out_of_distribution = ood.low_density || ood.outside_support;
-  last_ood_log_density_ = ood.log_density;
-  last_state_support_ = ood.state_support;
-  out_of_distribution_ = ood.out_of_distribution;
+  ood_result_ = policy.ood->evaluate(observation, action, policy.ood_threshold,
+                                     policy.config.ood_max_state_support);
+  last_ood_log_density_ = ood_result_.log_density;
+  last_state_support_ = ood_result_.state_support;
+  out_of_distribution_ = ood_result_.out_of_distribution;
   ++counters_.ood_evaluations;
   if (out_of_distribution_)
     ++counters_.ood_steps;

@@ -23,6 +23,16 @@ inline constexpr const char* kDemoQuantile50 = "expert_log_density/policy_on_dem
 /// q1 - margin * (q50 - q1). False (and `threshold` untouched) when the model has none.
 bool calibrated_threshold(const core::Model& model, double margin, double* threshold);
 
+/// One evaluation of the OOD monitor.
+struct OodEvaluation {
+  bool evaluated = false;
+  bool out_of_distribution = false;
+  double log_density = 0.0;      ///< log P*(pi(s)|s), valid when evaluated
+  double state_support = 0.0;    ///< std outside the training range, valid when evaluated
+  bool low_density = false;      ///< log_density below the threshold (or NaN)
+  bool outside_support = false;  ///< state_support above ood_max_state_support
+};
+
 class OodMonitor {
  public:
   /// `model` must have density models (has_density_models) and be consistent. `samples`
@@ -38,6 +48,12 @@ class OodMonitor {
   /// 0 when every value lies within the training data's observation range; otherwise the
   /// largest distance outside it in units of the normaliser's scale (standard deviations).
   double state_support(const double* observation) const noexcept;
+
+  /// Both scores of `action` in `observation` and the verdict: out of distribution when the
+  /// log density is below `threshold` (NaN density included; a NaN threshold never flags) or
+  /// the state lies more than `max_support` std outside the data (0 disables that test).
+  OodEvaluation evaluate(const double* observation, const double* action, double threshold,
+                         double max_support) noexcept;
 
  private:
   core::ConditionalVae<float> vae_;

@@ -23,16 +23,6 @@
 
 namespace adr_imitation::serve {
 
-/// One evaluation of the OOD monitor.
-struct OodEvaluation {
-  bool evaluated = false;
-  bool out_of_distribution = false;
-  double log_density = 0.0;      ///< log P*(pi(s)|s), valid when evaluated
-  double state_support = 0.0;    ///< std outside the training range, valid when evaluated
-  bool low_density = false;      ///< log_density below the threshold (or NaN)
-  bool outside_support = false;  ///< state_support above ood_max_state_support
-};
-
 /// The outcome of one control step.
 struct StepResult {
   bool publish = false;  ///< false: nothing to send (no policy yet, or no input yet)
