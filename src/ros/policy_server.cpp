@@ -335,9 +335,15 @@ void PolicyServerNode::on_reconfigure(adr_imitation::PolicyServerConfig& config,
   if (config.ood_safe_action != was.ood_safe_action)
     next.ood_safe_action = config.ood_safe_action;
   was = config;
-  const std::string before = describe_limits(live_safety_), after = describe_limits(next);
-  if (before == after && next.max_change == live_safety_.max_change)
+  const serve::SafetyConfig& now = live_safety_;
+  const bool same_threshold = std::isnan(next.ood_threshold)
+                                  ? std::isnan(now.ood_threshold)
+                                  : next.ood_threshold == now.ood_threshold;
+  if (next.max_action_change == now.max_action_change && next.stale_timeout == now.stale_timeout &&
+      next.clamp == now.clamp && same_threshold && next.ood_safe_action == now.ood_safe_action) {
     return;  // the start-up call, or nothing changed
+  }
+  const std::string after = describe_limits(next);
   if (const std::string check = next.check(); !check.empty()) {
     ROS_WARN("adr policy server: reconfiguration refused: %s", check.c_str());
     return;
