@@ -103,7 +103,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
   if (!input_ && !make_input())
     return;
   ood_worker_ = std::make_unique<serve::OodWorker>([this](const serve::OodWorker::Score& score) {
-    report_ood(score, background_ood_msg_, last_background_ood_warning_, ood_worker_->flagged());
+    report_ood(score, false, background_ood_msg_, last_background_ood_warning_,
+               ood_worker_->flagged());
   });
 
   // control side: publishers first, so that the first answer is never lost
@@ -447,7 +448,7 @@ void PolicyServerNode::after_publish(const serve::StepResult& result, const ros:
     score.threshold = policy->ood_threshold;
     score.max_support = policy->config.ood_max_state_support;
     score.stamp = stamp.toSec();
-    report_ood(score, ood_msg_, last_ood_warning_, core_.counters().ood_steps);
+    report_ood(score, true, ood_msg_, last_ood_warning_, core_.counters().ood_steps);
   } else if (result.ood_pending) {
     ood_worker_->submit(*policy, policy->ood_observation.data(), policy->ood_action.data(),
                         stamp.toSec());
@@ -470,7 +471,7 @@ void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time&
   }
 }
 
-void PolicyServerNode::report_ood(const serve::OodWorker::Score& score,
+void PolicyServerNode::report_ood(const serve::OodWorker::Score& score, bool safe_action,
                                   adr_imitation::OodScore& msg, ros::WallTime& last_warning,
                                   std::uint64_t flagged) {
   const serve::OodEvaluation& ood = score.ood;
@@ -506,8 +507,7 @@ void PolicyServerNode::report_ood(const serve::OodWorker::Score& score,
   ROS_WARN(
       "adr policy server: state out of distribution: %s%s (%lu OOD evaluations flagged so "
       "far)",
-      why, &msg == &ood_msg_ ? "; publishing the safe action" : "",
-      static_cast<unsigned long>(flagged));
+      why, safe_action ? "; publishing the safe action" : "", static_cast<unsigned long>(flagged));
 }
 
 void PolicyServerNode::report(const serve::StepResult& result, const ros::Time& stamp,

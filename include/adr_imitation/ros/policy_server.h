@@ -75,9 +75,11 @@ class PolicyServerNode {
   void publish(const serve::StepResult& result, const ros::Time& stamp);
   void report(const serve::StepResult& result, const ros::Time& stamp,
               const ObservationSample* sample);
-  // publishes a score and warns (throttled); callable from the control or the OOD thread
-  void report_ood(const serve::OodWorker::Score& score, adr_imitation::OodScore& msg,
-                  ros::WallTime& last_warning, std::uint64_t flagged);
+  // publishes a score and warns (throttled); callable from the control thread (inline scores,
+  // `safe_action`: the score decided the action) or the OOD thread, each with its own message
+  // and throttle
+  void report_ood(const serve::OodWorker::Score& score, bool safe_action,
+                  adr_imitation::OodScore& msg, ros::WallTime& last_warning, std::uint64_t flagged);
   bool on_load_policy(adr_imitation::LoadPolicy::Request& request,
                       adr_imitation::LoadPolicy::Response& response);
   void on_model_update(const std_msgs::String::ConstPtr& msg);
