@@ -25,16 +25,25 @@ Eigen::Index chunk_rows(Eigen::Index rows) {
   return std::max(kMinChunkRows, aligned);
 }
 
+// Calls body(start, height) for the row chunks of a product with `rows` output rows: one call
+// for all rows with one thread, else the fixed chunks spread over the pool.
+template <typename Body>
+void for_row_chunks(Eigen::Index rows, Body&& body) {
+  if (product_pool().threads() == 1) {
+    body(Eigen::Index{0}, rows);
+    return;
+  }
+  const Eigen::Index step = chunk_rows(rows);
+  product_pool().parallel_for(static_cast<int>((rows + step - 1) / step), [&](int chunk) {
+    const Eigen::Index start = chunk * step;
+    body(start, std::min(step, rows - start));
+  });
+}
+
 // out = lhs * rhs, by chunks of lhs's (and out's) rows
 template <typename Out, typename Lhs, typename Rhs>
 void multiply_by_rows(Out& out, const Lhs& lhs, const Rhs& rhs) {
-  if (product_pool().threads() == 1) {
-    out.noalias() = lhs * rhs;
-    return;
-  }
-  const Eigen::Index rows = lhs.rows(), step = chunk_rows(rows);
-  product_pool().parallel_for(static_cast<int>((rows + step - 1) / step), [&](int chunk) {
-    const Eigen::Index start = chunk * step, height = std::min(step, rows - start);
+  for_row_chunks(lhs.rows(), [&](Eigen::Index start, Eigen::Index height) {
     out.middleRows(start, height).noalias() = lhs.middleRows(start, height) * rhs;
   });
 }
@@ -42,13 +51,7 @@ void multiply_by_rows(Out& out, const Lhs& lhs, const Rhs& rhs) {
 // out += lhs * rhs^T, by chunks of lhs's (and out's) rows
 template <typename Out, typename Lhs, typename Rhs>
 void add_product_with_transpose(Out& out, const Lhs& lhs, const Rhs& rhs) {
-  if (product_pool().threads() == 1) {
-    out.noalias() += lhs * rhs.transpose();
-    return;
-  }
-  const Eigen::Index rows = lhs.rows(), step = chunk_rows(rows);
-  product_pool().parallel_for(static_cast<int>((rows + step - 1) / step), [&](int chunk) {
-    const Eigen::Index start = chunk * step, height = std::min(step, rows - start);
+  for_row_chunks(lhs.rows(), [&](Eigen::Index start, Eigen::Index height) {
     out.middleRows(start, height).noalias() += lhs.middleRows(start, height) * rhs.transpose();
   });
 }
