@@ -22,6 +22,23 @@ namespace adr_imitation::ingest {
 
 namespace {
 
+// Index of the first of `count` values above the absurd-magnitude limit, or -1.
+int first_absurd(const double* values, int count) {
+  for (int k = 0; k < count; ++k) {
+    if (std::abs(values[k]) > core::ValidationLimits{}.absurd_magnitude)
+      return k;
+  }
+  return -1;
+}
+
+// "<where>: value 1e+30 in <field> (above the absurd-magnitude limit; the run is refused)"
+std::string describe_absurd(const std::string& where, double value, const std::string& field) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return where + ": value " + text + " in " + field +
+         " (above the absurd-magnitude limit; the run is refused)";
+}
+
 // True when a message definition's first field is a std_msgs/Header ("Header header").
 bool has_header(const std::string& definition) {
   std::size_t start = 0;
@@ -135,26 +152,6 @@ class Ingestion {
  private:
   std::string read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report);
   std::string pair_and_split(const std::string& path, core::Source source, BagReport& report);
-  // records where the first value above the absurd-magnitude limit is (source `s`'s `dim`
-  // values); true when one was found
-  template <typename Where>
-  bool report_absurd(int s, int dim, const double* values, const Where& where, BagReport& report) {
-    const double limit = core::ValidationLimits{}.absurd_magnitude;
-    for (int k = 0; k < dim; ++k) {
-      if (std::abs(values[k]) > limit) {
-        const std::vector<std::string> names = composer_.value_names();
-        const std::size_t index = static_cast<std::size_t>(composer_.source_offset(s) + k);
-        char value[32];
-        std::snprintf(value, sizeof(value), "%g", values[k]);
-        report.problems.push_back(where() + ": value " + value + " in " +
-                                  (index < names.size() ? names[index] : std::string("?")) +
-                                  " (above the absurd-magnitude limit; the run is refused)");
-        return true;
-      }
-    }
-    return false;
-  }
-
   const DataSpec& spec_;
   ObservationComposer composer_;
   ActionExtractor action_;
@@ -198,7 +195,6 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
   const std::string prefix = "bag '" + path + "'";
   std::set<int> reported_sources;  // sources whose first mismatch is in report.problems
   std::map<std::string, bool> marker_has_header;  // episode topic -> its type has a header
-  bool absurd_reported = false;  // the bag's first absurd value is in report.problems
   // which topic plays which role, and what type it must have
   std::map<std::string, TopicRole> roles;
   std::map<std::string, std::pair<std::string, std::string>> expected;  // topic -> type, md5
@@ -414,18 +410,10 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
       else
         action_stream_.times.push_back(action_stream_.times.back());
       action_stream_.status.push_back(status);
-      if (status == PairStatus::kOk && !absurd_reported) {
-        for (int k = 0; k < action_.dimension(); ++k) {
-          if (std::abs(scratch_[k]) > core::ValidationLimits{}.absurd_magnitude) {
-            char value[32];
-            std::snprintf(value, sizeof(value), "%g", scratch_[k]);
-            report.problems.push_back(where() + ": value " + value + " in action[" +
-                                      std::to_string(k) +
-                                      "] (above the absurd-magnitude limit; the run is refused)");
-            absurd_reported = true;
-            break;
-          }
-        }
+      if (status == PairStatus::kOk && report.first_absurd.empty()) {
+        if (const int k = first_absurd(scratch_.data(), action_.dimension()); k >= 0)
+          report.first_absurd =
+              describe_absurd(where(), scratch_[k], "action[" + std::to_string(k) + "]");
       }
       for (int k = 0; k < action_.dimension(); ++k)
         action_stream_.values.push_back(status == PairStatus::kOk ? scratch_[k] : 0.0);
@@ -478,8 +466,14 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
       const int dim = composer_.source_dimension(s);
       if (dim == 0)
         return where() + " is an empty array";
-      if (status == ValueStatus::kOk && !absurd_reported)
-        absurd_reported = report_absurd(s, dim, scratch_.data(), where, report);
+      if (status == ValueStatus::kOk && report.first_absurd.empty()) {
+        if (const int k = first_absurd(scratch_.data(), dim); k >= 0) {
+          const std::vector<std::string> names = composer_.value_names();
+          const auto index = static_cast<std::size_t>(composer_.source_offset(s) + k);
+          report.first_absurd = describe_absurd(
+              where(), scratch_[k], index < names.size() ? names[index] : std::string("?"));
+        }
+      }
       stream.times.push_back(time);
       stream.status.push_back(status);
       for (int k = 0; k < dim; ++k)
@@ -747,6 +741,8 @@ std::string IngestionReport::to_text() const {
       out << "; " << bag.dropped_short_episodes << " pairs in episodes below min_length";
     for (const auto& problem : bag.problems)
       out << "\n  first mismatch: " << problem;
+    if (!bag.first_absurd.empty())
+      out << "\n  first absurd value: " << bag.first_absurd;
     out << "\n  episodes " << bag.episode_lengths.size() << ", lengths";
     for (std::size_t i = 0; i < bag.episode_lengths.size() && i < 50; ++i)
       out << " " << bag.episode_lengths[i];
@@ -903,10 +899,8 @@ IngestionResult ingest_bags(const DataSpec& spec,
     result.error = "the ingested dataset is invalid:\n" + validation.to_string();
     // where the first absurd values came from
     for (const BagReport& bag : report.bags) {
-      for (const auto& problem : bag.problems) {
-        if (problem.find("absurd-magnitude") != std::string::npos)
-          result.error += "\n  at " + problem;
-      }
+      if (!bag.first_absurd.empty())
+        result.error += "\n  at " + bag.first_absurd;
     }
     return result;
   }

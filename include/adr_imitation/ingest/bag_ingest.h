@@ -38,6 +38,9 @@ struct BagReport {
   /// The first message of each source whose values could not be selected, and why
   /// ("bag 'a.bag', topic '/joint_states': message 3 (t=...): joint 'elbow' is not in ...").
   std::vector<std::string> problems;
+  /// Where the bag's first value above the absurd-magnitude limit is, and its field ("" when
+  /// none); such a value refuses the run.
+  std::string first_absurd;
   std::vector<std::int64_t> episode_lengths;  ///< pairs per kept episode
   std::int64_t total_dropped() const;
 };
