@@ -1,6 +1,7 @@
 // Throughput of the learning core's hot loops at the reference sizes (state 11, action 3, VAE
-// hidden 750 / latent 6, policy 256-256, batch 256), and act() latency. Same phases as
-// ../shared/bench/torch_reference.py, so the two can be compared line by line.
+// hidden 750 / latent 6, policy 256-256, batch 256), and act() latency. The phases are those of
+// the paper's PyTorch implementation, so a PyTorch timing of the same steps compares line by
+// line.
 //   adr_core_benchmark [--threads N] [--batch B] [--steps N] [--ade-steps N]
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,5 @@
-// The ROS benchmarks' private master: a roscore on its own port (ros1_on_debian.md, trap 8),
+// The ROS benchmarks' private master: a roscore on its own port (never the default 11311, so a
+// running system's master is neither used nor disturbed),
 // with this process pointed at it and initialised as a node.
 #pragma once
 

@@ -31,7 +31,7 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 endif()
 
-# Benchmark of the hot loops (prints figures; compare with ../shared/bench/torch_reference.py).
+# Benchmark of the hot loops (prints figures; the phases of the paper's PyTorch implementation).
 add_executable(adr_core_benchmark bench/core_benchmark.cpp)
 target_link_libraries(adr_core_benchmark adr_core)
 target_compile_options(adr_core_benchmark PRIVATE -O3)

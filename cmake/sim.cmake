@@ -1,4 +1,4 @@
-# MuJoCo simulator core, its tools and tests (see issue 3).
+# MuJoCo simulator core, its tools and tests.
 
 # --- Layer 2: the ROS-free simulator core (MuJoCo + Eigen + yaml-cpp) ---
 add_library(adr_sim

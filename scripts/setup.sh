@@ -15,7 +15,7 @@ adr_setup_main() {
     "$repo/scripts/install_deps.sh" "$@" || return 1
   fi
 
-  # Debian's python must win over pyenv's (ros1_on_debian.md, trap 1).
+  # Debian's python must win over pyenv's: the ROS tools need Debian's python3 modules.
   export PATH="/usr/sbin:/usr/bin:/sbin:/bin:$PATH"
   mkdir -p "$ws/src"
   if [[ ! -e "$ws/src/adr_imitation" ]]; then
@@ -32,7 +32,7 @@ adr_setup_main() {
       -j"$(nproc)" > "$ws/build.log" 2>&1 || { tail -n 60 "$ws/build.log" >&2; exit 1; }
   ) || { echo "setup: build failed (full log: $ws/build.log)" >&2; return 1; }
 
-  # setup.bash is not `set -u` safe (trap 2)
+  # setup.bash reads unset variables, so it fails under `set -u`
   local had_nounset=0
   [[ $- == *u* ]] && had_nounset=1 && set +u
   # shellcheck disable=SC1091

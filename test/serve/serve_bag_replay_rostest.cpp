@@ -32,7 +32,7 @@ bool wait_for(const std::function<bool()>& done, double seconds) {
 }
 
 int run(const std::string& command) {
-  // Debian's python must run the rosbag CLI (ros1_on_debian.md, trap 1)
+  // Debian's python must run the rosbag CLI (a pyenv python3 lacks the ROS modules)
   return std::system(("PATH=/usr/sbin:/usr/bin:/sbin:/bin:$PATH " + command).c_str());
 }
 

@@ -11,7 +11,7 @@
 
 namespace adr_imitation::core {
 
-/// Sizes and constants of a conditional VAE. Reference values (adr_algorithm.md): hidden
+/// Sizes and constants of a conditional VAE. Reference values (the paper's): hidden
 /// {750, 750}, latent 2 * action_dim, beta 0.5, log_std clamped to [-4, 15].
 struct VaeConfig {
   int state_dim = 0;

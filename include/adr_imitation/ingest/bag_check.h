@@ -1,7 +1,7 @@
 // A structural check of a rosbag (format 2.0) file, run before the rosbag C++ API touches it:
 // that API trusts the file and may crash or allocate without bound on a corrupted bag
-// (ros1_on_debian.md, trap 13). Also a bounds check of serialized message bytes, so that a
-// corrupted array length cannot make deserialisation allocate gigabytes.
+// (Debian's rosbag reads record lengths from the file unchecked). Also a bounds check of serialized
+// message bytes, so that a corrupted array length cannot make deserialisation allocate gigabytes.
 #pragma once
 
 #include <cstddef>
