@@ -17,7 +17,8 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs rosgraph_msgs
-  diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs message_generation)
+  diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs actionlib
+  actionlib_msgs message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -25,14 +26,16 @@ find_package(Threads REQUIRED)
 
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
-generate_messages(DEPENDENCIES std_msgs)
+add_action_files(DIRECTORY action)
+generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
 # the policy server's live-tunable limits (generates adr_imitation/PolicyServerConfig.h)
 generate_dynamic_reconfigure_options(cfg/PolicyServer.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES adr_core adr_sim adr_eval adr_serve adr_ingest
-  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs geometry_msgs dynamic_reconfigure message_runtime
+  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs geometry_msgs dynamic_reconfigure actionlib_msgs
+                 message_runtime
   DEPENDS EIGEN3)
 
 # Layer 1: the ROS-free learning core (Eigen only).

@@ -55,6 +55,12 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(trainer_node_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
   target_compile_definitions(trainer_node_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
   add_dependencies(trainer_node_rostest trainer_node collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # a bag made by `rosbag record` of the simulator driven by a slow policy node ingests as the
+  # simulator's episodes
+  add_rostest_gtest(recorded_bag_rostest test/ingest/recorded_bag.test
+                    test/ingest/recorded_bag_rostest.cpp)
+  target_link_libraries(recorded_bag_rostest adr_ingest ${catkin_LIBRARIES} GTest::gtest)
+  add_dependencies(recorded_bag_rostest sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
 
 # benchmark: ingestion throughput on >= 1M messages, peak memory and phase times of training

@@ -48,15 +48,16 @@ observation:
 # --- action: the topic whose messages are the labels ------------------------------------------
 #   type: adr_imitation/Action (header + observation_stamp + data) or
 #         std_msgs/Float64MultiArray (the ros_control group-command convention; no header)
-#   stamp: header | observation_stamp (Action: the stamp of the observation it answers) |
-#          receive
+#   stamp: observation_stamp (Action only, its default: the stamp of the observation it
+#          answers; pairs each action with exactly that observation, whatever clock the
+#          policy node had when it stamped its header) | header | receive
 #   dim / indices / time_offset: as for observation sources
 # The policy learns actions in the units they were recorded in; the simulator's bags carry the
 # task's [-1, 1] convention.
 action:
   topic: /adr/action
   type: adr_imitation/Action
-  stamp: header
+  stamp: observation_stamp
   time_offset: 0.0
   dim: 0
   indices: []
@@ -72,6 +73,14 @@ max_slop: 0.05
 
 # Ingestion fails when more than this share of a bag's actions (or of all actions) is dropped.
 max_dropped_fraction: 0.1
+
+# Several actions answering the same observation: a simulator in lockstep publishes an
+# unanswered observation again after its timeout, and a slow policy answers every copy.
+#   first_answer - pair only the first (the one the simulator applied); an adr_imitation/Action
+#                  tells by its observation_stamp, other types by an unchanged time and
+#                  unchanged observation messages. Counted as "repeated answers", not dropped.
+#   every_answer - pair every action (a controller faster than its only sensor)
+repeated_observation: first_answer
 
 # --- episodes -----------------------------------------------------------------------------------
 #   split: per_bag  - one episode per bag
@@ -90,6 +99,13 @@ episodes:
   stamp: header
   gap: 1.0
   min_length: 1
+  # an interval between consecutive actions of an episode longer than action_gap times the
+  # bag's median interval means actions are missing (a recorder's queue overflowed, a node
+  # stalled); such episodes, and those with actions dropped as slop_exceeded, are listed per
+  # episode in the report with a warning
+  action_gap: 1.5
+  # true: leave episodes with gaps out of the dataset (counted as gap_episodes)
+  drop_with_gaps: false
 
 # --- rewards (optional; needed by bc_top, reported as episode returns) --------------------------
 #   source: none

@@ -15,7 +15,7 @@ packages=(
   python3-rostest python3-roslaunch python3-rosparam rosbash python3-tf2-msgs python3-rosbag
   python3-rostopic python3-rosservice
   python3-std-srvs python3-diagnostic-msgs python3-sensor-msgs python3-visualization-msgs
-  python3-geometry-msgs
+  python3-geometry-msgs libactionlib-dev libactionlib-msgs-dev python3-actionlib-msgs
   clang-format gnuplot-nox
 )
 if [[ "${1:-}" == "--bench" ]]; then

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -80,6 +81,22 @@ struct ActionStream {
   std::vector<double> times;
   std::vector<double> values;
   std::vector<PairStatus> status;  // kOk, kNonMonotonic, kWrongDimension, kNonFinite
+  // adr_imitation/Action: the stamp of the observation it answers; NaN for other types
+  std::vector<double> answers;
+};
+
+// How the actions of one bag were paired and split into episodes.
+struct BagPairs {
+  std::vector<std::int64_t> kept;                // action indices of the pairs
+  std::vector<std::vector<std::size_t>> chosen;  // per source: message index of each pair
+  std::vector<PairStatus> outcome;               // per action: kOk or why it was dropped
+  std::vector<bool> repeated;                    // per action: a repeated answer, not paired
+  std::vector<std::int64_t> action_episode;      // per action: local episode
+  std::int64_t episodes = 1;                     // local episodes in the bag
+  std::vector<EpisodeGaps> gaps;                 // per local episode
+  std::vector<std::int64_t> local;               // per pair: local episode, -1 = no return
+  std::vector<std::int64_t> lengths;             // per local episode: pairs
+  std::vector<std::int64_t> global;              // per local episode: dataset id, -1 = out
 };
 
 std::string format_time(double seconds) {
@@ -152,6 +169,13 @@ class Ingestion {
  private:
   std::string read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report);
   std::string pair_and_split(const std::string& path, core::Source source, BagReport& report);
+  // the steps of pair_and_split()
+  void pair_actions(BagReport& report, BagPairs& pairs);
+  void assign_episodes(BagPairs& pairs);
+  void find_gaps(BagPairs& pairs, BagReport& report);
+  void select_episodes(BagPairs& pairs, BagReport& report);
+  std::string check_drops(const std::string& prefix, BagReport& report) const;
+  std::vector<double> pair_rewards(const BagPairs& pairs) const;
   const DataSpec& spec_;
   ObservationComposer composer_;
   ActionExtractor action_;
@@ -410,6 +434,9 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
       else
         action_stream_.times.push_back(action_stream_.times.back());
       action_stream_.status.push_back(status);
+      action_stream_.answers.push_back(role.type == MessageType::kAction
+                                           ? seconds_of(action.observation_stamp)
+                                           : std::numeric_limits<double>::quiet_NaN());
       if (status == PairStatus::kOk && report.first_absurd.empty()) {
         if (const int k = first_absurd(scratch_.data(), action_.dimension()); k >= 0)
           report.first_absurd =
@@ -483,21 +510,22 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
   return "";
 }
 
-std::string Ingestion::pair_and_split(const std::string& path, core::Source source,
-                                      BagReport& report) {
-  const std::string prefix = "bag '" + path + "'";
-  const int action_dim = action_.dimension();
-  const std::int64_t action_count = static_cast<std::int64_t>(action_stream_.times.size());
-  report.actions = action_count;
-  if (action_count == 0)
-    return prefix + ", topic '" + spec_.action.topic + "': no action messages";
-
-  // pair every action with the newest message of each source at or before it
+// Step 1 of a bag: pair every action with the newest message of each source at or before it.
+// An action answering the same observation as the previous pair is a repeated answer: the
+// simulator applied the first one only. An adr_imitation/Action says which observation it
+// answers (observation_stamp); for other types an action at the same time as the previous pair
+// whose sources' messages are the same ones (a frozen sim clock) is taken as repeated. An
+// action pairing with an older observation only because newer ones were lost is not.
+void Ingestion::pair_actions(BagReport& report, BagPairs& pairs) {
   const int sources_count = composer_.num_sources();
+  const std::int64_t action_count = static_cast<std::int64_t>(action_stream_.times.size());
+  const bool first_answer_only = spec_.repeated_observation == RepeatedObservation::kFirstAnswer;
   std::vector<std::size_t> cursor(sources_count, 0);
-  std::vector<std::int64_t> kept;  // action indices of the pairs
-  std::vector<std::vector<std::size_t>> chosen(sources_count);
   std::vector<std::size_t> picks(sources_count, 0);
+  pairs.kept.clear();
+  pairs.chosen.assign(sources_count, {});
+  pairs.outcome.assign(action_count, PairStatus::kOk);
+  pairs.repeated.assign(action_count, false);
   for (std::int64_t k = 0; k < action_count; ++k) {
     PairStatus status = action_stream_.status[k];
     const double t = action_stream_.times[k];
@@ -511,21 +539,39 @@ std::string Ingestion::pair_and_split(const std::string& path, core::Source sour
                          have ? stream.status[p] : ValueStatus::kOk, t, spec_.max_slop);
       picks[s] = p;
     }
+    pairs.outcome[k] = status;
     if (status != PairStatus::kOk) {
       ++report.dropped[static_cast<int>(status)];
       continue;
     }
-    kept.push_back(k);
+    if (first_answer_only && !pairs.kept.empty()) {
+      const std::int64_t last = pairs.kept.back();
+      const double answers = action_stream_.answers[k];
+      bool same = answers == action_stream_.answers[last];
+      if (std::isnan(answers)) {
+        same = t == action_stream_.times[last];
+        for (int s = 0; s < sources_count && same; ++s)
+          same = streams_[s].times[picks[s]] == streams_[s].times[pairs.chosen[s].back()];
+      }
+      if (same) {
+        pairs.repeated[k] = true;
+        ++report.repeated_answers;
+        continue;
+      }
+    }
+    pairs.kept.push_back(k);
     for (int s = 0; s < sources_count; ++s)
-      chosen[s].push_back(picks[s]);
+      pairs.chosen[s].push_back(picks[s]);
   }
+}
 
-  // episodes of the kept pairs: local index per pair (-1 = dropped)
-  const std::size_t pairs = kept.size();
-  std::vector<std::int64_t> local(pairs, 0);
-  std::int64_t local_count = 1;
+// Step 2: the episode of every action of the bag (local index, from 0), and how many episodes
+// the bag has. Markers are put in time order first: header stamps need not arrive in order.
+void Ingestion::assign_episodes(BagPairs& pairs) {
+  const std::int64_t action_count = static_cast<std::int64_t>(action_stream_.times.size());
+  pairs.action_episode.assign(action_count, 0);
+  pairs.episodes = 1;
   if (spec_.episodes.split == EpisodeSplit::kTopic) {
-    // markers in time order (header stamps need not arrive in order), their returns with them
     if (!std::is_sorted(marker_times_.begin(), marker_times_.end())) {
       std::vector<std::size_t> order(marker_times_.size());
       for (std::size_t i = 0; i < order.size(); ++i)
@@ -543,126 +589,250 @@ std::string Ingestion::pair_and_split(const std::string& path, core::Source sour
       if (returns.size() == marker_returns_.size())
         marker_returns_.swap(returns);
     }
-    local_count = static_cast<std::int64_t>(marker_times_.size()) + 1;
-    for (std::size_t i = 0; i < pairs; ++i) {
-      const double t = action_stream_.times[kept[i]];
-      local[i] =
-          std::lower_bound(marker_times_.begin(), marker_times_.end(), t) - marker_times_.begin();
-      // pairs after the last episode result have no return
-      if (spec_.reward.source == RewardSource::kEpisodeReturn &&
-          local[i] == static_cast<std::int64_t>(marker_times_.size())) {
-        local[i] = -1;
-        ++report.dropped_no_episode_return;
+    pairs.episodes = static_cast<std::int64_t>(marker_times_.size()) + 1;
+    for (std::int64_t k = 0; k < action_count; ++k)
+      pairs.action_episode[k] =
+          std::lower_bound(marker_times_.begin(), marker_times_.end(), action_stream_.times[k]) -
+          marker_times_.begin();
+  } else if (spec_.episodes.split == EpisodeSplit::kTimeGap) {
+    // a new episode where the gap between consecutive paired actions exceeds `gap`; actions
+    // without a pair belong to the episode of the pair before them
+    std::int64_t episode = 0;
+    double last_paired = 0.0;
+    bool any_paired = false;
+    for (std::int64_t k = 0; k < action_count; ++k) {
+      const bool paired = pairs.outcome[k] == PairStatus::kOk && !pairs.repeated[k];
+      if (paired) {
+        if (any_paired && action_stream_.times[k] - last_paired > spec_.episodes.gap)
+          ++episode;
+        last_paired = action_stream_.times[k];
+        any_paired = true;
+      }
+      pairs.action_episode[k] = episode;
+    }
+    pairs.episodes = episode + 1;
+  }
+}
+
+// Step 3: gaps inside episodes. Intervals between consecutive actions of one episode are
+// compared with the bag's median interval (robust to a few gaps); actions dropped for a stale
+// observation count as unpaired. Both are reported per episode.
+void Ingestion::find_gaps(BagPairs& pairs, BagReport& report) {
+  const std::int64_t action_count = static_cast<std::int64_t>(action_stream_.times.size());
+  std::vector<double> intervals;
+  std::int64_t previous = -1;
+  for (std::int64_t k = 0; k < action_count; ++k) {
+    if (pairs.outcome[k] == PairStatus::kNonMonotonic)
+      continue;
+    if (previous >= 0 && pairs.action_episode[previous] == pairs.action_episode[k])
+      intervals.push_back(action_stream_.times[k] - action_stream_.times[previous]);
+    previous = k;
+  }
+  double median = 0.0;
+  if (!intervals.empty()) {
+    std::nth_element(intervals.begin(), intervals.begin() + intervals.size() / 2, intervals.end());
+    median = intervals[intervals.size() / 2];
+  }
+  report.median_action_interval = median;
+  pairs.gaps.assign(pairs.episodes, EpisodeGaps{});
+  std::vector<bool> seen(pairs.episodes, false);
+  previous = -1;
+  for (std::int64_t k = 0; k < action_count; ++k) {
+    if (pairs.outcome[k] == PairStatus::kNonMonotonic)
+      continue;
+    const std::int64_t e = pairs.action_episode[k];
+    EpisodeGaps& gaps = pairs.gaps[e];
+    const double t = action_stream_.times[k];
+    if (!seen[e]) {
+      seen[e] = true;
+      gaps.episode = e;
+      gaps.start = t;
+    }
+    gaps.end = t;
+    if (pairs.outcome[k] == PairStatus::kSlopExceeded)
+      ++gaps.unpaired_actions;
+    if (previous >= 0 && pairs.action_episode[previous] == e && median > 0) {
+      const double interval = t - action_stream_.times[previous];
+      if (interval > spec_.episodes.action_gap * median) {
+        gaps.missing_actions += std::max<std::int64_t>(1, std::llround(interval / median) - 1);
+        if (interval > gaps.longest_gap) {
+          gaps.longest_gap = interval;
+          gaps.longest_gap_at = t;
+        }
       }
     }
-  } else if (spec_.episodes.split == EpisodeSplit::kTimeGap) {
-    std::int64_t episode = 0;
-    for (std::size_t i = 0; i < pairs; ++i) {
-      if (i > 0 &&
-          action_stream_.times[kept[i]] - action_stream_.times[kept[i - 1]] > spec_.episodes.gap)
-        ++episode;
-      local[i] = episode;
-    }
-    local_count = episode + 1;
+    previous = k;
   }
-  std::vector<std::int64_t> lengths(local_count, 0);
-  for (std::int64_t e : local) {
-    if (e >= 0)
-      ++lengths[e];
-  }
-  std::vector<std::int64_t> global(local_count, -1);
-  for (std::int64_t e = 0; e < local_count; ++e) {
-    if (lengths[e] == 0)
-      continue;
-    if (lengths[e] < spec_.episodes.min_length) {
-      report.dropped_short_episodes += lengths[e];
-      continue;
-    }
-    global[e] = next_episode++;
-    report.episode_lengths.push_back(lengths[e]);
-  }
+}
 
+// Step 4: the dataset episodes: local episode -> global id (-1 = left out), lengths, and the
+// per-pair episode (-1 for pairs after the last episode result when returns come from it).
+void Ingestion::select_episodes(BagPairs& pairs, BagReport& report) {
+  const std::size_t count = pairs.kept.size();
+  pairs.local.assign(count, 0);
+  for (std::size_t i = 0; i < count; ++i) {
+    pairs.local[i] = pairs.action_episode[pairs.kept[i]];
+    if (spec_.episodes.split == EpisodeSplit::kTopic &&
+        spec_.reward.source == RewardSource::kEpisodeReturn &&
+        pairs.local[i] == static_cast<std::int64_t>(marker_times_.size())) {
+      pairs.local[i] = -1;
+      ++report.dropped_no_episode_return;
+    }
+  }
+  pairs.lengths.assign(pairs.episodes, 0);
+  for (std::int64_t e : pairs.local) {
+    if (e >= 0)
+      ++pairs.lengths[e];
+  }
+  pairs.global.assign(pairs.episodes, -1);
+  for (std::int64_t e = 0; e < pairs.episodes; ++e) {
+    const std::int64_t length = pairs.lengths[e];
+    if (length == 0)
+      continue;
+    EpisodeGaps& gaps = pairs.gaps[e];
+    gaps.pairs = length;
+    const bool has_gap = gaps.missing_actions > 0 || gaps.unpaired_actions > 0;
+    if (has_gap) {
+      gaps.dropped = spec_.episodes.drop_with_gaps;
+      report.gap_episodes.push_back(gaps);
+    }
+    if (length < spec_.episodes.min_length) {
+      report.dropped_short_episodes += length;
+      continue;
+    }
+    if (has_gap && spec_.episodes.drop_with_gaps) {
+      report.dropped_gap_episodes += length;
+      continue;
+    }
+    pairs.global[e] = next_episode++;
+    report.episode_lengths.push_back(length);
+  }
+}
+
+// "slop_exceeded 3, no_episode_return 2" of a bag's dropped pairs (and its left-out episodes)
+std::string drop_reasons(const BagReport& report, bool with_episodes) {
+  std::string reasons;
+  auto add = [&](const std::string& name, std::int64_t count) {
+    if (count > 0)
+      reasons += (reasons.empty() ? "" : ", ") + name + " " + std::to_string(count);
+  };
+  for (int r = 1; r < kReasons; ++r)
+    add(pair_status_name(static_cast<PairStatus>(r)), report.dropped[r]);
+  add("no_episode_return", report.dropped_no_episode_return);
+  if (with_episodes) {
+    add("short_episodes", report.dropped_short_episodes);
+    add("gap_episodes", report.dropped_gap_episodes);
+  }
+  return reasons;
+}
+
+// Step 5: a bag that lost all its pairs, or more than max_dropped_fraction of them, fails.
+std::string Ingestion::check_drops(const std::string& prefix, BagReport& report) const {
+  const std::int64_t action_count = report.actions;
   const std::int64_t dropped = report.total_dropped();
   if (dropped >= action_count || report.episode_lengths.empty()) {
-    std::string reasons;
-    for (int r = 1; r < kReasons; ++r) {
-      if (report.dropped[r] > 0)
-        reasons += (reasons.empty() ? "" : ", ") +
-                   std::string(pair_status_name(static_cast<PairStatus>(r))) + " " +
-                   std::to_string(report.dropped[r]);
-    }
-    if (report.dropped_no_episode_return > 0)
-      reasons += (reasons.empty() ? "" : ", ") + std::string("no_episode_return ") +
-                 std::to_string(report.dropped_no_episode_return);
-    if (report.dropped_short_episodes > 0)
-      reasons += (reasons.empty() ? "" : ", ") + std::string("short_episodes ") +
-                 std::to_string(report.dropped_short_episodes);
     std::string first_problems;
     for (const auto& problem : report.problems)
       first_problems += "; first mismatch: " + problem;
-    return prefix + ": all " + std::to_string(action_count) + " pairs dropped (" + reasons + ")" +
-           first_problems +
+    return prefix + ": all " + std::to_string(action_count) + " pairs dropped (" +
+           drop_reasons(report, true) + ")" + first_problems +
            (first_problems.empty()
                 ? "; check the topics' stamps, max_slop and time offsets in the data spec"
                 : "");
   }
   const double fraction = static_cast<double>(dropped) / static_cast<double>(action_count);
-  if (fraction > spec_.max_dropped_fraction) {
-    std::string reasons;
-    for (int r = 1; r < kReasons; ++r) {
-      if (report.dropped[r] > 0)
-        reasons += (reasons.empty() ? "" : ", ") +
-                   std::string(pair_status_name(static_cast<PairStatus>(r))) + " " +
-                   std::to_string(report.dropped[r]);
-    }
-    if (report.dropped_no_episode_return > 0)
-      reasons += (reasons.empty() ? "" : ", ") + std::string("no_episode_return ") +
-                 std::to_string(report.dropped_no_episode_return);
+  if (fraction > spec_.max_dropped_fraction)
     return prefix + ": " + std::to_string(dropped) + " of " + std::to_string(action_count) +
-           " pairs dropped (" + percent(fraction) + ": " + reasons +
+           " pairs dropped (" + percent(fraction) + ": " + drop_reasons(report, false) +
            "), more than max_dropped_fraction " + short_number(spec_.max_dropped_fraction);
-  }
+  return "";
+}
 
-  // per-pair rewards of this bag
-  std::vector<double> bag_rewards;
-  if (spec_.reward.source != RewardSource::kNone) {
-    bag_rewards.assign(pairs, 0.0);
-    if (spec_.reward.source == RewardSource::kEpisodeReturn) {
-      for (std::size_t i = 0; i < pairs; ++i) {
-        if (local[i] >= 0 && global[local[i]] >= 0)
-          bag_rewards[i] = marker_returns_[local[i]] / static_cast<double>(lengths[local[i]]);
-      }
-    } else {
-      std::vector<double> times(pairs);
-      for (std::size_t i = 0; i < pairs; ++i)
-        times[i] = action_stream_.times[kept[i]];
-      for (const auto& [time, value] : reward_messages_) {
-        const auto it = std::upper_bound(times.begin(), times.end(), time);
-        if (it == times.begin())
-          continue;
-        bag_rewards[(it - times.begin()) - 1] += value;
-      }
+// Step 6: per-pair rewards of this bag (empty without a reward source).
+std::vector<double> Ingestion::pair_rewards(const BagPairs& pairs) const {
+  std::vector<double> rewards;
+  if (spec_.reward.source == RewardSource::kNone)
+    return rewards;
+  const std::size_t count = pairs.kept.size();
+  rewards.assign(count, 0.0);
+  if (spec_.reward.source == RewardSource::kEpisodeReturn) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::int64_t e = pairs.local[i];
+      if (e >= 0 && pairs.global[e] >= 0)
+        rewards[i] = marker_returns_[e] / static_cast<double>(pairs.lengths[e]);
     }
+    return rewards;
   }
+  std::vector<double> times(count);
+  for (std::size_t i = 0; i < count; ++i)
+    times[i] = action_stream_.times[pairs.kept[i]];
+  for (const auto& [time, value] : reward_messages_) {
+    const auto it = std::upper_bound(times.begin(), times.end(), time);
+    if (it == times.begin())
+      continue;
+    rewards[(it - times.begin()) - 1] += value;
+  }
+  return rewards;
+}
+
+std::string Ingestion::pair_and_split(const std::string& path, core::Source source,
+                                      BagReport& report) {
+  const std::string prefix = "bag '" + path + "'";
+  report.actions = static_cast<std::int64_t>(action_stream_.times.size());
+  if (report.actions == 0)
+    return prefix + ", topic '" + spec_.action.topic + "': no action messages";
+  BagPairs pairs;
+  pair_actions(report, pairs);
+  assign_episodes(pairs);
+  find_gaps(pairs, report);
+  select_episodes(pairs, report);
+  const std::string error = check_drops(prefix, report);
+  if (!error.empty())
+    return error;
+  const std::vector<double> bag_rewards = pair_rewards(pairs);
 
   // append the kept pairs
-  for (std::size_t i = 0; i < pairs; ++i) {
-    if (local[i] < 0 || global[local[i]] < 0)
+  const int sources_count = composer_.num_sources();
+  const int action_dim = action_.dimension();
+  for (std::size_t i = 0; i < pairs.kept.size(); ++i) {
+    const std::int64_t e = pairs.local[i];
+    if (e < 0 || pairs.global[e] < 0)
       continue;
     for (int s = 0; s < sources_count; ++s) {
       const int dim = composer_.source_dimension(s);
-      const double* values = streams_[s].values.data() + chosen[s][i] * dim;
+      const double* values = streams_[s].values.data() + pairs.chosen[s][i] * dim;
       observations.insert(observations.end(), values, values + dim);
     }
-    const double* values = action_stream_.values.data() + kept[i] * action_dim;
+    const double* values = action_stream_.values.data() + pairs.kept[i] * action_dim;
     actions.insert(actions.end(), values, values + action_dim);
-    episode_ids.push_back(global[local[i]]);
+    episode_ids.push_back(pairs.global[e]);
     sources.push_back(source);
     if (!bag_rewards.empty())
       rewards.push_back(bag_rewards[i]);
     ++report.pairs;
   }
   return "";
+}
+
+std::string describe_gaps(const EpisodeGaps& gaps) {
+  char text[256];
+  std::snprintf(text, sizeof(text),
+                "episode %lld (t %.3f-%.3f, %lld pairs): ", static_cast<long long>(gaps.episode),
+                gaps.start, gaps.end, static_cast<long long>(gaps.pairs));
+  std::string out = text;
+  if (gaps.missing_actions > 0) {
+    std::snprintf(text, sizeof(text), "%lld actions missing (longest gap %.3f s, ending at t %.3f)",
+                  static_cast<long long>(gaps.missing_actions), gaps.longest_gap,
+                  gaps.longest_gap_at);
+    out += text;
+  }
+  if (gaps.unpaired_actions > 0)
+    out += std::string(gaps.missing_actions > 0 ? ", " : "") +
+           std::to_string(gaps.unpaired_actions) +
+           " actions without an observation within max_slop";
+  if (gaps.dropped)
+    out += "; dropped";
+  return out;
 }
 
 void append_ranges(std::ostringstream& out, const std::vector<std::string>& names,
@@ -739,6 +909,19 @@ std::string IngestionReport::to_text() const {
     out << ", no_episode_return " << bag.dropped_no_episode_return << ")";
     if (bag.dropped_short_episodes > 0)
       out << "; " << bag.dropped_short_episodes << " pairs in episodes below min_length";
+    if (bag.dropped_gap_episodes > 0)
+      out << "; " << bag.dropped_gap_episodes << " pairs in episodes with gaps (drop_with_gaps)";
+    if (bag.repeated_answers > 0)
+      out << "\n  repeated answers " << bag.repeated_answers
+          << " (actions answering an observation already paired; not paired)";
+    if (!bag.gap_episodes.empty()) {
+      out << "\n  episodes with gaps " << bag.gap_episodes.size() << " (median action interval "
+          << short_number(bag.median_action_interval) << " s):";
+      for (std::size_t i = 0; i < bag.gap_episodes.size() && i < 20; ++i)
+        out << "\n    " << describe_gaps(bag.gap_episodes[i]);
+      if (bag.gap_episodes.size() > 20)
+        out << "\n    ... " << bag.gap_episodes.size() - 20 << " more";
+    }
     for (const auto& problem : bag.problems)
       out << "\n  first mismatch: " << problem;
     if (!bag.first_absurd.empty())
@@ -802,6 +985,15 @@ core::Metrics IngestionReport::metrics() const {
   for (const BagReport& bag : bags)
     no_return += bag.dropped_no_episode_return;
   out.emplace_back("ingest_dropped_no_episode_return", static_cast<double>(no_return));
+  std::int64_t repeated = 0, gap_episodes = 0, gap_pairs = 0;
+  for (const BagReport& bag : bags) {
+    repeated += bag.repeated_answers;
+    gap_episodes += static_cast<std::int64_t>(bag.gap_episodes.size());
+    gap_pairs += bag.dropped_gap_episodes;
+  }
+  out.emplace_back("ingest_repeated_answers", static_cast<double>(repeated));
+  out.emplace_back("ingest_gap_episodes", static_cast<double>(gap_episodes));
+  out.emplace_back("ingest_dropped_gap_episodes", static_cast<double>(gap_pairs));
   out.emplace_back("ingest_episodes", static_cast<double>(summary.episodes));
   out.emplace_back("ingest_constant_dimensions",
                    static_cast<double>(constant_observations.size() + constant_actions.size()));
@@ -895,6 +1087,22 @@ IngestionResult ingest_bags(const DataSpec& spec,
   }
   const core::ValidationReport validation = core::validate(dataset, limits);
   report.warnings = validation.warnings;
+  for (const BagReport& bag : report.bags) {
+    if (bag.gap_episodes.empty())
+      continue;
+    std::int64_t missing = 0, unpaired = 0;
+    for (const EpisodeGaps& gaps : bag.gap_episodes) {
+      missing += gaps.missing_actions;
+      unpaired += gaps.unpaired_actions;
+    }
+    report.warnings.push_back(
+        "bag '" + bag.path + "': " + std::to_string(bag.gap_episodes.size()) +
+        " episodes have gaps (" + std::to_string(missing) + " actions missing, " +
+        std::to_string(unpaired) + " without an observation within max_slop)" +
+        (spec.episodes.drop_with_gaps ? ", dropped"
+                                      : "; kept (episodes.drop_with_gaps: true leaves them out)") +
+        "; first: " + describe_gaps(bag.gap_episodes.front()));
+  }
   if (!validation.ok()) {
     result.error = "the ingested dataset is invalid:\n" + validation.to_string();
     // where the first absurd values came from

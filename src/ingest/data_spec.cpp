@@ -120,6 +120,16 @@ double get_double(const YAML::Node& node, const std::string& key) {
   return value;
 }
 
+bool get_bool(const YAML::Node& node, const std::string& key) {
+  try {
+    if (!node.IsScalar())
+      fail(key, "must be true or false");
+    return node.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(key, "must be true or false, got '" + node.Scalar() + "'");
+  }
+}
+
 int get_int(const YAML::Node& node, const std::string& key) {
   try {
     if (!node.IsScalar())
@@ -287,7 +297,11 @@ ActionSource parse_action(const YAML::Node& node) {
     fail("action.type", "missing");
   action.type = get_type(node["type"], "action.type",
                          {MessageType::kAction, MessageType::kFloat64MultiArray});
-  action.stamp = has_header(action.type) ? StampSource::kHeader : StampSource::kReceive;
+  // an adr_imitation/Action is placed at the observation it answers: exact in every mode, and
+  // immune to a policy node that stamps its first answers before it has received /clock
+  action.stamp = action.type == MessageType::kAction ? StampSource::kObservationStamp
+                 : has_header(action.type)           ? StampSource::kHeader
+                                                     : StampSource::kReceive;
   if (node["stamp"])
     action.stamp = get_stamp(node["stamp"], "action.stamp", action.type);
   if (node["time_offset"])
@@ -306,9 +320,9 @@ DataSpec parse(const YAML::Node& root) {
   DataSpec spec;
   if (!root || root.IsNull())
     fail("(top level)", "the data spec is empty");
-  check_keys(
-      root, "",
-      {"observation", "action", "max_slop", "max_dropped_fraction", "episodes", "reward", "bags"});
+  check_keys(root, "",
+             {"observation", "action", "max_slop", "max_dropped_fraction", "repeated_observation",
+              "episodes", "reward", "bags"});
   if (!root["observation"])
     fail("observation", "missing (a list of observation sources)");
   const YAML::Node sources = root["observation"];
@@ -339,9 +353,19 @@ DataSpec parse(const YAML::Node& root) {
     if (spec.max_dropped_fraction < 0 || spec.max_dropped_fraction > 1)
       fail("max_dropped_fraction", "must be in [0, 1]");
   }
+  if (root["repeated_observation"]) {
+    const std::string rule = get_string(root["repeated_observation"], "repeated_observation");
+    if (rule == "first_answer")
+      spec.repeated_observation = RepeatedObservation::kFirstAnswer;
+    else if (rule == "every_answer")
+      spec.repeated_observation = RepeatedObservation::kEveryAnswer;
+    else
+      fail("repeated_observation", "must be first_answer or every_answer, got '" + rule + "'");
+  }
   if (root["episodes"]) {
     const YAML::Node node = root["episodes"];
-    check_keys(node, "episodes", {"split", "topic", "stamp", "gap", "min_length"});
+    check_keys(node, "episodes",
+               {"split", "topic", "stamp", "gap", "min_length", "action_gap", "drop_with_gaps"});
     if (node["split"]) {
       const std::string split = get_string(node["split"], "episodes.split");
       if (split == "per_bag")
@@ -374,6 +398,13 @@ DataSpec parse(const YAML::Node& root) {
       fail("episodes.gap", "must be > 0 seconds");
     if (spec.episodes.min_length < 1)
       fail("episodes.min_length", "must be >= 1");
+    if (node["action_gap"]) {
+      spec.episodes.action_gap = get_double(node["action_gap"], "episodes.action_gap");
+      if (!(spec.episodes.action_gap > 1))
+        fail("episodes.action_gap", "must be > 1 (a multiple of the median action interval)");
+    }
+    if (node["drop_with_gaps"])
+      spec.episodes.drop_with_gaps = get_bool(node["drop_with_gaps"], "episodes.drop_with_gaps");
   }
   if (root["reward"]) {
     const YAML::Node node = root["reward"];
@@ -576,13 +607,18 @@ std::string to_yaml(const DataSpec& spec) {
   out << "  time_offset: " << number(spec.action.time_offset) << "\n";
   out << "max_slop: " << number(spec.max_slop) << "\n";
   out << "max_dropped_fraction: " << number(spec.max_dropped_fraction) << "\n";
+  out << "repeated_observation: "
+      << (spec.repeated_observation == RepeatedObservation::kFirstAnswer ? "first_answer"
+                                                                         : "every_answer")
+      << "\n";
   const char* split = spec.episodes.split == EpisodeSplit::kPerBag  ? "per_bag"
                       : spec.episodes.split == EpisodeSplit::kTopic ? "topic"
                                                                     : "time_gap";
   out << "episodes:\n  split: " << split << "\n  topic: \"" << spec.episodes.topic
       << "\"\n  stamp: " << stamp_source_name(spec.episodes.stamp)
       << "\n  gap: " << number(spec.episodes.gap) << "\n  min_length: " << spec.episodes.min_length
-      << "\n";
+      << "\n  action_gap: " << number(spec.episodes.action_gap)
+      << "\n  drop_with_gaps: " << (spec.episodes.drop_with_gaps ? "true" : "false") << "\n";
   const char* reward = spec.reward.source == RewardSource::kNone    ? "none"
                        : spec.reward.source == RewardSource::kTopic ? "topic"
                                                                     : "episode_return";
@@ -599,6 +635,7 @@ DataSpec default_data_spec() {
   spec.observation.push_back(observation);
   spec.action.topic = "/adr/action";
   spec.action.type = MessageType::kAction;
+  spec.action.stamp = StampSource::kObservationStamp;
   spec.max_slop = 0.05;
   spec.episodes.split = EpisodeSplit::kTopic;
   spec.episodes.topic = "/adr/episode_result";

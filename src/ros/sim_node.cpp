@@ -97,7 +97,9 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   result_pub_ = node_.advertise<adr_imitation::EpisodeResult>(topics::kEpisodeResult, 100);
   marker_pub_ = node_.advertise<visualization_msgs::MarkerArray>(topics::kMarkers, 2);
   if (use_sim_time_)
-    clock_pub_ = node_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    // latched: a node that starts while the simulator waits for an answer gets the time at once
+    // instead of stamping its first answers with 0
+    clock_pub_ = node_.advertise<rosgraph_msgs::Clock>("/clock", 10, true);
   if (mode_ == Mode::kRealtime) {
     rtf_pub_ = node_.advertise<std_msgs::Float64>(topics::kRealTimeFactor, 1);
   }
@@ -305,14 +307,19 @@ void SimNode::start_episode_locked(std::uint64_t seed) {
 void SimNode::publish_new_observation_locked(bool force_state) {
   last_observation_stamp_ = stamp_locked();
   publish_state_locked(force_state);
-  if (use_sim_time_) {
-    rosgraph_msgs::Clock clock;
-    clock.clock = sim_time_;
-    clock_pub_.publish(clock);
-  }
+  publish_clock_locked();
   fill_observation(env_->observation(), last_observation_stamp_, observation_msg_);
   awaiting_answer_ = true;
   observation_pub_.publish(observation_msg_);
+}
+
+// /clock before every new observation
+void SimNode::publish_clock_locked() {
+  if (!use_sim_time_)
+    return;
+  rosgraph_msgs::Clock clock;
+  clock.clock = sim_time_;
+  clock_pub_.publish(clock);
 }
 
 void SimNode::publish_state_locked(bool force) {

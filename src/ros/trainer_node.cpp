@@ -108,6 +108,10 @@ TrainerNode::TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node)
   model_pub_ = private_node_.advertise<std_msgs::String>("model_updates", 1, true);
   retrain_srv_ = private_node_.advertiseService("retrain", &TrainerNode::on_retrain, this);
   cancel_srv_ = private_node_.advertiseService("cancel", &TrainerNode::on_cancel, this);
+  train_server_ = std::make_unique<actionlib::ActionServer<adr_imitation::TrainAction>>(
+      private_node_, "train", [this](GoalHandle goal) { on_goal(goal); },
+      [this](GoalHandle goal) { on_goal_cancel(goal); }, false);
+  train_server_->start();
   progress_timer_ = node_.createWallTimer(ros::WallDuration(1.0 / progress_rate_),
                                           &TrainerNode::on_progress_timer, this);
   ROS_INFO("adr trainer: ready (preset %s, output_dir %s, progress %.1f Hz)", preset.c_str(),
@@ -118,6 +122,7 @@ TrainerNode::~TrainerNode() {
   cancel_.store(true);
   if (worker_.joinable())
     worker_.join();
+  train_server_.reset();
 }
 
 void TrainerNode::spin() {
@@ -134,77 +139,80 @@ std::string TrainerNode::default_output_path() const {
   return output_dir_ + "/" + name;
 }
 
-bool TrainerNode::on_retrain(adr_imitation::Retrain::Request& request,
-                             adr_imitation::Retrain::Response& response) {
-  response.success = false;
-  // build the job from the node's defaults and the request
-  ingest::TrainingRequest job;
-  job.spec = spec_;
-  if (!request.data_spec.empty()) {
-    const ingest::DataSpecResult parsed = spec_from_text(request.data_spec);
-    if (!parsed.ok) {
-      response.message = "bad request: " + parsed.error;
-      return true;
-    }
-    job.spec = parsed.spec;
+template <typename Fields>
+std::string TrainerNode::build_job(const Fields& fields, ingest::TrainingRequest* job) {
+  job->spec = spec_;
+  if (!fields.data_spec.empty()) {
+    const ingest::DataSpecResult parsed = spec_from_text(fields.data_spec);
+    if (!parsed.ok)
+      return "bad request: " + parsed.error;
+    job->spec = parsed.spec;
   }
-  job.config = config_;
-  std::string problem = ingest::apply_overrides(request.config_overrides, &job.config);
+  job->config = config_;
+  std::string problem = ingest::apply_overrides(fields.config_overrides, &job->config);
   if (problem.empty())
-    problem = job.config.validate();
-  if (!problem.empty()) {
-    response.message = "bad request: config_overrides: " + problem;
-    return true;
+    problem = job->config.validate();
+  if (!problem.empty())
+    return "bad request: config_overrides: " + problem;
+  job->demonstration_bags =
+      fields.demonstration_bags.empty() ? demonstration_bags_ : fields.demonstration_bags;
+  job->suboptimal_bags = fields.suboptimal_bags.empty() ? suboptimal_bags_ : fields.suboptimal_bags;
+  if (!fields.data_spec.empty()) {
+    // the node's own spec already merged its bag lists into the defaults; a request's has not
+    job->demonstration_bags.insert(job->demonstration_bags.end(),
+                                   job->spec.demonstration_bags.begin(),
+                                   job->spec.demonstration_bags.end());
+    job->suboptimal_bags.insert(job->suboptimal_bags.end(), job->spec.suboptimal_bags.begin(),
+                                job->spec.suboptimal_bags.end());
   }
-  job.demonstration_bags =
-      request.demonstration_bags.empty() ? demonstration_bags_ : request.demonstration_bags;
-  job.suboptimal_bags =
-      request.suboptimal_bags.empty() ? suboptimal_bags_ : request.suboptimal_bags;
-  if (request.data_spec.empty()) {
-    // the node's spec already merged its bag lists into the defaults
-  } else {
-    job.demonstration_bags.insert(job.demonstration_bags.end(), job.spec.demonstration_bags.begin(),
-                                  job.spec.demonstration_bags.end());
-    job.suboptimal_bags.insert(job.suboptimal_bags.end(), job.spec.suboptimal_bags.begin(),
-                               job.spec.suboptimal_bags.end());
-  }
-  if (job.demonstration_bags.empty()) {
-    response.message =
-        "bad request: no demonstration bags (demonstration_bags is empty and so "
-        "is ~demonstration_bags)";
-    return true;
-  }
-  job.output_path = request.output_path;
-  if (job.output_path.empty()) {
+  if (job->demonstration_bags.empty())
+    return "bad request: no demonstration bags (demonstration_bags is empty and so is "
+           "~demonstration_bags)";
+  job->output_path = fields.output_path;
+  if (job->output_path.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(output_dir_, ec);
-    job.output_path = default_output_path();
+    job->output_path = default_output_path();
   }
+  return "";
+}
 
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (busy_) {
-    response.message = "busy: a training is running (" + std::string(state_name(state_)) +
-                       ", output " + output_path_ + ", started " +
-                       std::to_string(static_cast<int>((ros::WallTime::now() - started_).toSec())) +
-                       " s ago); call ~cancel or wait";
-    return true;
-  }
+std::string TrainerNode::start_job_locked(ingest::TrainingRequest job) {
+  if (busy_)
+    return "busy: a training is running (" + std::string(state_name(state_)) + ", output " +
+           output_path_ + ", started " +
+           std::to_string(static_cast<int>((ros::WallTime::now() - started_).toSec())) +
+           " s ago); call ~cancel or wait";
   if (worker_.joinable())
     worker_.join();  // the previous job has finished (busy_ is false)
   busy_ = true;
   cancel_.store(false);
-  const std::uint64_t id = ++job_id_;
+  ++job_id_;
   state_ = State::kIngesting;
   progress_ = core::Progress{};
   has_weights_ = weights_final_ = false;
   started_ = ros::WallTime::now();
   output_path_ = job.output_path;
   message_.clear();
-  ROS_INFO("adr trainer: retrain %s on %zu demonstration and %zu suboptimal bags -> %s",
+  ROS_INFO("adr trainer: training %s on %zu demonstration and %zu suboptimal bags -> %s",
            core::algorithm_name(job.config.algorithm), job.demonstration_bags.size(),
            job.suboptimal_bags.size(), job.output_path.c_str());
   worker_ = std::thread(&TrainerNode::work, this, std::move(job));
+  return "";
+}
 
+bool TrainerNode::on_retrain(adr_imitation::Retrain::Request& request,
+                             adr_imitation::Retrain::Response& response) {
+  response.success = false;
+  ingest::TrainingRequest job;
+  response.message = build_job(request, &job);
+  if (!response.message.empty())
+    return true;
+  std::unique_lock<std::mutex> lock(mutex_);
+  response.message = start_job_locked(std::move(job));
+  if (!response.message.empty())
+    return true;
+  const std::uint64_t id = job_id_;
   response.model_path = output_path_;
   if (request.return_immediately) {
     response.success = true;
@@ -220,6 +228,34 @@ bool TrainerNode::on_retrain(adr_imitation::Retrain::Request& request,
     response.metric_values.push_back(value);
   }
   return true;
+}
+
+void TrainerNode::on_goal(GoalHandle goal) {
+  adr_imitation::TrainResult result;
+  result.status = "rejected";
+  ingest::TrainingRequest job;
+  result.message = build_job(*goal.getGoal(), &job);
+  if (!result.message.empty()) {
+    ROS_WARN("adr trainer: goal rejected: %s", result.message.c_str());
+    goal.setRejected(result, result.message);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  result.message = start_job_locked(std::move(job));
+  if (!result.message.empty()) {
+    goal.setRejected(result, result.message);
+    return;
+  }
+  goal.setAccepted("training " + output_path_);
+  active_goal_ = goal;
+}
+
+void TrainerNode::on_goal_cancel(GoalHandle goal) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (busy_ && active_goal_ && active_goal_->getGoalID().id == goal.getGoalID().id) {
+    cancel_.store(true);
+    ROS_INFO("adr trainer: goal cancelled; cancelling the training of %s", output_path_.c_str());
+  }
 }
 
 bool TrainerNode::on_cancel(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
@@ -286,54 +322,95 @@ void TrainerNode::work(ingest::TrainingRequest request) {
     weights_ = outcome.training.weights;
     has_weights_ = weights_final_ = true;
   }
+  if (active_goal_) {
+    adr_imitation::TrainResult result;
+    result.success = outcome.ok();
+    result.status = state_name(state_);
+    result.message = outcome.message;
+    result.model_path = outcome.ok() ? outcome.model_path : "";
+    result.summary = outcome.summary;
+    for (const auto& [name, value] : outcome.metrics) {
+      result.metric_names.push_back(name);
+      result.metric_values.push_back(value);
+    }
+    if (outcome.ok())
+      active_goal_->setSucceeded(result, outcome.message);
+    else if (outcome.status == ingest::JobStatus::kCancelled)
+      active_goal_->setCanceled(result, outcome.message);
+    else
+      active_goal_->setAborted(result, outcome.message);
+    active_goal_.reset();
+  }
   outcome_ = std::move(outcome);
   busy_ = false;
   finished_id_ = job_id_;
   done_.notify_all();
 }
 
+adr_imitation::TrainingProgress TrainerNode::progress_locked() {
+  adr_imitation::TrainingProgress msg;
+  msg.state = state_name(state_);
+  msg.output_path = output_path_;
+  msg.message = message_;
+  const double nan = std::nan("");
+  msg.eta = nan;
+  msg.weight_mean = msg.weight_std = msg.weight_min = msg.weight_max = nan;
+  msg.weight_separation_auc = nan;
+  if (state_ == State::kTraining || state_ == State::kSaving || !progress_.phase.empty()) {
+    msg.phase = progress_.phase;
+    msg.step = progress_.step;
+    msg.total = progress_.total;
+    msg.fraction =
+        progress_.total > 0 ? static_cast<double>(progress_.step) / progress_.total : 0.0;
+    for (const auto& [name, value] : progress_.losses) {
+      msg.loss_names.push_back(name);
+      msg.loss_values.push_back(value);
+    }
+    if (busy_ && progress_.step > 0) {
+      const double in_phase = now_seconds() - phase_start_;
+      msg.eta = in_phase / static_cast<double>(progress_.step) *
+                static_cast<double>(progress_.total - progress_.step);
+    }
+  }
+  if (busy_ || state_ != State::kIdle)
+    msg.elapsed = (busy_ ? ros::WallTime::now() - started_ : ros::WallDuration(0)).toSec();
+  msg.has_weight_statistics = has_weights_;
+  if (has_weights_) {
+    msg.weight_mean = weights_.mean;
+    msg.weight_separation_auc = weights_.separation_auc;
+    if (weights_final_) {
+      msg.weight_std = weights_.std;
+      msg.weight_min = weights_.min;
+      msg.weight_max = weights_.max;
+    }
+  }
+  return msg;
+}
+
 void TrainerNode::on_progress_timer(const ros::WallTimerEvent&) {
+  std::optional<GoalHandle> goal;
   adr_imitation::TrainingProgress msg;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    msg.state = state_name(state_);
-    msg.output_path = output_path_;
-    msg.message = message_;
-    const double nan = std::nan("");
-    msg.eta = nan;
-    msg.weight_mean = msg.weight_std = msg.weight_min = msg.weight_max = nan;
-    msg.weight_separation_auc = nan;
-    if (state_ == State::kTraining || state_ == State::kSaving || !progress_.phase.empty()) {
-      msg.phase = progress_.phase;
-      msg.step = progress_.step;
-      msg.total = progress_.total;
-      msg.fraction =
-          progress_.total > 0 ? static_cast<double>(progress_.step) / progress_.total : 0.0;
-      for (const auto& [name, value] : progress_.losses) {
-        msg.loss_names.push_back(name);
-        msg.loss_values.push_back(value);
-      }
-      if (busy_ && progress_.step > 0) {
-        const double in_phase = now_seconds() - phase_start_;
-        msg.eta = in_phase / static_cast<double>(progress_.step) *
-                  static_cast<double>(progress_.total - progress_.step);
-      }
-    }
-    if (busy_ || state_ != State::kIdle)
-      msg.elapsed = (busy_ ? ros::WallTime::now() - started_ : ros::WallDuration(0)).toSec();
-    msg.has_weight_statistics = has_weights_;
-    if (has_weights_) {
-      msg.weight_mean = weights_.mean;
-      msg.weight_separation_auc = weights_.separation_auc;
-      if (weights_final_) {
-        msg.weight_std = weights_.std;
-        msg.weight_min = weights_.min;
-        msg.weight_max = weights_.max;
-      }
-    }
+    msg = progress_locked();
+    if (busy_)
+      goal = active_goal_;
   }
   msg.header.stamp = ros::Time::now();
   progress_pub_.publish(msg);
+  if (goal) {
+    adr_imitation::TrainFeedback feedback;
+    feedback.state = msg.state;
+    feedback.phase = msg.phase;
+    feedback.step = msg.step;
+    feedback.total = msg.total;
+    feedback.fraction = msg.fraction;
+    feedback.loss_names = msg.loss_names;
+    feedback.loss_values = msg.loss_values;
+    feedback.elapsed = msg.elapsed;
+    feedback.eta = msg.eta;
+    goal->publishFeedback(feedback);
+  }
 }
 
 }  // namespace adr_imitation::ros_trainer

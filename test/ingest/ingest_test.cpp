@@ -252,6 +252,121 @@ TEST_F(Ingest, EpisodesSplitAtTheMarkersHeaderStampNotItsReceiveTime) {
             "data spec: episodes.stamp: must be 'header' or 'receive', got 'now'");
 }
 
+// A slow policy in lockstep under sim time: the simulator publishes the unanswered observation
+// again (same stamp) and the policy answers every copy at the same frozen time. Only the first
+// answer, the one the simulator applied, is paired; every_answer pairs them all.
+TEST_F(Ingest, ARepeatedObservationIsPairedWithItsFirstAnswerOnly) {
+  {
+    rosbag::Bag bag(path("repeated.bag"), rosbag::bagmode::Write);
+    double t = 1.0;
+    for (int episode = 0; episode < 3; ++episode) {
+      for (int k = 0; k < 10; ++k, t += 0.02) {
+        const int copies = episode == 0 && k == 4 ? 3 : 1;
+        for (int copy = 0; copy < copies; ++copy) {
+          // received later each time, as `rosbag record` receives them
+          bag.write("/adr/observation", ros::Time(t + 0.003 + 0.0001 * copy),
+                    observation(t, {0.1 * k, 1.0, 0.0}));
+          bag.write("/adr/action", ros::Time(t + 0.005 + 0.0001 * copy),
+                    action(t, {0.1 * (copy + 1)}));
+        }
+      }
+      adr_imitation::EpisodeResult result;
+      result.header.stamp = ros::Time(t - 0.01);
+      result.episode_return = -1.0;
+      result.length = 10;
+      bag.write("/adr/episode_result", ros::Time(t + 0.002), result);
+    }
+  }
+  const IngestionResult first = ingest_bags(default_data_spec(), {path("repeated.bag")}, {});
+  ASSERT_TRUE(first.ok) << first.error;
+  EXPECT_EQ(first.report.bags[0].episode_lengths, (std::vector<std::int64_t>{10, 10, 10}));
+  EXPECT_EQ(first.report.bags[0].repeated_answers, 2);
+  EXPECT_EQ(first.report.bags[0].total_dropped(), 0);
+  EXPECT_DOUBLE_EQ(first.dataset.actions(0, 4), 0.1);  // the first answer
+  EXPECT_DOUBLE_EQ(first.dataset.actions(0, 5), 0.1);
+  EXPECT_NE(first.report.to_text().find("repeated answers 2 (actions answering an observation "
+                                        "already paired; not paired)"),
+            std::string::npos);
+
+  DataSpec every = default_data_spec();
+  every.repeated_observation = RepeatedObservation::kEveryAnswer;
+  const IngestionResult all = ingest_bags(every, {path("repeated.bag")}, {});
+  ASSERT_TRUE(all.ok) << all.error;
+  EXPECT_EQ(all.report.bags[0].episode_lengths, (std::vector<std::int64_t>{12, 10, 10}));
+  EXPECT_EQ(parse_data_spec("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                            "action: {topic: /a, type: adr_imitation/Action}\n"
+                            "repeated_observation: last_answer\n")
+                .error,
+            "data spec: repeated_observation: must be first_answer or every_answer, got "
+            "'last_answer'");
+}
+
+// Gaps as a recorder makes them: five actions lost in the middle of one episode (a queue
+// overflow), three actions whose observations were lost in another. Both are reported per
+// episode with a warning; drop_with_gaps leaves those episodes out.
+TEST_F(Ingest, GapsInsideEpisodesAreReportedPerEpisodeAndCanBeDropped) {
+  {
+    rosbag::Bag bag(path("gaps.bag"), rosbag::bagmode::Write);
+    double t = 2.0;
+    for (int episode = 0; episode < 3; ++episode) {
+      for (int k = 0; k < 50; ++k, t += 0.02) {
+        const bool observation_lost = episode == 2 && k >= 10 && k < 15;
+        const bool action_lost = episode == 1 && k >= 20 && k < 25;
+        if (!observation_lost)
+          bag.write("/adr/observation", ros::Time(t + 0.004), observation(t, {0.01 * k, 1.0, 0}));
+        if (!action_lost)
+          bag.write("/adr/action", ros::Time(t + 0.007), action(t, {0.1}));
+      }
+      adr_imitation::EpisodeResult result;
+      result.header.stamp = ros::Time(t - 0.01);
+      result.episode_return = -2.0;
+      result.length = 50;
+      bag.write("/adr/episode_result", ros::Time(t + 0.03), result);
+    }
+  }
+  const IngestionResult kept = ingest_bags(default_data_spec(), {path("gaps.bag")}, {});
+  ASSERT_TRUE(kept.ok) << kept.error;
+  const BagReport& bag = kept.report.bags[0];
+  // episode 2: actions 10..14 pair with the observation of step 9, 0.02..0.10 s old; the last
+  // three are older than max_slop 0.05
+  EXPECT_EQ(bag.episode_lengths, (std::vector<std::int64_t>{50, 45, 47}));
+  EXPECT_NEAR(bag.median_action_interval, 0.02, 1e-9);
+  ASSERT_EQ(bag.gap_episodes.size(), 2u);
+  EXPECT_EQ(bag.gap_episodes[0].episode, 1);
+  EXPECT_EQ(bag.gap_episodes[0].missing_actions, 5);
+  EXPECT_NEAR(bag.gap_episodes[0].longest_gap, 0.12, 1e-9);
+  EXPECT_NEAR(bag.gap_episodes[0].longest_gap_at, 2.0 + 0.02 * 75, 1e-9);
+  EXPECT_EQ(bag.gap_episodes[0].unpaired_actions, 0);
+  EXPECT_EQ(bag.gap_episodes[1].episode, 2);
+  EXPECT_EQ(bag.gap_episodes[1].missing_actions, 0);
+  EXPECT_EQ(bag.gap_episodes[1].unpaired_actions, 3);
+  EXPECT_FALSE(bag.gap_episodes[1].dropped);
+  bool warned = false;
+  for (const std::string& warning : kept.report.warnings)
+    warned |= warning.find(
+                  "2 episodes have gaps (5 actions missing, 3 without an observation "
+                  "within max_slop); kept (episodes.drop_with_gaps: true leaves them "
+                  "out); first: episode 1 (t 3.000-3.980, 45 pairs): 5 actions missing "
+                  "(longest gap 0.120 s, ending at t 3.500)") != std::string::npos;
+  EXPECT_TRUE(warned) << kept.report.to_text();
+
+  DataSpec drop = default_data_spec();
+  drop.episodes.drop_with_gaps = true;
+  const IngestionResult dropped = ingest_bags(drop, {path("gaps.bag")}, {});
+  ASSERT_TRUE(dropped.ok) << dropped.error;
+  EXPECT_EQ(dropped.report.bags[0].episode_lengths, (std::vector<std::int64_t>{50}));
+  EXPECT_EQ(dropped.report.bags[0].dropped_gap_episodes, 45 + 47);
+  EXPECT_EQ(dropped.dataset.size(), 50);
+  EXPECT_NE(dropped.report.to_text().find("92 pairs in episodes with gaps (drop_with_gaps)"),
+            std::string::npos);
+  EXPECT_EQ(parse_data_spec("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                            "action: {topic: /a, type: adr_imitation/Action}\n"
+                            "episodes: {action_gap: 1.0, drop_with_gaps: yes}\n")
+                .error,
+            "data spec: episodes.action_gap: must be > 1 (a multiple of the median action "
+            "interval)");
+}
+
 // a data-spec joint the bag's JointState never names: the error names the joint
 TEST_F(Ingest, AMissingJointIsNamed) {
   {
@@ -620,7 +735,7 @@ TEST(DataSpec, ErrorsNameTheKey) {
   EXPECT_EQ(error("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
                   "action: {topic: /a, type: adr_imitation/Action}\nmax_slopp: 1"),
             "data spec: max_slopp: unknown key (allowed: action, bags, episodes, "
-            "max_dropped_fraction, max_slop, observation, reward)");
+            "max_dropped_fraction, max_slop, observation, repeated_observation, reward)");
   EXPECT_EQ(error("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
                   "action: {topic: /a, type: adr_imitation/Action}\nreward: {source: "
                   "episode_return}"),

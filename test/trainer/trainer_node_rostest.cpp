@@ -1,10 +1,16 @@
 // The trainer node through ROS: ~retrain produces a model and announces it on ~model_updates
 // while ~progress reports phases; a concurrent request is refused as busy; ~cancel stops a
-// training and leaves no file; a bad request is answered with the bag's error.
+// training and leaves no file; a bad request is answered with the bag's error. The ~train
+// action: feedback, result, cancel, busy and bad goals. Corrupted compressed bags are answered
+// with their error while the node stays up.
+#include <actionlib/client/simple_action_client.h>
 #include <adr_imitation/Retrain.h>
+#include <adr_imitation/TrainAction.h>
 #include <adr_imitation/TrainingProgress.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
 #include <sys/wait.h>
@@ -12,7 +18,9 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <random>
 #include <set>
 #include <thread>
 
@@ -161,6 +169,140 @@ TEST(TrainerNode, CancelLeavesNoFile) {
   EXPECT_FALSE(typo.response.success);
   EXPECT_NE(typo.response.message.find("vae_stepz"), std::string::npos) << typo.response.message;
   EXPECT_FALSE(std::filesystem::exists(g_dir + "/bad.adr"));
+}
+
+// ~train: feedback while it runs, the model and summary in the result
+TEST(TrainerNode, TrainActionGivesFeedbackAndTheModelInItsResult) {
+  actionlib::SimpleActionClient<adr_imitation::TrainAction> client("/adr_trainer/train", false);
+  ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
+  std::mutex mutex;
+  std::vector<adr_imitation::TrainFeedback> feedback;
+  adr_imitation::TrainGoal goal;
+  goal.demonstration_bags = {g_dir + "/demo.bag"};
+  goal.suboptimal_bags = {g_dir + "/sub.bag"};
+  goal.output_path = g_dir + "/action.adr";
+  goal.config_overrides = {"vae_steps=1500", "policy_steps=1500", "progress_interval=50"};
+  client.sendGoal(goal, {}, {}, [&](const adr_imitation::TrainFeedbackConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex);
+    feedback.push_back(*msg);
+  });
+  ASSERT_TRUE(client.waitForResult(ros::Duration(120)));
+  EXPECT_EQ(client.getState(), actionlib::SimpleClientGoalState::SUCCEEDED);
+  const auto result = client.getResult();
+  ASSERT_TRUE(result);
+  EXPECT_TRUE(result->success) << result->message;
+  EXPECT_EQ(result->status, "succeeded");
+  EXPECT_EQ(result->model_path, goal.output_path);
+  EXPECT_NE(result->summary.find("weights"), std::string::npos) << result->summary;
+  EXPECT_EQ(result->metric_names.size(), result->metric_values.size());
+  EXPECT_FALSE(result->metric_names.empty());
+  adr_imitation::core::Model loaded;
+  EXPECT_TRUE(adr_imitation::core::load_model(goal.output_path, &loaded).ok);
+  std::lock_guard<std::mutex> lock(mutex);
+  std::set<std::string> phases;
+  for (const auto& msg : feedback) {
+    if (msg.state == "training")
+      phases.insert(msg.phase);
+    EXPECT_EQ(msg.loss_names.size(), msg.loss_values.size());
+    EXPECT_GE(msg.elapsed, 0.0);
+  }
+  EXPECT_FALSE(phases.empty()) << feedback.size() << " feedback messages";
+}
+
+// cancelling the goal cancels the training: PREEMPTED, no file; a goal while a service request
+// trains is rejected as busy; a bad goal is rejected with its cause
+TEST(TrainerNode, TrainActionCancelBusyAndBadGoals) {
+  ros::NodeHandle nh;
+  Watcher watcher;
+  auto progress_sub = nh.subscribe("/adr_trainer/progress", 100, &Watcher::on_progress, &watcher);
+  actionlib::SimpleActionClient<adr_imitation::TrainAction> client("/adr_trainer/train", false);
+  ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
+  adr_imitation::TrainGoal goal;
+  goal.demonstration_bags = {g_dir + "/demo.bag"};
+  goal.suboptimal_bags = {g_dir + "/sub.bag"};
+  goal.output_path = g_dir + "/preempted.adr";
+  goal.config_overrides = {"vae_steps=1000000"};
+  client.sendGoal(goal);
+  ASSERT_TRUE(wait_for([&] { return watcher.last_state() == "training"; }, 30));
+  client.cancelGoal();
+  ASSERT_TRUE(client.waitForResult(ros::Duration(30)));
+  EXPECT_EQ(client.getState(), actionlib::SimpleClientGoalState::PREEMPTED);
+  ASSERT_TRUE(client.getResult());
+  EXPECT_EQ(client.getResult()->status, "cancelled");
+  EXPECT_FALSE(client.getResult()->success);
+  EXPECT_FALSE(std::filesystem::exists(goal.output_path));
+
+  adr_imitation::Retrain running = make_request(g_dir + "/running.adr", {"vae_steps=1000000"});
+  running.request.return_immediately = true;
+  ASSERT_TRUE(ros::service::call("/adr_trainer/retrain", running));
+  ASSERT_TRUE(running.response.success) << running.response.message;
+  goal.output_path = g_dir + "/busy.adr";
+  client.sendGoal(goal);
+  ASSERT_TRUE(client.waitForResult(ros::Duration(30)));
+  EXPECT_EQ(client.getState(), actionlib::SimpleClientGoalState::REJECTED);
+  EXPECT_EQ(client.getState().getText().rfind("busy: a training is running", 0), 0u)
+      << client.getState().getText();
+  std_srvs::Trigger cancel;
+  ASSERT_TRUE(ros::service::call("/adr_trainer/cancel", cancel));
+  ASSERT_TRUE(wait_for([&] { return watcher.last_state() == "cancelled"; }, 30));
+
+  goal.config_overrides = {"vae_stepz=1"};
+  client.sendGoal(goal);
+  ASSERT_TRUE(client.waitForResult(ros::Duration(30)));
+  EXPECT_EQ(client.getState(), actionlib::SimpleClientGoalState::REJECTED);
+  ASSERT_TRUE(client.getResult());
+  EXPECT_NE(client.getResult()->message.find("vae_stepz"), std::string::npos)
+      << client.getResult()->message;
+  EXPECT_FALSE(std::filesystem::exists(g_dir + "/busy.adr"));
+}
+
+// corrupted copies of a compressed bag: each call is answered (with the bag's error, or a model
+// when the damage happened to be harmless) and the node stays up
+TEST(TrainerNode, CorruptedCompressedBagsAreAnsweredAndTheNodeSurvives) {
+  ASSERT_TRUE(ros::service::waitForService("/adr_trainer/retrain", ros::Duration(20)));
+  const rosbag::compression::CompressionType kinds[] = {rosbag::compression::LZ4,
+                                                        rosbag::compression::BZ2};
+  int errors = 0;
+  for (int kind = 0; kind < 2; ++kind) {
+    const std::string compressed = g_dir + "/compressed_" + std::to_string(kind) + ".bag";
+    {
+      rosbag::Bag in(g_dir + "/demo.bag", rosbag::bagmode::Read);
+      rosbag::Bag out(compressed, rosbag::bagmode::Write);
+      out.setCompression(kinds[kind]);
+      out.setChunkThreshold(8192);
+      for (const rosbag::MessageInstance& m : rosbag::View(in))
+        out.write(m.getTopic(), m.getTime(), m);
+    }
+    std::string bytes;
+    {
+      std::ifstream file(compressed, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(file), {});
+    }
+    std::mt19937 rng(17 + kind);
+    for (int copy = 0; copy < 6; ++copy) {
+      std::string damaged = bytes;
+      std::uniform_int_distribution<std::size_t> where(4096, damaged.size() - 1);
+      for (int k = 0; k < 8; ++k)
+        damaged[where(rng)] = static_cast<char>(rng());
+      const std::string path = g_dir + "/damaged.bag";
+      std::ofstream(path, std::ios::binary | std::ios::trunc) << damaged;
+      adr_imitation::Retrain srv =
+          make_request(g_dir + "/damaged.adr", {"vae_steps=30", "policy_steps=30"});
+      srv.request.demonstration_bags = {path};
+      srv.request.suboptimal_bags = {};
+      ASSERT_TRUE(ros::service::call("/adr_trainer/retrain", srv))
+          << "the node died on copy " << copy << " of compression " << kind;
+      if (!srv.response.success) {
+        ++errors;
+        EXPECT_NE(srv.response.message.find(path), std::string::npos) << srv.response.message;
+      }
+    }
+  }
+  EXPECT_GT(errors, 0);
+  adr_imitation::Retrain after =
+      make_request(g_dir + "/after.adr", {"vae_steps=30", "policy_steps=30"});
+  ASSERT_TRUE(ros::service::call("/adr_trainer/retrain", after));
+  EXPECT_TRUE(after.response.success) << after.response.message;
 }
 
 }  // namespace

@@ -24,6 +24,22 @@ struct TopicReport {
   std::int64_t non_monotonic = 0;  ///< observation messages skipped: stamp earlier than the last
 };
 
+/// An episode with a gap: actions missing inside it, or actions without an observation within
+/// max_slop. Listed in the report with a warning; dropped with episodes.drop_with_gaps.
+struct EpisodeGaps {
+  std::int64_t episode = 0;  ///< index of the episode in its bag, from 0
+  double start = 0.0;        ///< time of its first action
+  double end = 0.0;          ///< time of its last action
+  std::int64_t pairs = 0;    ///< pairs it has (or would have had, when dropped)
+  /// Actions missing, estimated from each interval longer than episodes.action_gap times the
+  /// bag's median action interval: round(interval / median) - 1.
+  std::int64_t missing_actions = 0;
+  double longest_gap = 0.0;           ///< seconds, the longest such interval
+  double longest_gap_at = 0.0;        ///< time of the action ending it
+  std::int64_t unpaired_actions = 0;  ///< actions dropped as slop_exceeded inside the episode
+  bool dropped = false;               ///< left out (episodes.drop_with_gaps)
+};
+
 /// What one bag contributed.
 struct BagReport {
   std::string path;
@@ -35,6 +51,12 @@ struct BagReport {
   std::int64_t dropped[static_cast<int>(PairStatus::kCount)] = {};
   std::int64_t dropped_no_episode_return = 0;  ///< pairs after the last EpisodeResult
   std::int64_t dropped_short_episodes = 0;     ///< pairs of episodes below min_length
+  std::int64_t dropped_gap_episodes = 0;       ///< pairs of episodes left out for their gaps
+  /// Actions not paired because an earlier action already answered the same observation
+  /// (repeated_observation: first_answer); not faults, so not counted as dropped.
+  std::int64_t repeated_answers = 0;
+  double median_action_interval = 0.0;    ///< seconds, over consecutive actions of an episode
+  std::vector<EpisodeGaps> gap_episodes;  ///< every episode with a gap, in order
   /// The first message of each source whose values could not be selected, and why
   /// ("bag 'a.bag', topic '/joint_states': message 3 (t=...): joint 'elbow' is not in ...").
   std::vector<std::string> problems;

@@ -71,7 +71,9 @@ struct ActionSource {
   MessageType type = MessageType::kAction;  ///< kAction or kFloat64MultiArray
   std::vector<int> indices;                 ///< entries of data to keep (empty = all)
   int dim = 0;                              ///< expected length; 0 = fixed by the first message
-  StampSource stamp = StampSource::kHeader;
+  /// Parsed default: kObservationStamp for adr_imitation/Action (it pairs with exactly the
+  /// observation it answers), kReceive for Float64MultiArray.
+  StampSource stamp = StampSource::kObservationStamp;
   double time_offset = 0.0;
 };
 
@@ -90,6 +92,21 @@ struct EpisodeSpec {
   StampSource stamp = StampSource::kHeader;
   double gap = 1.0;    ///< kTimeGap: seconds
   int min_length = 1;  ///< episodes with fewer pairs are dropped (counted in the report)
+  /// An interval between consecutive actions of one episode longer than `action_gap` times the
+  /// bag's median action interval is a gap: actions are missing (a recorder's queue overflowed,
+  /// a node stalled). Gaps are reported per episode with a warning.
+  double action_gap = 1.5;
+  /// Drop episodes that have a gap (missing actions, or actions without an observation within
+  /// max_slop) instead of only warning; their pairs are counted as dropped_gap_episodes.
+  bool drop_with_gaps = false;
+};
+
+/// What to do with several actions answering the same observation (every source's newest
+/// message has the same stamp as for the previous action): a simulator in lockstep publishes an
+/// unanswered observation again after its timeout, and a slow policy then answers every copy.
+enum class RepeatedObservation {
+  kFirstAnswer,  ///< pair only the first action (the one the simulator applied); the default
+  kEveryAnswer   ///< pair every action (a controller running faster than its only sensor)
 };
 
 /// Where per-sample rewards come from (they enable BC-top-x%).
@@ -117,6 +134,7 @@ struct DataSpec {
   /// Share of actions whose pair may be dropped (slop, NaN, dimension, ...) before ingestion
   /// fails; per bag and overall.
   double max_dropped_fraction = 0.1;
+  RepeatedObservation repeated_observation = RepeatedObservation::kFirstAnswer;
   /// Optional bag lists (the CLI and the retrain service add to them).
   std::vector<std::string> demonstration_bags;
   std::vector<std::string> suboptimal_bags;

@@ -15,11 +15,16 @@
 //   ~progress_rate       Hz of ~progress (default 2.0)
 // Bad parameters (unreadable spec or config, unknown keys, rate <= 0) are named by error().
 // Services: ~retrain (adr_imitation/Retrain), ~cancel (std_srvs/Trigger).
+// Action: ~train (adr_imitation/Train): goal = bags, spec, overrides, output; feedback = the
+//         progress fields at ~progress_rate; result = model path, summary and metrics;
+//         cancelling the goal cancels the training. One job at a time across both interfaces.
 // Topics: ~progress (adr_imitation/TrainingProgress, steady rate), ~model_updates
 //         (std_msgs/String, latched): the path of every model written, for the policy server.
 #pragma once
 
+#include <actionlib/server/action_server.h>
 #include <adr_imitation/Retrain.h>
+#include <adr_imitation/TrainAction.h>
 #include <adr_imitation/TrainingProgress.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -27,6 +32,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -55,12 +61,24 @@ class TrainerNode {
   enum class State { kIdle, kIngesting, kTraining, kSaving, kSucceeded, kFailed, kCancelled };
   static const char* state_name(State state);
 
+  using GoalHandle = actionlib::ServerGoalHandle<adr_imitation::TrainAction>;
+
   bool on_retrain(adr_imitation::Retrain::Request& request,
                   adr_imitation::Retrain::Response& response);
   bool on_cancel(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  void on_goal(GoalHandle goal);
+  void on_goal_cancel(GoalHandle goal);
   void on_progress_timer(const ros::WallTimerEvent& event);
   void work(ingest::TrainingRequest request);
   std::string default_output_path() const;
+  /// The job of a request or goal (same fields) from the node's defaults; "" or the problem
+  /// ("bad request: ...").
+  template <typename Fields>
+  std::string build_job(const Fields& fields, ingest::TrainingRequest* job);
+  /// Starts `job` on the worker unless one runs; "" or the "busy: ..." text. Needs mutex_.
+  std::string start_job_locked(ingest::TrainingRequest job);
+  /// The progress fields of the running job. Needs mutex_.
+  adr_imitation::TrainingProgress progress_locked();
 
   ros::NodeHandle node_, private_node_;
   std::string error_;
@@ -89,7 +107,10 @@ class TrainerNode {
   std::atomic<bool> cancel_{false};
   std::thread worker_;
 
+  std::optional<GoalHandle> active_goal_;  ///< the goal the running job serves, if any
+
   ros::ServiceServer retrain_srv_, cancel_srv_;
+  std::unique_ptr<actionlib::ActionServer<adr_imitation::TrainAction>> train_server_;
   ros::Publisher progress_pub_, model_pub_;
   ros::WallTimer progress_timer_;
 };
