@@ -54,6 +54,11 @@ if(CATKIN_ENABLE_TESTING)
   # as evaluate.launch's model have no default; their absence is not an error here).
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)
+  # the libFuzzer targets (model loader, data-spec parser, bag pre-check + ingestion), 60 s each
+  add_test(NAME fuzz_smoke
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 60
+                   --build ${CMAKE_BINARY_DIR}/fuzz --devel ${CATKIN_DEVEL_PREFIX})
+  set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 900)
   # scripts/setup.sh keeps the user's ROS_HOSTNAME / ROS_IP / ROS_MASTER_URI
   add_test(NAME setup_environment_test
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/setup_environment_test.sh)

@@ -158,6 +158,8 @@ class Reader {
     return size;
   }
   void raw(void* out, std::size_t size, const char* what) {
+    if (size == 0)
+      return;  // an empty vector's data() may be null, which memcpy must not get
     if (size > bytes_.size() - position_)
       fail(what, "unexpected end of data");
     std::memcpy(out, bytes_.data() + position_, size);
