@@ -8,7 +8,10 @@
 
 # default   - the product's defaults (the values below): ADR without ADE, stable exponential
 #             weights in a state-space trust region, 256x256 networks, 12000 VAE steps, 5000
-#             policy steps; about a minute on a laptop CPU
+#             policy steps. Measured on 105k transitions with 2 free cores: 60 s (VAEs 21 +
+#             18 s, weights 16 s, policy 3 s). The VAE and policy phases have a fixed number
+#             of steps; only ingestion and the weights phase grow with the data, about 15 s per
+#             100k samples at L = 64 (weight_evaluation_budget bounds it)
 # reference - the paper's hyperparameters: algorithm adr, weight_mode reference_batch_mean,
 #             adversarial_weight 1, vae_hidden 750,750, vae_batch_size 64, vae_steps 100000,
 #             policy_batch_size 64, policy_steps 500000, policy_learning_rate 1e-4,
@@ -67,6 +70,10 @@ preset: default
 # --- weights ----------------------------------------------------------------------------------
 # reference_weight_samples: 1   # importance samples of the reference modes (every batch)
 # stable_weight_samples: 64     # importance samples of the stable modes (computed once)
+# weight_evaluation_budget: 0   # bound on the weights phase, whose cost is samples x L: L
+                          # becomes min(stable_weight_samples, budget / samples), at least 8
+                          # (0 = no bound). 2000000 gave L = 19 on 105k samples: 8.5 s instead
+                          # of 16 s, separation AUC 0.804 instead of 0.805
 # weight_baseline_actions: 0   # K actions drawn from P^(.|s) give each state a baseline the
                           # stable weights are measured against (0 = off)
 # weight_floor: 0         # added to every stable weight before the mean normalisation, so that

@@ -356,8 +356,15 @@ class Pipeline {
   // density ratios of the frozen models over the whole dataset; the stable weights
   bool compute_weights() {
     PhaseRunner runner(kPhaseWeights, 1, config_, progress_, cancel_, result_, start_);
-    const int samples = is_stable(config_.weight_mode) ? config_.stable_weight_samples
-                                                       : config_.reference_weight_samples;
+    int samples = is_stable(config_.weight_mode) ? config_.stable_weight_samples
+                                                 : config_.reference_weight_samples;
+    // the phase costs dataset size x L evaluations of both models: an optional budget bounds L
+    if (is_stable(config_.weight_mode) && config_.weight_evaluation_budget > 0) {
+      const std::int64_t affordable =
+          static_cast<std::int64_t>(config_.weight_evaluation_budget) / dataset_.size();
+      samples =
+          static_cast<int>(std::max<std::int64_t>(std::min<std::int64_t>(samples, affordable), 8));
+    }
     Rng rng(stream_seed(config_.seed, 8));
     expert_log_density_ = log_density_of(expert_vae_, states_, actions_, samples, rng);
     const Eigen::VectorXd suboptimal_log_density =
@@ -415,7 +422,8 @@ class Pipeline {
     }
     result_.weights.separation_auc = separation_auc(log_ratio, dataset_.sources);
     if (!runner.record(1, {{"weight_mean", result_.weights.mean},
-                           {"separation_auc", result_.weights.separation_auc}})) {
+                           {"separation_auc", result_.weights.separation_auc},
+                           {"importance_samples", static_cast<double>(samples)}})) {
       return false;
     }
     runner.finish();

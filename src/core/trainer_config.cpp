@@ -225,6 +225,7 @@ const std::vector<Field>& fields() {
       integer_field("ade_samples", &TrainerConfig::ade_samples),
       integer_field("reference_weight_samples", &TrainerConfig::reference_weight_samples),
       integer_field("stable_weight_samples", &TrainerConfig::stable_weight_samples),
+      integer_field("weight_evaluation_budget", &TrainerConfig::weight_evaluation_budget),
       integer_field("weight_baseline_actions", &TrainerConfig::weight_baseline_actions),
       real_field("weight_lambda", &TrainerConfig::weight_lambda),
       real_field("weight_clip", &TrainerConfig::weight_clip),
@@ -291,6 +292,9 @@ std::string TrainerConfig::validate() const {
   positive("ade_samples", ade_samples);
   positive("reference_weight_samples", reference_weight_samples);
   positive("stable_weight_samples", stable_weight_samples);
+  if (error.tellp() == 0 && weight_evaluation_budget < 0)
+    error << "weight_evaluation_budget must be >= 0 (0 = no bound; got " << weight_evaluation_budget
+          << ")";
   positive("weight_clip", weight_clip);
   positive("weight_temperature", weight_temperature);
   positive("policy_learning_rate", policy_learning_rate);

@@ -301,6 +301,38 @@ TEST(Trainer, TheModelIsTheSameForAnyThreadCountFromTwoOn) {
             "threads must be >= 0 (0 = the cores available to the process; got -1)");
 }
 
+// the weights phase's cost is samples x L; a budget lowers L (never below 8) and says so
+TEST(Trainer, WeightEvaluationBudgetBoundsTheImportanceSamples) {
+  const SyntheticProblem problem = small_problem(3);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 50;
+  config.policy_steps = 50;
+  const auto samples_used = [&](const TrainerConfig& c) {
+    std::vector<Progress> reports;
+    const TrainingResult result =
+        train(problem.dataset, c, [&](const Progress& p) { reports.push_back(p); });
+    EXPECT_TRUE(result.ok()) << result.message;
+    for (const Progress& report : reports) {
+      if (report.phase != kPhaseWeights)
+        continue;
+      for (const auto& [name, value] : report.losses) {
+        if (name == "importance_samples")
+          return value;
+      }
+    }
+    return -1.0;
+  };
+  const double size = static_cast<double>(problem.dataset.size());
+  config.stable_weight_samples = 64;
+  EXPECT_EQ(samples_used(config), 64.0);
+  config.weight_evaluation_budget = static_cast<int>(20 * size);
+  EXPECT_EQ(samples_used(config), 20.0);
+  config.weight_evaluation_budget = 1;
+  EXPECT_EQ(samples_used(config), 8.0);
+  config.weight_evaluation_budget = -5;
+  EXPECT_EQ(config.validate(), "weight_evaluation_budget must be >= 0 (0 = no bound; got -5)");
+}
+
 TEST(Trainer, ReportsProgressForEveryPhase) {
   const SyntheticProblem problem = small_problem(3);
   TrainerConfig config = TrainerConfig::quick();

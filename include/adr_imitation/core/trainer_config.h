@@ -71,6 +71,11 @@ struct TrainerConfig {
   // weights
   int reference_weight_samples = 1;  ///< L of the reference modes (recomputed every batch)
   int stable_weight_samples = 64;    ///< L of the stable modes (computed once)
+  /// Bound on the stable modes' weights phase: at most this many importance samples over the
+  /// whole dataset (both density models evaluate each), i.e. L = min(stable_weight_samples,
+  /// budget / samples), but at least 8. The phase's cost is proportional to samples x L;
+  /// 0 = no bound.
+  int weight_evaluation_budget = 0;
   /// K actions drawn from P^(.|s) per sample give each state a baseline log Z(s) =
   /// log mean_k exp(d(s, a_k) / T) that the stable weights are measured against, so that states
   /// outside the demonstrations' support (where P* is low for every action) are not dropped as a
