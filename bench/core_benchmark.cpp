@@ -52,6 +52,34 @@ void gather(const Matrix& pool, Rng& rng, int batch, Matrix& out) {
     out.col(k) = pool.col(rng.index(pool.cols()));
 }
 
+// best rate (GFLOP/s) of out = lhs * rhs at rows x inner x columns, by row chunks on the product
+// pool as the networks' products run
+double gemm_rate(int rows, int inner, int columns, int repeats) {
+  Rng rng(1);
+  Matrix lhs(rows, inner), rhs(inner, columns), out(rows, columns);
+  rng.fill_normal(lhs);
+  rng.fill_normal(rhs);
+  ThreadPool& pool = product_pool();
+  const int chunks = pool.threads();
+  const int step = (rows + chunks - 1) / chunks;
+  const auto multiply = [&] {
+    pool.parallel_for(chunks, [&](int chunk) {
+      const int start = chunk * step;
+      const int height = std::min(step, rows - start);
+      out.middleRows(start, height).noalias() = lhs.middleRows(start, height) * rhs;
+    });
+  };
+  for (int i = 0; i < 3; ++i)
+    multiply();
+  double best = 1e30;
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = Clock::now();
+    multiply();
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  return 2.0 * rows * inner * columns / best / 1e9;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -198,6 +226,10 @@ int main(int argc, char** argv) {
         adam_policy.step(policy.parameters(), policy.gradients());
       },
       steps * 4, 5);
+
+  std::printf("gemm_gflops: 750x750x256 %.1f  750x750x2560 %.1f\n", gemm_rate(750, 750, 256, 30),
+              gemm_rate(750, 750, 2560, 10));
+  std::fflush(stdout);
 
   // single-sample act() latency
   std::vector<float> state(state_dim), action(action_dim);

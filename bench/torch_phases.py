@@ -121,6 +121,8 @@ def main():
     parser.add_argument("--ade-steps", type=int, default=20)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    # flush-to-zero, as the learning core sets it: denormals otherwise slow the VAE steps
+    torch.set_flush_denormal(True)
     torch.manual_seed(0)
     state_dim, action_dim, batch = 11, 3, args.batch
     print(f"torch_phases  torch {torch.__version__}  threads={torch.get_num_threads()}  "
