@@ -48,6 +48,8 @@ include(cmake/train.cmake)
 include(cmake/serve.cmake)
 # In-process experiments, evaluation tools, the evaluator node and the pipeline test.
 include(cmake/eval.cmake)
+# What `catkin_make install` puts into the install space.
+include(cmake/install.cmake)
 
 if(CATKIN_ENABLE_TESTING)
   # Every launch file parses and names packages and executables that exist (required args such
@@ -59,6 +61,11 @@ if(CATKIN_ENABLE_TESTING)
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 60
                    --build ${CMAKE_BINARY_DIR}/fuzz --devel ${CATKIN_DEVEL_PREFIX})
   set_tests_properties(fuzz_smoke PROPERTIES TIMEOUT 900)
+  # the install space alone: rosrun of every executable, the installed tools, evaluate.launch
+  add_test(NAME install_space_test
+           COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/install_space_test.sh)
+  set_tests_properties(install_space_test PROPERTIES TIMEOUT 900
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # scripts/setup.sh keeps the user's ROS_HOSTNAME / ROS_IP / ROS_MASTER_URI
   add_test(NAME setup_environment_test
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/setup_environment_test.sh)

@@ -85,6 +85,14 @@ double gemm_rate(int rows, int inner, int columns, int repeats) {
 int main(int argc, char** argv) {
   int threads = 2, batch = 256, steps = 100, ade_steps = 20;
   const int state_dim = 11, action_dim = 3;
+  if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
+    std::printf(
+        "usage: adr_core_benchmark [--threads N] [--batch B] [--steps N] [--ade-steps N]\n"
+        "Steps per second of the learning core's hot loops at the reference sizes, the best\n"
+        "float32 product rate and act() latency (bench/torch_phases.py times the same in\n"
+        "PyTorch; scripts/compare_torch.sh runs both).\n");
+    return 0;
+  }
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     const int value = std::atoi(argv[i + 1]);

@@ -91,9 +91,10 @@ int main(int argc, char** argv) {
     } else if (arg == "--set" && i + 1 < argc) {
       overrides.push_back(argv[++i]);
     } else {
-      std::fprintf(stderr,
+      const bool help = arg == "--help";
+      std::fprintf(help ? stdout : stderr,
                    "usage: adr_ingest_benchmark [--transitions N] [--dir DIR] [--set k=v ...]\n");
-      return 2;
+      return help ? 0 : 2;
     }
   }
   const long demo_transitions = std::max(1000L, transitions / 20);

@@ -248,6 +248,13 @@ void bench_ros(const core::Model& model) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
+    std::printf(
+        "usage: serve_benchmark [--no-ros]\nThe policy server's throughput and latency, in-process "
+        "and through ROS (a private roscore;\n"
+        "--no-ros: in-process only).\n");
+    return 0;
+  }
   const bool with_ros = !(argc > 1 && std::strcmp(argv[1], "--no-ros") == 0);
   const core::Model model = train_model({64, 64});
   const core::Model model_big_vae = train_model({256, 256});

@@ -221,7 +221,7 @@ int main(int argc, char** argv) {
       extra_args.push_back(argv[++i]);
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
-          "serve_latency_benchmark [--observations N (5000)] [--no-load] "
+          "usage: serve_latency_benchmark [--observations N (5000)] [--no-load] "
           "[--server-arg _name:=value ...]\n");
       return 0;
     }

@@ -114,6 +114,13 @@ void bench_lockstep(const std::string& task, int tf_every, int markers_every) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
+    std::printf(
+        "usage: sim_benchmark [--no-ros]\nThe simulator's steps per second, in-process and through "
+        "ROS in lockstep (a private roscore;\n"
+        "--no-ros: in-process only).\n");
+    return 0;
+  }
   const bool with_ros = !(argc > 1 && std::strcmp(argv[1], "--no-ros") == 0);
   std::printf("in-process, physics steps per second (best of 3, 1e6 physics steps each):\n");
   for (const auto& task : sim::builtin_task_names())

@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
       with_load = false;
     } else {
       std::printf(
-          "training_threads_benchmark [--rounds N (3)] [--steps N (400)] [--hidden H] "
+          "usage: training_threads_benchmark [--rounds N (3)] [--steps N (400)] [--hidden H] "
           "[--no-load]\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }

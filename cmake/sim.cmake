@@ -8,8 +8,14 @@ add_library(adr_sim
   src/sim/behaviour.cpp
   src/sim/rollout.cpp
   src/sim/builtin_tasks.cpp)
-target_include_directories(adr_sim PUBLIC include ${EIGEN3_INCLUDE_DIR})
-target_compile_definitions(adr_sim PRIVATE ADR_SIM_TASKS_DIR="${PROJECT_SOURCE_DIR}/tasks")
+target_include_directories(adr_sim PUBLIC include)
+target_include_directories(adr_sim SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(adr_sim PRIVATE ${CMAKE_DL_LIBS})
+# the built-in tasks are found beside the library at run time (sim/builtin_tasks.h): in the
+# devel space share/adr_imitation/tasks links to the package's tasks/
+file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION})
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/tasks
+     ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/tasks SYMBOLIC)
 target_link_libraries(adr_sim PUBLIC mujoco::mujoco yaml-cpp)
 
 # measures reference returns and behaviour scores of a task (tasks/*/task.yaml)

@@ -7,7 +7,9 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/policy.h"
@@ -68,7 +70,8 @@ class PhaseRunner {
  public:
   PhaseRunner(const char* phase, std::int64_t total, const TrainerConfig& config,
               const ProgressCallback& progress, const std::atomic<bool>* cancel,
-              TrainingResult& result, Clock::time_point start)
+              TrainingResult& result, Clock::time_point start,
+              const std::atomic<bool>* stop = nullptr)
       : phase_(phase),
         total_(total),
         config_(config),
@@ -76,6 +79,7 @@ class PhaseRunner {
         cancel_(cancel),
         result_(result),
         start_(start),
+        stop_(stop),
         phase_start_(Clock::now()) {}
 
   // false when training must stop (result_.status says why)
@@ -100,6 +104,12 @@ class PhaseRunner {
       result_.status = TrainingStatus::kCancelled;
       result_.message = std::string("training cancelled in phase ") + phase_ + " at step " +
                         std::to_string(step) + "; no model was written";
+      return false;
+    }
+    if (stop_ != nullptr && stop_->load(std::memory_order_relaxed)) {
+      // a phase running beside this one failed; its result says why
+      result_.status = TrainingStatus::kCancelled;
+      result_.message.clear();
       return false;
     }
     if (step % config_.progress_interval == 0 || step == total_)
@@ -143,6 +153,7 @@ class PhaseRunner {
   const std::atomic<bool>* cancel_;
   TrainingResult& result_;
   Clock::time_point start_;
+  const std::atomic<bool>* stop_;
   Clock::time_point phase_start_;
   std::vector<double> sums_;
   std::int64_t count_ = 0;
@@ -193,7 +204,7 @@ class Pipeline {
     if (!prepare())
       return std::move(result_);
     if (uses_density_models(config_.algorithm)) {
-      if (!train_suboptimal_vae() || !train_expert_vae() || !compute_weights()) {
+      if (!train_density_models() || !compute_weights()) {
         return std::move(result_);
       }
     }
@@ -272,8 +283,68 @@ class Pipeline {
     return true;
   }
 
+  // Runs `first` on a thread of its own and `second` on this one, each with serial products,
+  // when the product pool has two or more threads; one after the other otherwise. Each must
+  // draw from its own random streams, so that the results do not depend on the thread count.
+  template <typename First, typename Second>
+  static void side_by_side(First&& first, Second&& second) {
+    const int threads = product_pool().threads();
+    if (threads < 2) {
+      first();
+      second();
+      return;
+    }
+    resize_product_pool(1);
+    std::thread thread([&] {
+      flush_denormals_in_this_thread();
+      first();
+    });
+    second();
+    thread.join();
+    resize_product_pool(threads);
+  }
+
+  // Both density models. They are independent (the expert model's ADE term reads suboptimal
+  // data, not the suboptimal model), so with two or more threads they train at the same time,
+  // one per thread, each with serial products: a whole model per core loses nothing to
+  // splitting small products, keeps working when the other core is busy, and gives the same
+  // models for every thread count. Reports and phase records are merged in phase order.
+  bool train_density_models() {
+    std::mutex progress_mutex;
+    const ProgressCallback serialized = [&](const Progress& report) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      if (progress_)
+        progress_(report);
+    };
+    TrainingResult suboptimal_result, expert_result;
+    std::atomic<bool> stop{false};
+    bool suboptimal_ok = false, expert_ok = false;
+    side_by_side(
+        [&] {
+          suboptimal_ok = train_suboptimal_vae(suboptimal_result, serialized, &stop);
+          if (!suboptimal_ok)
+            stop.store(true);
+        },
+        [&] {
+          expert_ok = train_expert_vae(expert_result, serialized, &stop);
+          if (!expert_ok)
+            stop.store(true);
+        });
+    for (TrainingResult* part : {&suboptimal_result, &expert_result}) {
+      result_.phases.insert(result_.phases.end(), part->phases.begin(), part->phases.end());
+      result_.history.insert(result_.history.end(), part->history.begin(), part->history.end());
+    }
+    if (suboptimal_ok && expert_ok)
+      return true;
+    // the phase that failed first names the cause; the other was only stopped
+    const TrainingResult& failed =
+        !suboptimal_ok && !suboptimal_result.message.empty() ? suboptimal_result : expert_result;
+    return fail(failed.status, failed.message);
+  }
+
   // ELBO training of P^ on D^
-  bool train_suboptimal_vae() {
+  bool train_suboptimal_vae(TrainingResult& result, const ProgressCallback& progress,
+                            const std::atomic<bool>* stop) {
     suboptimal_vae_ = ConditionalVae<float>(
         make_vae_config(config_, dataset_.observation_dim(), dataset_.action_dim()));
     Rng init(stream_seed(config_.seed, 1));
@@ -283,8 +354,8 @@ class Pipeline {
     BatchSampler sampler(suboptimal_, config_.vae_batch_size, stream_seed(config_.seed, 2));
     Rng noise_rng(stream_seed(config_.seed, 3));
     Eigen::MatrixXf states, actions, noise(suboptimal_vae_.latent_dim(), config_.vae_batch_size);
-    PhaseRunner runner(kPhaseSuboptimalVae, config_.vae_steps, config_, progress_, cancel_, result_,
-                       start_);
+    PhaseRunner runner(kPhaseSuboptimalVae, config_.vae_steps, config_, progress, cancel_, result,
+                       start_, stop);
     for (std::int64_t step = 1; step <= config_.vae_steps; ++step) {
       const auto& batch = sampler.next();
       gather(states_, batch, states);
@@ -304,7 +375,8 @@ class Pipeline {
   }
 
   // ELBO on D*, then (ADR) one ADE step pushing P* up on D* and down on D^
-  bool train_expert_vae() {
+  bool train_expert_vae(TrainingResult& result, const ProgressCallback& progress,
+                        const std::atomic<bool>* stop) {
     expert_vae_ = ConditionalVae<float>(
         make_vae_config(config_, dataset_.observation_dim(), dataset_.action_dim()));
     Rng init(stream_seed(config_.seed, 4));
@@ -321,8 +393,8 @@ class Pipeline {
     Eigen::MatrixXf noise(latent, config_.vae_batch_size);
     Eigen::MatrixXf demo_noise(latent, config_.vae_batch_size * samples);
     Eigen::MatrixXf sub_noise(latent, config_.vae_batch_size * samples);
-    PhaseRunner runner(kPhaseExpertVae, config_.vae_steps, config_, progress_, cancel_, result_,
-                       start_);
+    PhaseRunner runner(kPhaseExpertVae, config_.vae_steps, config_, progress, cancel_, result,
+                       start_, stop);
     for (std::int64_t step = 1; step <= config_.vae_steps; ++step) {
       const auto& demo_batch = demo_sampler.next();
       gather(states_, demo_batch, demo_states);
@@ -365,10 +437,18 @@ class Pipeline {
       samples =
           static_cast<int>(std::max<std::int64_t>(std::min<std::int64_t>(samples, affordable), 8));
     }
-    Rng rng(stream_seed(config_.seed, 8));
-    expert_log_density_ = log_density_of(expert_vae_, states_, actions_, samples, rng);
-    const Eigen::VectorXd suboptimal_log_density =
-        log_density_of(suboptimal_vae_, states_, actions_, samples, rng);
+    // both models over the whole dataset, side by side, each with its own noise stream
+    Rng expert_rng(stream_seed(config_.seed, 8)), suboptimal_rng(stream_seed(config_.seed, 14));
+    Eigen::VectorXd suboptimal_log_density;
+    side_by_side(
+        [&] {
+          suboptimal_log_density =
+              log_density_of(suboptimal_vae_, states_, actions_, samples, suboptimal_rng);
+        },
+        [&] {
+          expert_log_density_ = log_density_of(expert_vae_, states_, actions_, samples, expert_rng);
+        });
+    Rng& rng = expert_rng;  // the baseline continues the expert's stream
     const Eigen::VectorXd log_ratio = expert_log_density_ - suboptimal_log_density;
     if (!log_ratio.allFinite()) {
       return fail(TrainingStatus::kDiverged,

@@ -3,9 +3,20 @@
 // stays up until the evaluator ends the launch.
 #include <ros/ros.h>
 
+#include "adr_imitation/ros/node_help.h"
 #include "adr_imitation/ros/pipeline_node.h"
 
+namespace {
+const char* const kUsage = R"(usage: rosrun adr_imitation pipeline_node [_param:=value ...]
+The pipeline node of launch/pipeline.launch: collects bags, calls the trainer's ~retrain,
+waits until the policy server serves the new model, then starts the simulator.
+  parameters: see launch/pipeline.launch
+)";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (adr_imitation::ros_common::print_help_if_asked(argc, argv, kUsage))
+    return 0;
   ros::init(argc, argv, "adr_pipeline");
   adr_imitation::ros_pipeline::PipelineNode node(ros::NodeHandle(), ros::NodeHandle("~"));
   if (!node.run())

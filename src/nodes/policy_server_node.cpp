@@ -2,9 +2,25 @@
 // config/policy_server_template.yaml).
 #include <ros/ros.h>
 
+#include "adr_imitation/ros/node_help.h"
 #include "adr_imitation/ros/policy_server.h"
 
+namespace {
+const char* const kUsage =
+    R"(usage: rosrun adr_imitation policy_server_node _model:=MODEL.adr [_param:=value ...]
+The policy server: loads a model file, composes observations by the model's data spec and
+publishes actions; hot-reloads announced models; guards against NaN, stale and out-of-range
+input; diagnostics and dynamic_reconfigure.
+  services:   ~load_policy (adr_imitation/LoadPolicy)
+  topics:     the data spec's observation topics (in), adr/action or adr/command (out),
+              adr_trainer/model_updates (in), ~active_model (latched), ~ood, /diagnostics
+  parameters: config/policy_server_template.yaml documents every one
+)";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (adr_imitation::ros_common::print_help_if_asked(argc, argv, kUsage))
+    return 0;
   ros::init(argc, argv, "policy_server");
   adr_imitation::ros_serve::PolicyServerNode server(ros::NodeHandle(), ros::NodeHandle("~"));
   if (!server.ok()) {

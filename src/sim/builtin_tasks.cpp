@@ -1,17 +1,27 @@
 #include "adr_imitation/sim/builtin_tasks.h"
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 #include <filesystem>
-
-#ifndef ADR_SIM_TASKS_DIR
-#error "ADR_SIM_TASKS_DIR must be defined by the build (the package's tasks/ directory)"
-#endif
 
 namespace adr_imitation::sim {
 
 std::string builtin_tasks_dir() {
   const char* dir = std::getenv("ADR_TASKS_DIR");
-  return dir && *dir ? dir : ADR_SIM_TASKS_DIR;
+  if (dir && *dir)
+    return dir;
+  // found from where this library is: <prefix>/lib/libadr_sim.so next to
+  // <prefix>/share/adr_imitation/tasks, in an install space and in the devel space (where the
+  // build links share/adr_imitation/tasks to the package's tasks/)
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&builtin_tasks_dir), &info) != 0 && info.dli_fname) {
+    std::error_code error;
+    const std::filesystem::path library = std::filesystem::canonical(info.dli_fname, error);
+    if (!error)
+      return (library.parent_path().parent_path() / "share" / "adr_imitation" / "tasks").string();
+  }
+  return "tasks";
 }
 
 const std::vector<std::string>& builtin_task_names() {

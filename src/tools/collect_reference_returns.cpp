@@ -3,6 +3,7 @@
 //   sim_reference_returns <task name or yaml> [episodes=50] [first_seed=1000]
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
 #include "adr_imitation/sim/behaviour.h"
@@ -12,10 +13,13 @@
 using namespace adr_imitation::sim;
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s <task name or yaml> [episodes=50] [first_seed=1000]\n",
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0) {
+    std::fprintf(argc < 2 ? stderr : stdout,
+                 "usage: %s <task name or yaml> [episodes=50] [first_seed=1000]\n"
+                 "The scripted expert's and the random behaviour's returns on a task (the\n"
+                 "reference returns of the normalised score).\n",
                  argv[0]);
-    return 2;
+    return argc < 2 ? 2 : 0;
   }
   const int episodes = argc > 2 ? std::atoi(argv[2]) : 50;
   const std::uint64_t first_seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1000;

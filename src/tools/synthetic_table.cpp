@@ -31,9 +31,10 @@ int main(int argc, char** argv) {
     } else if (arg.find('=') != std::string::npos) {
       overrides.emplace_back(arg.substr(0, arg.find('=')), arg.substr(arg.find('=') + 1));
     } else {
-      std::fprintf(stderr,
+      const bool help = arg == "--help";
+      std::fprintf(help ? stdout : stderr,
                    "usage: adr_synthetic_table [--seeds N] [--preset NAME] [key=value ...]\n");
-      return 2;
+      return help ? 0 : 2;
     }
   }
   // the synthetic problem's demonstrations are sparse in 8-D and P* extrapolates well: the

@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <set>
 
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/model_file.h"
@@ -296,6 +297,12 @@ TEST(Trainer, TheModelIsTheSameForAnyThreadCountFromTwoOn) {
   // and twice on two threads, byte for byte
   config.threads = 2;
   EXPECT_EQ(serialize_model(train(problem.dataset, config).model), serialize_model(two));
+  // the density models train side by side, one per thread with serial products: the same
+  // models as on one thread
+  config.threads = 1;
+  const Model one = train(problem.dataset, config).model;
+  EXPECT_EQ(one.expert_vae_parameters, two.expert_vae_parameters);
+  EXPECT_EQ(one.suboptimal_vae_parameters, two.suboptimal_vae_parameters);
   config.threads = -1;
   EXPECT_EQ(config.validate(),
             "threads must be >= 0 (0 = the cores available to the process; got -1)");
@@ -372,6 +379,24 @@ TEST(Trainer, CancellationStopsWithoutAModel) {
   EXPECT_EQ(result.message.rfind("training cancelled in phase vae_expert at step", 0), 0u)
       << result.message;
   EXPECT_EQ(result.model.policy_parameters.size(), 0);
+
+  // two threads: both density models train at once, and both stop
+  config.threads = 2;
+  cancel = false;
+  std::set<std::string> phases_after_cancel;
+  const TrainingResult both = train(
+      problem.dataset, config,
+      [&](const Progress& p) {
+        if (cancel)
+          phases_after_cancel.insert(p.phase);
+        if (p.phase == kPhaseExpertVae && p.step >= 100)
+          cancel = true;
+      },
+      &cancel);
+  EXPECT_EQ(both.status, TrainingStatus::kCancelled);
+  EXPECT_EQ(both.message.rfind("training cancelled in phase vae_", 0), 0u) << both.message;
+  EXPECT_EQ(phases_after_cancel.count(kPhaseWeights), 0u);
+  EXPECT_EQ(both.model.policy_parameters.size(), 0);
 }
 
 TEST(Trainer, DivergenceIsDetectedAndNamed) {

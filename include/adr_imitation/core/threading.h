@@ -9,4 +9,8 @@ namespace adr_imitation::core {
 /// denormal floats that slow every product they enter by an order of magnitude.
 void configure_threads(int threads);
 
+/// Turns on flush-to-zero and denormals-are-zero in the calling thread only (for a thread the
+/// trainer starts itself).
+void flush_denormals_in_this_thread();
+
 }  // namespace adr_imitation::core

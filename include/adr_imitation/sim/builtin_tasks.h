@@ -6,7 +6,9 @@
 
 namespace adr_imitation::sim {
 
-// The directory holding the built-in tasks: $ADR_TASKS_DIR if set, else the package's tasks/.
+// The directory holding the built-in tasks: $ADR_TASKS_DIR if set, else share/adr_imitation/tasks
+// beside the lib/ folder that holds libadr_sim.so (the install space's copy, or in the devel
+// space a link to the package's tasks/).
 std::string builtin_tasks_dir();
 
 // Names of the built-in tasks.

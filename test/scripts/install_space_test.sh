@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# The install space on its own: `catkin_make install` into a temporary prefix, then, in a clean
+# environment that sources only that prefix (no devel space, no source tree on any path):
+# `rosrun adr_imitation X --help` for every installed executable, the built-in tasks found in
+# the prefix, bags collected and a model trained by the installed tools, and evaluate.launch
+# run end to end (a short lockstep evaluation with its own master).
+#   ADR_WS=<workspace> test/scripts/install_space_test.sh
+set -euo pipefail
+export PATH="/usr/sbin:/usr/bin:/sbin:/bin"
+: "${ADR_WS:?set ADR_WS to the catkin workspace}"
+ws="$(cd "$ADR_WS" && pwd)"
+prefix=$(mktemp -d /tmp/adr_install_space.XXXXXX)
+trap 'rm -rf "$prefix"' EXIT
+fail() { echo "install_space_test: $*" >&2; exit 1; }
+
+# install from the existing build into the temporary prefix
+(cd "$ws" && source /opt/ros/*/setup.bash 2>/dev/null || true
+ cd "$ws/build" && cmake -DCMAKE_INSTALL_PREFIX="$prefix/install" . > "$prefix/configure.log" 2>&1 &&
+   make -j"$(nproc)" install > "$prefix/install.log" 2>&1) ||
+  { tail -30 "$prefix/install.log" "$prefix/configure.log" >&2 2>/dev/null; fail "install failed"; }
+# the build keeps installing into the workspace's own install space afterwards
+(cd "$ws/build" && cmake -DCMAKE_INSTALL_PREFIX="$ws/install" . > /dev/null 2>&1) || true
+[[ -f "$prefix/install/setup.bash" ]] || fail "no setup.bash in the install space"
+
+cat > "$prefix/check.sh" <<'CHECK'
+set -eo pipefail
+source "$PREFIX/install/setup.bash"
+set -u
+fail() { echo "install_space_test: $*" >&2; exit 1; }
+export ROS_HOSTNAME=localhost
+for variable in ROS_PACKAGE_PATH LD_LIBRARY_PATH CMAKE_PREFIX_PATH PYTHONPATH PATH; do
+  case ":${!variable:-}:" in
+    *"$WS/devel"*|*"$WS/src"*|*"$SOURCE"*) fail "$variable reaches outside the install space: ${!variable}" ;;
+  esac
+done
+package=$(rospack find adr_imitation)
+[[ "$package" == "$PREFIX/install/share/adr_imitation" ]] || fail "rospack finds $package"
+for file in launch/evaluate.launch config/sim_node.yaml config/sim.rviz tasks/pendulum/task.yaml \
+  config/data_spec_template.yaml config/policy_server_template.yaml; do
+  [[ -f "$package/$file" ]] || fail "$file is not installed"
+done
+for executable in sim_node policy_server_node trainer_node evaluator_node pipeline_node collect \
+  adr_train adr_evaluate adr_benchmark adr_synthetic_table sim_reference_returns \
+  adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark \
+  serve_latency_benchmark sim_benchmark; do
+  out=$(rosrun adr_imitation "$executable" --help 2>&1) || fail "rosrun $executable --help: $out"
+  grep -qi "usage" <<< "$out" || fail "rosrun $executable --help printed no usage: $out"
+  case "$out" in *"loop detected"*) fail "rosrun $executable: $out" ;; esac
+done
+cd "$PREFIX"
+rosrun adr_imitation collect --task pendulum --behaviour expert --episodes 2 --seed 0 \
+  --max-episode-steps 100 --no-tf --output demo.bag > collect.log 2>&1 || fail "collect: $(tail -3 collect.log)"
+rosrun adr_imitation collect --task pendulum --behaviour mixture --episodes 3 --seed 50 \
+  --max-episode-steps 100 --no-tf --output sub.bag >> collect.log 2>&1 || fail "collect: $(tail -3 collect.log)"
+rosrun adr_imitation adr_train --demo-bags demo.bag --suboptimal-bags sub.bag --preset quick \
+  --output model.adr > train.log 2>&1 || fail "adr_train: $(tail -5 train.log)"
+port=$((20000 + RANDOM % 20000))
+export ROS_MASTER_URI="http://localhost:$port"
+roscore -p "$port" > roscore.log 2>&1 &
+master=$!
+trap 'kill $master 2>/dev/null; wait $master 2>/dev/null' EXIT
+for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
+timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$PREFIX/model.adr" \
+  task:=pendulum episodes:=2 output:="$PREFIX/scores.csv" > evaluate.log 2>&1 ||
+  fail "evaluate.launch: $(tail -20 evaluate.log)"
+[[ $(wc -l < scores.csv) -eq 3 ]] || fail "evaluate.launch wrote $(wc -l < scores.csv) lines: $(cat scores.csv)"
+grep -q "loop detected" evaluate.log && fail "roslaunch: find loop: $(grep 'loop' evaluate.log)"
+echo "install_space_test: the install space runs on its own (17 executables, evaluate.launch)"
+CHECK
+source_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+env -i HOME="$HOME" PATH="$PATH" PREFIX="$prefix" WS="$ws" SOURCE="$source_dir" \
+  bash "$prefix/check.sh"
