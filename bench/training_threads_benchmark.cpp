@@ -1,6 +1,7 @@
 // Training with 1 and 2 threads, side by side, on a quiet machine and under a competing
 // CPU-bound load on every core (prints figures; not a test). Each round trains the same ADR
-// model (default network sizes, a shortened schedule) once with 1 thread and once with 2,
+// model (default network sizes, the default schedule scaled down with its VAE and policy steps
+// in proportion) once with 1 thread and once with 2,
 // alternating, and reports the median wall time of each and their ratio. The load is
 // `stress-ng --cpu <cores>` (Debian's stress-ng; scripts/install_deps.sh --bench installs it).
 // Targets: 2 threads >= 1.6x one thread quiet, and never slower than one thread under load.
@@ -63,7 +64,7 @@ void run_phase(const char* label, const core::Dataset& data, const core::Trainer
 }  // namespace
 
 int main(int argc, char** argv) {
-  int rounds = 3, steps = 400, hidden = 0;
+  int rounds = 3, steps = 1200, hidden = 0;  // 1200: a tenth of the default schedule
   bool with_load = true;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--rounds") == 0 && i + 1 < argc) {
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
       with_load = false;
     } else {
       std::printf(
-          "usage: training_threads_benchmark [--rounds N (3)] [--steps N (400)] [--hidden H] "
+          "usage: training_threads_benchmark [--rounds N (3)] [--steps N (1200)] [--hidden H] "
           "[--no-load]\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
@@ -87,16 +88,20 @@ int main(int argc, char** argv) {
   problem_config.suboptimal_episodes = 60;
   const core::SyntheticProblem problem = core::make_synthetic_problem(problem_config);
   core::TrainerConfig config;  // the default: adr_no_ade, network sizes and batch sizes
+  // the default schedule scaled down: VAE and policy steps in the defaults' proportion
+  const core::TrainerConfig defaults;
   config.vae_steps = steps;
-  config.policy_steps = steps;
+  config.policy_steps =
+      std::max<std::int64_t>(10, steps * defaults.policy_steps / defaults.vae_steps);
   if (hidden > 0)
     config.vae_hidden = {hidden, hidden};
   std::printf(
       "ADR (%s), VAEs %d-%d, policy %d-%d, %d VAE + %d policy steps, %zu samples; %d "
       "cores available; median of %d rounds\n",
       core::algorithm_name(config.algorithm), config.vae_hidden[0], config.vae_hidden[1],
-      config.policy_hidden[0], config.policy_hidden[1], steps, steps,
-      static_cast<std::size_t>(problem.dataset.size()), core::available_cores(), rounds);
+      config.policy_hidden[0], config.policy_hidden[1], steps,
+      static_cast<int>(config.policy_steps), static_cast<std::size_t>(problem.dataset.size()),
+      core::available_cores(), rounds);
   run_phase("quiet machine", problem.dataset, config, rounds, false);
   if (!with_load)
     return 0;
