@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fails (and lists the files) when any C++ source differs from what .clang-format asks for.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd -P "$(dirname "$0")/.."
 mapfile -t files < <(git ls-files '*.h' '*.hpp' '*.cpp' 2>/dev/null || find include src test bench -name '*.[ch]pp' -o -name '*.h')
 ((${#files[@]})) || exit 0
 bad=()

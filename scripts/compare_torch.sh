@@ -5,7 +5,7 @@
 # GFLOP/s as a share of the best float32 product rate measured in the same run.
 #   scripts/compare_torch.sh [OUT_DIR]      (needs scripts/install_deps.sh --bench)
 set -eo pipefail
-repo="$(cd "$(dirname "$0")/.." && pwd)"
+repo="$(cd -P "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
 set -u
 out="${1:-$repo/output/compare_torch}"

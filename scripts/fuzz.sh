@@ -8,7 +8,7 @@
 # The corpus grows in <build>/corpus/<target>/ and is reused by the next run.
 set -euo pipefail
 export PATH="/usr/sbin:/usr/bin:/sbin:/bin:$PATH"
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+here="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds=60
 build="$here/.ws/build/fuzz"
 devel="$here/.ws/devel"

@@ -11,7 +11,7 @@
 # episode seeds, and the run fails unless its score equals the in-process one in results.csv.
 # ADR_BENCHMARK_ROS_CHECK=0 skips that check.
 set -eo pipefail
-repo="$(cd "$(dirname "$0")/.." && pwd)"
+repo="$(cd -P "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
 source "$repo/scripts/ros_evaluation.sh"
 set -u

@@ -14,7 +14,7 @@
 #   ADR_OUTPUT [<repo>/output/<task>]  ADR_TRAIN_ARGS [""] (extra adr_train arguments, e.g.
 #   "--set policy_steps=3000")
 set -eo pipefail
-repo="$(cd "$(dirname "$0")/.." && pwd)"
+repo="$(cd -P "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
 source "$repo/scripts/ros_evaluation.sh"
 set -u

@@ -3,7 +3,7 @@
 # ctest. Exits non-zero when any test fails or no test is found (ctest decides, never
 # `catkin_make run_tests`, whose exit code ignores failures).
 set -eo pipefail
-repo="$(cd "$(dirname "$0")/.." && pwd)"
+repo="$(cd -P "$(dirname "$0")/.." && pwd)"
 source "$repo/scripts/setup.sh"
 set -u
 cd "$ADR_WS"

@@ -7,7 +7,7 @@
 # Extra catkin_make arguments can be given in ADR_CATKIN_ARGS.
 adr_setup_main() {
   local repo ws
-  repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  repo="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
   ws="${ADR_WS:-$repo/.ws}"
 
   # ADR_SKIP_BUILD=1: only source an existing workspace (used by tests that run the scripts)
@@ -17,10 +17,17 @@ adr_setup_main() {
 
   # Debian's python must win over pyenv's: the ROS tools need Debian's python3 modules.
   export PATH="/usr/sbin:/usr/bin:/sbin:/bin:$PATH"
-  mkdir -p "$ws/src"
-  if [[ ! -e "$ws/src/adr_imitation" ]]; then
-    ln -s "$repo" "$ws/src/adr_imitation"
-  fi
+  # The package in the workspace is a folder of links to the repository's top-level entries,
+  # not one link to the repository: the repository holds the workspace, and rosrun's and
+  # roslaunch's `find -L` would report a file-system loop on every call.
+  local package="$ws/src/adr_imitation" entry
+  [[ -L "$package" ]] && rm "$package"
+  mkdir -p "$package"
+  for entry in "$repo"/* "$repo"/.clang-format; do
+    [[ "$entry" -ef "$ws" ]] && continue
+    [[ -e "$package/$(basename "$entry")" ]] || ln -s "$entry" "$package/$(basename "$entry")"
+  done
+  find "$package" -maxdepth 1 -xtype l -delete  # entries the repository no longer has
   [[ "${ADR_SKIP_BUILD:-0}" == 1 && -f "$ws/devel/setup.bash" ]] || (
     set -e
     cd "$ws"

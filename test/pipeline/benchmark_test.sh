@@ -5,7 +5,7 @@
 # metrics.csv, the bar and learning-curve charts of each task, and that the first model's
 # score through the ROS loop equals its in-process score (run_benchmark.sh fails otherwise).
 set -euo pipefail
-repo="$(cd "$(dirname "$0")/../.." && pwd)"
+repo="$(cd -P "$(dirname "$0")/../.." && pwd)"
 out="$(mktemp -d /tmp/adr_benchmark_test.XXXXXX)"
 trap 'rm -rf "$out"' EXIT
 ADR_SKIP_BUILD=1 "$repo/scripts/run_benchmark.sh" --tasks pendulum,reacher --regimes medium,replay \

@@ -4,7 +4,7 @@
 # far above random in the ROS loop and that the ROS-loop and in-process scores of the same model
 # on the same seeds agree (run_pipeline.sh itself fails when they do not).
 set -euo pipefail
-repo="$(cd "$(dirname "$0")/../.." && pwd)"
+repo="$(cd -P "$(dirname "$0")/../.." && pwd)"
 out="$(mktemp -d /tmp/adr_pipeline_test.XXXXXX)"
 trap 'rm -rf "$out"' EXIT
 ADR_SKIP_BUILD=1 ADR_TASK=pendulum ADR_DEMOS=10 ADR_SUBOPTIMAL=6 ADR_SEEDS=1 ADR_EPISODES=3 \

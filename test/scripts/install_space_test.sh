@@ -67,6 +67,6 @@ timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$PREFIX/model
 grep -q "loop detected" evaluate.log && fail "roslaunch: find loop: $(grep 'loop' evaluate.log)"
 echo "install_space_test: the install space runs on its own (17 executables, evaluate.launch)"
 CHECK
-source_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+source_dir="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 env -i HOME="$HOME" PATH="$PATH" PREFIX="$prefix" WS="$ws" SOURCE="$source_dir" \
   bash "$prefix/check.sh"

@@ -2,7 +2,7 @@
 # scripts/setup.sh defaults ROS_HOSTNAME to localhost only on a single machine: a user's
 # ROS_HOSTNAME or ROS_IP (the multi-machine recipe) and ROS_MASTER_URI are kept as they are.
 set -uo pipefail
-repo="$(cd "$(dirname "$0")/../.." && pwd)"
+repo="$(cd -P "$(dirname "$0")/../.." && pwd)"
 failures=0
 # prints "<ROS_HOSTNAME>|<ROS_IP>|<ROS_MASTER_URI>" after sourcing setup.sh in a clean shell
 after_setup() {
@@ -25,4 +25,9 @@ expect "ROS_HOSTNAME kept" "robot-a||http://master:11311" \
   "$(after_setup ROS_HOSTNAME=robot-a ROS_MASTER_URI=http://master:11311)"
 expect "ROS_IP kept, no hostname forced over it" "|10.0.0.2|http://localhost:11311" \
   "$(after_setup ROS_IP=10.0.0.2)"
+# the workspace's package is a folder of links, so rosrun / roslaunch find no file-system loop
+loop_output=$(env -i HOME="$HOME" PATH=/usr/sbin:/usr/bin:/sbin:/bin bash -c \
+  "source '$ADR_WS/devel/setup.bash' && rosrun adr_imitation adr_train --help &&
+   roslaunch --files adr_imitation sim.launch" 2>&1 | grep -c "loop detected" || true)
+expect "rosrun and roslaunch without 'File system loop detected'" "0" "$loop_output"
 exit $((failures > 0))
