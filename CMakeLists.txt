@@ -3,39 +3,48 @@ project(adr_imitation)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# the networks are unusably slow unoptimised: Release unless a build type is asked for
 if(NOT CMAKE_BUILD_TYPE)
+  #catkin_lint: ignore_once global_var_collision
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-# The package is built from source on the machine that runs it; AVX-512/AVX2 make the Eigen
-# networks several times faster. Turn off to build binaries that move between machines.
-option(ADR_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
-if(ADR_NATIVE_ARCH)
+# -march=native makes the Eigen networks several times faster (AVX2 / AVX-512) but ties the
+# binaries to the build machine's CPU: a binary built on a workstation can die with SIGILL on a
+# robot's older CPU. So it is opt-in; the benchmark scripts turn it on in their own workspace.
+option(${PROJECT_NAME}_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" OFF)
+if(${PROJECT_NAME}_NATIVE_ARCH)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
 
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(catkin REQUIRED COMPONENTS
-  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs rosgraph_msgs
-  diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs actionlib
-  actionlib_msgs message_generation)
+  actionlib actionlib_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure geometry_msgs
+  message_generation rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_msgs
+  tf2_ros visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+# ROS headers as system headers: their warnings are not ours
+include_directories(SYSTEM ${catkin_INCLUDE_DIRS})
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+endif()
 
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
 add_action_files(DIRECTORY action)
-generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
+generate_messages(DEPENDENCIES actionlib_msgs std_msgs)
 # the policy server's live-tunable limits (generates adr_imitation/PolicyServerConfig.h)
 generate_dynamic_reconfigure_options(cfg/PolicyServer.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES adr_core adr_sim adr_eval adr_serve adr_ingest
-  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs geometry_msgs dynamic_reconfigure actionlib_msgs
-                 message_runtime
+  CATKIN_DEPENDS actionlib actionlib_msgs diagnostic_msgs dynamic_reconfigure geometry_msgs
+                 message_runtime rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs
+                 visualization_msgs
   DEPENDS EIGEN3)
 
 # Layer 1: the ROS-free learning core (Eigen only).
@@ -66,6 +75,12 @@ if(CATKIN_ENABLE_TESTING)
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/install_space_test.sh)
   set_tests_properties(install_space_test PROPERTIES TIMEOUT 900
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+  # catkin_lint at -W2, every remaining message an error. Ignored, on purpose: unsorted_list
+  # (source and target lists follow the layers and roles, not the alphabet); the two
+  # exceptions of single lines are marked where they occur (#catkin_lint: ignore_once).
+  add_test(NAME catkin_lint
+           COMMAND /usr/bin/python3 /usr/bin/catkin_lint -W2 --strict --ignore unsorted_list
+                   ${PROJECT_SOURCE_DIR})
   # scripts/setup.sh keeps the user's ROS_HOSTNAME / ROS_IP / ROS_MASTER_URI
   add_test(NAME setup_environment_test
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/setup_environment_test.sh)

@@ -10,7 +10,7 @@ target_link_libraries(adr_benchmark adr_eval)
 
 # the evaluator node: collects episode results of a closed-loop run and writes the scores
 add_executable(evaluator_node src/nodes/evaluator_node.cpp src/ros/evaluator_node.cpp)
-target_include_directories(evaluator_node PRIVATE include ${catkin_INCLUDE_DIRS})
+target_include_directories(evaluator_node PRIVATE include)
 target_link_libraries(evaluator_node adr_eval ${catkin_LIBRARIES})
 add_dependencies(evaluator_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
@@ -34,14 +34,13 @@ endif()
 
 # the pipeline node: drives collect -> train -> serve -> evaluate in one roslaunch
 add_executable(pipeline_node src/nodes/pipeline_node.cpp src/ros/pipeline_node.cpp)
-target_include_directories(pipeline_node PRIVATE include ${catkin_INCLUDE_DIRS})
+target_include_directories(pipeline_node PRIVATE include)
 target_link_libraries(pipeline_node adr_sim_ros ${catkin_LIBRARIES})
 add_dependencies(pipeline_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
   add_rostest_gtest(pipeline_rostest test/pipeline/pipeline.test test/pipeline/pipeline_rostest.cpp)
-  target_include_directories(pipeline_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(pipeline_rostest PRIVATE include)
   target_link_libraries(pipeline_rostest adr_eval ${catkin_LIBRARIES} GTest::gtest)
   add_dependencies(pipeline_rostest ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()

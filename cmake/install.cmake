@@ -12,9 +12,10 @@ install(TARGETS
           sim_node policy_server_node trainer_node evaluator_node pipeline_node
           # command-line tools
           collect adr_train adr_evaluate adr_benchmark adr_synthetic_table sim_reference_returns
+          sim_responder
           # benchmarks
           adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark
           serve_latency_benchmark sim_benchmark
         RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY include/adr_imitation/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

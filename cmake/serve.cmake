@@ -24,7 +24,7 @@ endif()
 # --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
 add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp
             src/ros/policy_server_params.cpp src/ros/parameter_reader.cpp)
-target_include_directories(adr_serve_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_include_directories(adr_serve_ros PUBLIC include)
 target_link_libraries(adr_serve_ros adr_serve adr_ingest ${catkin_LIBRARIES})
 add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
@@ -32,12 +32,11 @@ add_executable(policy_server_node src/nodes/policy_server_node.cpp)
 target_link_libraries(policy_server_node adr_serve_ros)
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
   # one rostest per behaviour: each .test launches the node with its parameters and runs one
   # case of serve_rostest (--gtest_filter)
   add_rostest_gtest(serve_rostest test/serve/serve_nan.test test/serve/serve_rostest.cpp)
   target_link_libraries(serve_rostest adr_core ${catkin_LIBRARIES} GTest::gtest Threads::Threads)
-  target_include_directories(serve_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(serve_rostest PRIVATE include)
   add_dependencies(serve_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   foreach(name wrong_length stale clamp rate_limit ood reload_good reload_truncated
           reload_dimensions reload_streaming fixed_rate data_spec)
@@ -50,7 +49,7 @@ if(CATKIN_ENABLE_TESTING)
                     test/serve/serve_field_rostest.cpp)
   target_link_libraries(serve_field_rostest adr_core ${catkin_LIBRARIES} GTest::gtest
                         Threads::Threads)
-  target_include_directories(serve_field_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(serve_field_rostest PRIVATE include)
   target_compile_definitions(serve_field_rostest
                              PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
   add_dependencies(serve_field_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
@@ -65,7 +64,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(serve_bag_replay_rostest test/serve/serve_bag_replay.test
                     test/serve/serve_bag_replay_rostest.cpp)
   target_link_libraries(serve_bag_replay_rostest adr_ingest ${catkin_LIBRARIES} GTest::gtest)
-  target_include_directories(serve_bag_replay_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(serve_bag_replay_rostest PRIVATE include)
   target_compile_definitions(serve_bag_replay_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
   add_dependencies(serve_bag_replay_rostest policy_server_node collect
                    ${${PROJECT_NAME}_EXPORTED_TARGETS})
@@ -73,7 +72,7 @@ endif()
 
 # benchmark: in-process act() and the server over ROS (prints figures)
 add_executable(serve_benchmark bench/serve_benchmark.cpp)
-target_include_directories(serve_benchmark PRIVATE include ${catkin_INCLUDE_DIRS})
+target_include_directories(serve_benchmark PRIVATE include)
 target_link_libraries(serve_benchmark adr_serve ${catkin_LIBRARIES})
 target_compile_options(serve_benchmark PRIVATE -O3)
 target_compile_definitions(serve_benchmark
@@ -82,7 +81,7 @@ add_dependencies(serve_benchmark policy_server_node ${${PROJECT_NAME}_EXPORTED_T
 
 # benchmark: the server against the C++ echo floor, quiet and under a CPU load on every core
 add_executable(serve_latency_benchmark bench/serve_latency_benchmark.cpp)
-target_include_directories(serve_latency_benchmark PRIVATE include ${catkin_INCLUDE_DIRS})
+target_include_directories(serve_latency_benchmark PRIVATE include)
 target_link_libraries(serve_latency_benchmark adr_core ${catkin_LIBRARIES})
 target_compile_options(serve_latency_benchmark PRIVATE -O3)
 target_compile_definitions(serve_latency_benchmark

@@ -33,7 +33,7 @@ endif()
 
 # --- ROS side: message helpers and the SimNode adapter (needs the generated messages) ---
 add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp src/ros/sim_bag_writer.cpp)
-target_include_directories(adr_sim_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_include_directories(adr_sim_ros PUBLIC include)
 target_include_directories(adr_sim_ros SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(adr_sim_ros adr_sim ${catkin_LIBRARIES})
 add_dependencies(adr_sim_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
@@ -48,9 +48,10 @@ add_executable(collect src/tools/collect.cpp)
 target_link_libraries(collect adr_sim_ros)
 add_dependencies(collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
-# a constant-action C++ policy for the rostests and the benchmark
+# a constant-action C++ policy for the rostests and the benchmark (installed: it smoke-tests a
+# simulator without a trained model)
 add_executable(sim_responder test/sim/sim_responder.cpp)
-target_include_directories(sim_responder PRIVATE include ${catkin_INCLUDE_DIRS})
+target_include_directories(sim_responder PRIVATE include)
 target_link_libraries(sim_responder ${catkin_LIBRARIES})
 add_dependencies(sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
@@ -58,17 +59,16 @@ if(CATKIN_ENABLE_TESTING)
   # the collect CLI end to end (no roscore): bag contents, stamps, `rosbag info`
   catkin_add_gtest(sim_collect_test test/sim/sim_collect_test.cpp)
   target_link_libraries(sim_collect_test adr_sim ${catkin_LIBRARIES} GTest::gtest_main)
-  target_include_directories(sim_collect_test PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(sim_collect_test PRIVATE include)
   target_compile_definitions(sim_collect_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
   add_dependencies(sim_collect_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
   # the node in lockstep against the responder: episodes, NaN counting, tf, clock, services
   add_rostest_gtest(sim_node_rostest test/sim/sim_node.test test/sim/sim_node_rostest.cpp)
   target_link_libraries(sim_node_rostest adr_sim ${catkin_LIBRARIES} GTest::gtest)
-  target_include_directories(sim_node_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(sim_node_rostest PRIVATE include)
   add_dependencies(sim_node_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
 
@@ -76,7 +76,7 @@ if(CATKIN_ENABLE_TESTING)
   # the node in real time: rate, measured real-time factor, bad commands
   add_rostest_gtest(sim_realtime_rostest test/sim/sim_realtime.test test/sim/sim_realtime_rostest.cpp)
   target_link_libraries(sim_realtime_rostest ${catkin_LIBRARIES} GTest::gtest)
-  target_include_directories(sim_realtime_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(sim_realtime_rostest PRIVATE include)
   add_dependencies(sim_realtime_rostest sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
 
@@ -90,6 +90,6 @@ if(CATKIN_ENABLE_TESTING)
   # the node answered with Float64MultiArray, auto_reset off, reset continuing the seed sequence
   add_rostest_gtest(sim_command_rostest test/sim/sim_command.test test/sim/sim_command_rostest.cpp)
   target_link_libraries(sim_command_rostest ${catkin_LIBRARIES} GTest::gtest)
-  target_include_directories(sim_command_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(sim_command_rostest PRIVATE include)
   add_dependencies(sim_command_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()

@@ -8,7 +8,7 @@ add_library(adr_ingest
   src/ingest/bag_check.cpp
   src/ingest/bag_ingest.cpp
   src/ingest/training_job.cpp)
-target_include_directories(adr_ingest PUBLIC include ${catkin_INCLUDE_DIRS})
+target_include_directories(adr_ingest PUBLIC include)
 target_link_libraries(adr_ingest PUBLIC adr_core yaml-cpp ${catkin_LIBRARIES} roslz4 bz2)
 target_compile_options(adr_ingest PRIVATE -O2)
 add_dependencies(adr_ingest ${${PROJECT_NAME}_EXPORTED_TARGETS})
@@ -38,7 +38,7 @@ endif()
 
 # --- the trainer node: ~retrain, ~cancel, ~progress, ~model_updates ---
 add_library(adr_trainer_ros src/ros/trainer_node.cpp)
-target_include_directories(adr_trainer_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_include_directories(adr_trainer_ros PUBLIC include)
 target_link_libraries(adr_trainer_ros adr_ingest ${catkin_LIBRARIES} Threads::Threads)
 add_dependencies(adr_trainer_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
@@ -47,12 +47,11 @@ target_link_libraries(trainer_node adr_trainer_ros)
 add_dependencies(trainer_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
   # the node through ROS: retrain + progress + model_updates, busy, cancel, bad requests
   add_rostest_gtest(trainer_node_rostest test/trainer/trainer_node.test
                     test/trainer/trainer_node_rostest.cpp)
   target_link_libraries(trainer_node_rostest adr_core ${catkin_LIBRARIES} GTest::gtest)
-  target_include_directories(trainer_node_rostest PRIVATE include ${catkin_INCLUDE_DIRS})
+  target_include_directories(trainer_node_rostest PRIVATE include)
   target_compile_definitions(trainer_node_rostest PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
   add_dependencies(trainer_node_rostest trainer_node collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
   # a bag made by `rosbag record` of the simulator driven by a slow policy node ingests as the

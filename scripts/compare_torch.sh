@@ -6,6 +6,9 @@
 #   scripts/compare_torch.sh [OUT_DIR]      (needs scripts/install_deps.sh --bench)
 set -eo pipefail
 repo="$(cd -P "$(dirname "$0")/.." && pwd)"
+# measured builds: their own workspace, compiled for this machine's CPU (-march=native)
+export ADR_WS="${ADR_WS:-$repo/.ws_native}"
+export ADR_CATKIN_ARGS="${ADR_CATKIN_ARGS:-} -Dadr_imitation_NATIVE_ARCH=ON"
 source "$repo/scripts/setup.sh"
 set -u
 out="${1:-$repo/output/compare_torch}"

@@ -12,6 +12,9 @@
 # ADR_BENCHMARK_ROS_CHECK=0 skips that check.
 set -eo pipefail
 repo="$(cd -P "$(dirname "$0")/.." && pwd)"
+# measured builds: their own workspace, compiled for this machine's CPU (-march=native)
+export ADR_WS="${ADR_WS:-$repo/.ws_native}"
+export ADR_CATKIN_ARGS="${ADR_CATKIN_ARGS:-} -Dadr_imitation_NATIVE_ARCH=ON"
 source "$repo/scripts/setup.sh"
 source "$repo/scripts/ros_evaluation.sh"
 set -u
