@@ -81,6 +81,8 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME catkin_lint
            COMMAND /usr/bin/python3 /usr/bin/catkin_lint -W2 --strict --ignore unsorted_list
                    ${PROJECT_SOURCE_DIR})
+  # rosdep/adr_imitation.yaml maps the mujoco key to Debian's libmujoco-dev
+  add_test(NAME rosdep_rule_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/rosdep_rule_test.sh)
   # scripts/setup.sh keeps the user's ROS_HOSTNAME / ROS_IP / ROS_MASTER_URI
   add_test(NAME setup_environment_test
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/setup_environment_test.sh)
