@@ -44,3 +44,16 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(pipeline_rostest adr_eval ${catkin_LIBRARIES} GTest::gtest)
   add_dependencies(pipeline_rostest ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
+
+# an example policy node in Python (the lockstep contract for any policy), installed for rosrun
+catkin_install_python(PROGRAMS examples/python_policy_node.py
+                      DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # evaluate.launch with policy_server:=false, driven by the Python example node
+  add_rostest_gtest(external_policy_rostest test/eval/external_policy.test
+                    test/eval/external_policy_rostest.cpp)
+  target_link_libraries(external_policy_rostest ${catkin_LIBRARIES} GTest::gtest)
+  add_dependencies(external_policy_rostest sim_node evaluator_node
+                   ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()

@@ -2,9 +2,16 @@
      server serving a model, and the evaluator, which collects `episodes` episode results,
      prints the score table, writes `output` (CSV) and ends the launch. Episode i uses seed
      seed + i, exactly like `adr_evaluate -\-seed`, so the two scores agree. Example:
-       roslaunch adr_imitation evaluate.launch model:=/data/pendulum.adr task:=pendulum -->
+       roslaunch adr_imitation evaluate.launch model:=/data/pendulum.adr task:=pendulum
+     Any other policy node (docs/simulator.md, "The lockstep contract"): policy_server:=false
+     starts no server, and that node answers the simulator's observations, e.g.
+       roslaunch adr_imitation evaluate.launch policy_server:=false &
+       rosrun adr_imitation python_policy_node.py
+     (with policy_server true, `model` is required; without one the evaluator gives up after
+     its timeout, 120 s without an episode) -->
 <launch>
-  <arg name="model"/>
+  <arg name="model" default=""/>
+  <arg name="policy_server" default="true"/>
   <arg name="task" default="pendulum"/>
   <arg name="episodes" default="10"/>
   <arg name="seed" default="900000"/>
@@ -26,7 +33,8 @@
     <param name="tf_every" value="$(arg tf_every)"/>
     <param name="markers_every" value="$(arg markers_every)"/>
   </node>
-  <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="log">
+  <node if="$(arg policy_server)" pkg="adr_imitation" type="policy_server_node"
+        name="policy_server" output="log">
     <param name="model_path" value="$(arg model)"/>
     <!-- one answer per observation: the Action message (the simulator matches its stamp) -->
     <param name="publish_command" value="false"/>
