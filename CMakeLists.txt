@@ -81,6 +81,15 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME catkin_lint
            COMMAND /usr/bin/python3 /usr/bin/catkin_lint -W2 --strict --ignore unsorted_list
                    ${PROJECT_SOURCE_DIR})
+  # every ROS command line of the documents against a running system
+  add_test(NAME documented_commands_test
+           COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/documented_commands_test.sh)
+  set_tests_properties(documented_commands_test PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+  # the multi-machine recipe on two network namespaces (root: ip netns)
+  add_test(NAME multi_machine_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/multi_machine_test.sh)
+  set_tests_properties(multi_machine_test PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # rosdep/adr_imitation.yaml maps the mujoco key to Debian's libmujoco-dev
   add_test(NAME rosdep_rule_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/rosdep_rule_test.sh)
   # scripts/setup.sh keeps the user's ROS_HOSTNAME / ROS_IP / ROS_MASTER_URI

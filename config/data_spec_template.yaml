@@ -1,7 +1,7 @@
 # Data spec: how rosbags become a training dataset (and, stored in the model file, how the policy
 # server composes observations from live topics exactly as training did).
 #
-# Used by `adr_train --data-spec FILE` and by the trainer node (~data_spec parameter or the
+# Used by `rosrun adr_imitation adr_train --data-spec FILE` and by the trainer node (~data_spec parameter or the
 # data_spec field of ~retrain). Without a data spec the trainer reads the simulator's bags as
 # written by `collect`: this file, minus the commented examples, is that default.
 #

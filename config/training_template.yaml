@@ -1,10 +1,12 @@
-# Training config: every hyperparameter of the trainer. Used by `adr_train --config FILE` and by
-# the trainer node (~config parameter; ~retrain's config_overrides win over it).
+# Training config: every hyperparameter of the trainer. Used by
+# `rosrun adr_imitation adr_train --config FILE` and by the trainer node (~config parameter;
+# ~retrain's config_overrides win over it).
 #
 # Order of application: the preset, then every key of this file, then command-line `--set
 # key=value` (or the service's overrides). Unknown keys are errors naming the key. Each
 # commented line below shows the key with its value in the `default` preset; uncomment a line to
-# change it. `adr_train --print-config [--preset NAME] [--config FILE]` prints the result.
+# change it. `rosrun adr_imitation adr_train --print-config [--preset NAME] [--config FILE]`
+# prints the result.
 
 # default   - the product's defaults (the values below): ADR without ADE, stable exponential
 #             weights in a state-space trust region, 256x256 networks, 12000 VAE steps, 5000
