@@ -1,6 +1,7 @@
 # Layer 1: the ROS-free learning core (Eigen and threads only; no ROS include anywhere).
 add_library(adr_core
   src/core/adam.cpp
+  src/core/atomic_file.cpp
   src/core/dataset.cpp
   src/core/mlp.cpp
   src/core/model_file.cpp

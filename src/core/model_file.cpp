@@ -1,10 +1,5 @@
 #include "adr_imitation/core/model_file.h"
 
-#include <dirent.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <unistd.h>
-
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -12,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "adr_imitation/core/atomic_file.h"
 
 namespace adr_imitation::core {
 
@@ -503,75 +500,14 @@ FileStatus deserialize_model(const std::string& bytes, const std::string& source
   return {};
 }
 
-namespace {
-
-// Removes PATH.tmp.<pid> files left by writers that died before their rename (kill -9, power
-// loss): those of processes that no longer exist. A live writer's file is left alone.
-void remove_stale_temporaries(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::string directory = slash == std::string::npos ? "." : path.substr(0, slash);
-  const std::string prefix = (slash == std::string::npos ? path : path.substr(slash + 1)) + ".tmp.";
-  DIR* dir = ::opendir(directory.empty() ? "/" : directory.c_str());
-  if (dir == nullptr)
-    return;
-  while (const dirent* entry = ::readdir(dir)) {
-    const std::string name = entry->d_name;
-    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0)
-      continue;
-    const std::string digits = name.substr(prefix.size());
-    if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9)
-      continue;
-    const pid_t pid = static_cast<pid_t>(std::stol(digits));
-    if (pid > 0 && pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH)
-      ::unlink(((directory.empty() ? std::string() : directory) + "/" + name).c_str());
-  }
-  ::closedir(dir);
-}
-
-}  // namespace
-
 FileStatus save_model(const std::string& path, const Model& model) {
   const std::string inconsistency = model.check_consistency();
   if (!inconsistency.empty()) {
     return FileStatus::failure("refusing to write an inconsistent model: " + inconsistency);
   }
-  remove_stale_temporaries(path);
-  const std::string bytes = serialize_model(model);
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    return FileStatus::failure(describe_errno("cannot create", temporary));
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0) {
-      if (errno == EINTR)
-        continue;
-      const FileStatus status = FileStatus::failure(describe_errno("cannot write", temporary));
-      ::close(fd);
-      ::unlink(temporary.c_str());
-      return status;
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const FileStatus status = FileStatus::failure(describe_errno("cannot flush", temporary));
-    ::unlink(temporary.c_str());
-    return status;
-  }
-  if (::rename(temporary.c_str(), path.c_str()) != 0) {
-    const FileStatus status = FileStatus::failure(describe_errno("cannot rename onto", path));
-    ::unlink(temporary.c_str());
-    return status;
-  }
-  // make the rename itself durable
-  const std::size_t slash = path.find_last_of('/');
-  const std::string directory = slash == std::string::npos ? "." : path.substr(0, slash + 1);
-  const int directory_fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (directory_fd >= 0) {
-    ::fsync(directory_fd);
-    ::close(directory_fd);
-  }
+  const std::string error = write_file_atomically(path, serialize_model(model));
+  if (!error.empty())
+    return FileStatus::failure(error);
   return {};
 }
 

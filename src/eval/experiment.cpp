@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <sstream>
 
+#include "adr_imitation/core/atomic_file.h"
 #include "adr_imitation/core/policy_runtime.h"
 #include "adr_imitation/sim/behaviour.h"
 
@@ -109,30 +111,16 @@ sim::EvaluationSummary evaluate_model(sim::Environment& env, const core::Model& 
 
 bool write_episodes_csv(const std::string& path, const std::string& label, const std::string& task,
                         const sim::EvaluationSummary& summary, std::string& error) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!out) {
-      error = "cannot write '" + temporary + "'";
-      return false;
-    }
-    out << "label,task,episode,seed,return,normalized_score,length,termination,rejected_actions\n";
-    for (std::size_t i = 0; i < summary.episodes.size(); ++i) {
-      const sim::EpisodeSummary& e = summary.episodes[i];
-      out << label << "," << task << "," << i << "," << e.seed << "," << e.episode_return << ","
-          << e.normalized_score << "," << e.length << "," << sim::termination_reason_name(e.reason)
-          << "," << e.rejected_actions << "\n";
-    }
-    if (!out.flush()) {
-      error = "cannot write '" + temporary + "'";
-      return false;
-    }
+  std::ostringstream out;
+  out << "label,task,episode,seed,return,normalized_score,length,termination,rejected_actions\n";
+  for (std::size_t i = 0; i < summary.episodes.size(); ++i) {
+    const sim::EpisodeSummary& e = summary.episodes[i];
+    out << label << "," << task << "," << i << "," << e.seed << "," << e.episode_return << ","
+        << e.normalized_score << "," << e.length << "," << sim::termination_reason_name(e.reason)
+        << "," << e.rejected_actions << "\n";
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    error = "cannot rename '" + temporary + "' to '" + path + "'";
-    return false;
-  }
-  return true;
+  error = core::write_file_atomically(path, out.str());
+  return error.empty();
 }
 
 }  // namespace adr_imitation::eval

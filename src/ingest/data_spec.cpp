@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -450,10 +451,29 @@ void emit_indices(std::ostringstream& out, const std::vector<int>& indices) {
   out << "]";
 }
 
+// a YAML double-quoted scalar that reads back as `text`, whatever it holds (quotes, backslashes,
+// control bytes; the fuzzer found topics with a quote breaking the normal form)
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const unsigned char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7f) {
+      char escape[8];
+      std::snprintf(escape, sizeof(escape), "\\x%02x", c);
+      out += escape;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
 void emit_strings(std::ostringstream& out, const std::vector<std::string>& values) {
   out << "[";
   for (std::size_t i = 0; i < values.size(); ++i)
-    out << (i ? ", " : "") << '"' << values[i] << '"';
+    out << (i ? ", " : "") << quoted(values[i]);
   out << "]";
 }
 
@@ -577,7 +597,7 @@ std::string to_yaml(const DataSpec& spec) {
   out << "# data spec (normal form, written by adr_imitation)\n";
   out << "observation:\n";
   for (const ObservationSource& source : spec.observation) {
-    out << "  - topic: \"" << source.topic << "\"\n";
+    out << "  - topic: " << quoted(source.topic) << "\n";
     out << "    type: " << message_type_name(source.type) << "\n";
     if (source.type == MessageType::kJointState) {
       out << "    joints: ";
@@ -598,7 +618,7 @@ std::string to_yaml(const DataSpec& spec) {
     out << "    time_offset: " << number(source.time_offset) << "\n";
   }
   out << "action:\n";
-  out << "  topic: \"" << spec.action.topic << "\"\n";
+  out << "  topic: " << quoted(spec.action.topic) << "\n";
   out << "  type: " << message_type_name(spec.action.type) << "\n";
   out << "  indices: ";
   emit_indices(out, spec.action.indices);
@@ -614,16 +634,16 @@ std::string to_yaml(const DataSpec& spec) {
   const char* split = spec.episodes.split == EpisodeSplit::kPerBag  ? "per_bag"
                       : spec.episodes.split == EpisodeSplit::kTopic ? "topic"
                                                                     : "time_gap";
-  out << "episodes:\n  split: " << split << "\n  topic: \"" << spec.episodes.topic
-      << "\"\n  stamp: " << stamp_source_name(spec.episodes.stamp)
+  out << "episodes:\n  split: " << split << "\n  topic: " << quoted(spec.episodes.topic)
+      << "\n  stamp: " << stamp_source_name(spec.episodes.stamp)
       << "\n  gap: " << number(spec.episodes.gap) << "\n  min_length: " << spec.episodes.min_length
       << "\n  action_gap: " << number(spec.episodes.action_gap)
       << "\n  drop_with_gaps: " << (spec.episodes.drop_with_gaps ? "true" : "false") << "\n";
   const char* reward = spec.reward.source == RewardSource::kNone    ? "none"
                        : spec.reward.source == RewardSource::kTopic ? "topic"
                                                                     : "episode_return";
-  out << "reward:\n  source: " << reward << "\n  topic: \"" << spec.reward.topic
-      << "\"\n  time_offset: " << number(spec.reward.time_offset) << "\n";
+  out << "reward:\n  source: " << reward << "\n  topic: " << quoted(spec.reward.topic)
+      << "\n  time_offset: " << number(spec.reward.time_offset) << "\n";
   return out.str();
 }
 

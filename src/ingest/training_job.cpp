@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "adr_imitation/core/atomic_file.h"
 #include "adr_imitation/core/model_file.h"
 
 namespace adr_imitation::ingest {
@@ -36,25 +37,10 @@ std::string scalar_text(const YAML::Node& node, const std::string& key, std::str
   return "";
 }
 
-// writes `text` to `path` through a temporary file and a rename
+// writes `text` to `path` atomically (core/atomic_file.h)
 bool write_file(const std::string& path, const std::string& text, std::string* error) {
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      *error = "cannot write '" + temporary + "'";
-      std::remove(temporary.c_str());
-      return false;
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    *error = "cannot rename '" + temporary + "' to '" + path + "'";
-    std::remove(temporary.c_str());
-    return false;
-  }
-  return true;
+  *error = core::write_file_atomically(path, text);
+  return error->empty();
 }
 
 std::string format(const char* pattern, double value) {

@@ -753,6 +753,25 @@ TEST(DataSpec, DefaultRoundTripsThroughYaml) {
   EXPECT_EQ(parsed.spec.episodes.topic, "/adr/episode_result");
 }
 
+// the normal form (stored in model files) reads back whatever the strings hold; a topic with a
+// quote once broke it (found by the data-spec fuzzer)
+TEST(DataSpec, NormalFormKeepsQuotesBackslashesAndControlCharacters) {
+  DataSpec spec = default_data_spec();
+  spec.episodes.topic = "/adr/en\"); without it";
+  spec.observation[0].topic = "/a\\b";
+  ObservationSource joints;
+  joints.topic = "/joint_states";
+  joints.type = MessageType::kJointState;
+  joints.joints = {"elbow \"left\"", "tab\there"};
+  spec.observation.push_back(joints);
+  const DataSpecResult again = parse_data_spec(to_yaml(spec));
+  ASSERT_TRUE(again.ok) << again.error << "\n" << to_yaml(spec);
+  EXPECT_EQ(again.spec.episodes.topic, spec.episodes.topic);
+  EXPECT_EQ(again.spec.observation[0].topic, spec.observation[0].topic);
+  EXPECT_EQ(again.spec.observation[1].joints, joints.joints);
+  EXPECT_EQ(to_yaml(again.spec), to_yaml(spec));
+}
+
 TEST(DataSpec, TemplateParses) {
   const DataSpecResult parsed =
       load_data_spec(std::string(SOURCE_DIR) + "/config/data_spec_template.yaml");

@@ -13,13 +13,16 @@ prefix=$(mktemp -d /tmp/adr_install_space.XXXXXX)
 trap 'rm -rf "$prefix"' EXIT
 fail() { echo "install_space_test: $*" >&2; exit 1; }
 
-# install from the existing build into the temporary prefix
-(cd "$ws" && source /opt/ros/*/setup.bash 2>/dev/null || true
- cd "$ws/build" && cmake -DCMAKE_INSTALL_PREFIX="$prefix/install" . > "$prefix/configure.log" 2>&1 &&
-   make -j"$(nproc)" install > "$prefix/install.log" 2>&1) ||
+# install from the existing build into the temporary prefix. cmake runs in a clean
+# environment: a sourced devel space on CMAKE_PREFIX_PATH would become an underlay of the
+# install space (and bring the source tree onto ROS_PACKAGE_PATH)
+clean_cmake() { (cd "$ws/build" && env -i HOME="$HOME" PATH="$PATH" cmake "$@" .); }
+{ clean_cmake -DCMAKE_INSTALL_PREFIX="$prefix/install" > "$prefix/configure.log" 2>&1 &&
+    (cd "$ws/build" && env -i HOME="$HOME" PATH="$PATH" make -j"$(nproc)" install) \
+      > "$prefix/install.log" 2>&1; } ||
   { tail -30 "$prefix/install.log" "$prefix/configure.log" >&2 2>/dev/null; fail "install failed"; }
 # the build keeps installing into the workspace's own install space afterwards
-(cd "$ws/build" && cmake -DCMAKE_INSTALL_PREFIX="$ws/install" . > /dev/null 2>&1) || true
+clean_cmake -DCMAKE_INSTALL_PREFIX="$ws/install" > /dev/null 2>&1 || true
 [[ -f "$prefix/install/setup.bash" ]] || fail "no setup.bash in the install space"
 
 cat > "$prefix/check.sh" <<'CHECK'
