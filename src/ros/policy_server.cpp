@@ -90,8 +90,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
       start_time_(ros::WallTime::now()),
       input_(std::move(input)),
       core_(params_.safety),
-      updater_(node, private_node),
-      time_jumps_(params_.time_jump_forward_threshold) {
+      time_jumps_(params_.time_jump_forward_threshold),
+      updater_(node, private_node) {
   if (!error_.empty())
     return;
   for (const auto& unknown : unknown_params_)

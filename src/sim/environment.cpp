@@ -106,19 +106,18 @@ EnvironmentResult Environment::create(const TaskSpec& spec) {
   return result;
 }
 
-// Resolves every name in the spec against the model and sizes all buffers.
-std::string Environment::resolve() {
-  const mjModel* m = model_.get();
+// Finds names in the model and keeps the first failure ("observation[2].sites: unknown site
+// 'tip'"), so that a step can look up many names and check once.
+struct Environment::NameLookup {
+  const mjModel* m = nullptr;
   std::string error;
-  auto find = [&](int type, const std::string& name, const char* what,
-                  const std::string& where) -> int {
+  int find(int type, const std::string& name, const char* what, const std::string& where) {
     const int id = mj_name2id(m, type, name.c_str());
-    if (id < 0 && error.empty()) {
+    if (id < 0 && error.empty())
       error = where + ": unknown " + what + " '" + name + "'";
-    }
     return id;
-  };
-  auto find_point = [&](const PointRef& point, const std::string& where, int& kind, int& id) {
+  }
+  void find_point(const PointRef& point, const std::string& where, int& kind, int& id) {
     if (!point.site.empty()) {
       kind = kSite;
       id = find(mjOBJ_SITE, point.site, "site", where + ".site");
@@ -126,9 +125,37 @@ std::string Environment::resolve() {
       kind = kBody;
       id = find(mjOBJ_BODY, point.body, "body", where + ".body");
     }
-  };
+  }
+};
 
-  // observation terms
+// Resolves every name in the spec against the model and sizes all buffers, in named steps;
+// the first problem ends it.
+std::string Environment::resolve() {
+  NameLookup names;
+  names.m = model_.get();
+  for (auto step : {&Environment::resolve_observation, &Environment::resolve_actions,
+                    &Environment::resolve_rewards, &Environment::resolve_health,
+                    &Environment::resolve_initial_state, &Environment::resolve_targets,
+                    &Environment::collect_scene}) {
+    const std::string error = (this->*step)(names);
+    if (!error.empty())
+      return error;
+  }
+  last_.observation = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(observation_names_.size()));
+  return "";
+}
+
+// The observation terms: ids of their joints, actuators, sensors, bodies and sites, and the
+// name of every observation value.
+std::string Environment::resolve_observation(NameLookup& names) {
+  [[maybe_unused]] const mjModel* m = model_.get();
+  std::string& error = names.error;
+  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
+                                   const std::string& where) {
+    return names.find(type, name, what, where);
+  };
+  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
+                                         int& id) { names.find_point(point, where, kind, id); };
   int offset = 0;
   for (std::size_t t = 0; t < spec_.observation.size(); ++t) {
     const auto& ts = spec_.observation[t];
@@ -238,8 +265,19 @@ std::string Environment::resolve() {
     offset += term.size;
     obs_terms_.push_back(term);
   }
+  return error;
+}
 
-  // action mapping
+// The action mapping: the actuators driven, in order, and their control ranges.
+std::string Environment::resolve_actions(NameLookup& names) {
+  [[maybe_unused]] const mjModel* m = model_.get();
+  std::string& error = names.error;
+  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
+                                   const std::string& where) {
+    return names.find(type, name, what, where);
+  };
+  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
+                                         int& id) { names.find_point(point, where, kind, id); };
   if (spec_.actuators.empty()) {
     for (int i = 0; i < m->nu; ++i) {
       actuator_ids_.push_back(i);
@@ -280,8 +318,19 @@ std::string Environment::resolve() {
   ctrl_to_action(Eigen::VectorXd::Zero(nu).cwiseMax(ctrl_low_).cwiseMin(ctrl_high_),
                  neutral_action_);
   applied_action_ = neutral_action_;
+  return error;
+}
 
-  // reward terms
+// The reward terms and what they read.
+std::string Environment::resolve_rewards(NameLookup& names) {
+  [[maybe_unused]] const mjModel* m = model_.get();
+  std::string& error = names.error;
+  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
+                                   const std::string& where) {
+    return names.find(type, name, what, where);
+  };
+  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
+                                         int& id) { names.find_point(point, where, kind, id); };
   for (std::size_t t = 0; t < spec_.reward.size(); ++t) {
     const auto& rs = spec_.reward[t];
     const std::string where = "reward[" + std::to_string(t) + "]";
@@ -315,8 +364,19 @@ std::string Environment::resolve() {
     reward_terms_.push_back(term);
   }
   reward_values_ = Eigen::VectorXd::Zero(static_cast<int>(reward_terms_.size()));
+  return error;
+}
 
-  // healthy conditions
+// The healthy conditions (termination when one fails).
+std::string Environment::resolve_health(NameLookup& names) {
+  [[maybe_unused]] const mjModel* m = model_.get();
+  std::string& error = names.error;
+  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
+                                   const std::string& where) {
+    return names.find(type, name, what, where);
+  };
+  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
+                                         int& id) { names.find_point(point, where, kind, id); };
   for (std::size_t t = 0; t < spec_.healthy.size(); ++t) {
     const auto& hs = spec_.healthy[t];
     const std::string where = "termination.healthy[" + std::to_string(t) + "]";
@@ -340,8 +400,19 @@ std::string Environment::resolve() {
       return error;
     healthy_terms_.push_back(term);
   }
+  return error;
+}
 
-  // initial state by joint name
+// The initial state by joint name.
+std::string Environment::resolve_initial_state(NameLookup& names) {
+  [[maybe_unused]] const mjModel* m = model_.get();
+  std::string& error = names.error;
+  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
+                                   const std::string& where) {
+    return names.find(type, name, what, where);
+  };
+  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
+                                         int& id) { names.find_point(point, where, kind, id); };
   auto resolve_initial = [&](const std::vector<std::pair<std::string, double>>& values,
                              const std::string& where, bool velocity,
                              std::vector<std::pair<int, double>>& out) {
@@ -360,8 +431,19 @@ std::string Environment::resolve() {
   resolve_initial(spec_.initial_qvel, "reset.initial_qvel", true, initial_qvel_);
   if (!error.empty())
     return error;
+  return error;
+}
 
-  // randomised targets
+// The randomised targets (mocap bodies or joints set at every reset).
+std::string Environment::resolve_targets(NameLookup& names) {
+  [[maybe_unused]] const mjModel* m = model_.get();
+  std::string& error = names.error;
+  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
+                                   const std::string& where) {
+    return names.find(type, name, what, where);
+  };
+  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
+                                         int& id) { names.find_point(point, where, kind, id); };
   for (std::size_t t = 0; t < spec_.targets.size(); ++t) {
     const auto& ts = spec_.targets[t];
     const std::string where = "reset.targets[" + std::to_string(t) + "]";
@@ -395,8 +477,19 @@ std::string Environment::resolve() {
     }
     target_terms_.push_back(term);
   }
+  return error;
+}
 
-  // bodies, geoms and scalar joints for ROS
+// Bodies, geoms and scalar joints, for tf, markers and joint states.
+std::string Environment::collect_scene(NameLookup& names) {
+  [[maybe_unused]] const mjModel* m = model_.get();
+  std::string& error = names.error;
+  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
+                                   const std::string& where) {
+    return names.find(type, name, what, where);
+  };
+  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
+                                         int& id) { names.find_point(point, where, kind, id); };
   for (int b = 0; b < m->nbody; ++b) {
     const char* name = mj_id2name(m, mjOBJ_BODY, b);
     body_names_.push_back(name && *name ? name : "body" + std::to_string(b));
@@ -423,9 +516,7 @@ std::string Environment::resolve() {
       scalar_joint_dof_.push_back(m->jnt_dofadr[j]);
     }
   }
-
-  last_.observation = Eigen::VectorXd::Zero(offset);
-  return "";
+  return error;
 }
 
 const Eigen::VectorXd& Environment::reset(std::uint64_t seed) {

@@ -1,5 +1,6 @@
 // Datasets from simulator behaviours, CSV output and closed-loop evaluation of trained models.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <set>
@@ -85,7 +86,9 @@ TEST(Evaluation, EpisodesCsvHasOneRowPerEpisode) {
             "adr,pendulum,0,5,1.5,50,300,truncated,0\n"
             "adr,pendulum,1,6,0,0,0,,0\n");
   EXPECT_FALSE(write_episodes_csv("/no/such/dir/x.csv", "a", "b", summary, error));
-  EXPECT_EQ(error, "cannot write '/no/such/dir/x.csv.tmp'");
+  // the temporary beside it cannot be created; the message says where and why
+  EXPECT_EQ(error, "cannot create '/no/such/dir/x.csv.tmp." + std::to_string(::getpid()) +
+                       "': No such file or directory");
 }
 
 }  // namespace

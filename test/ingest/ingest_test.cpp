@@ -763,6 +763,7 @@ TEST(DataSpec, NormalFormKeepsQuotesBackslashesAndControlCharacters) {
   joints.topic = "/joint_states";
   joints.type = MessageType::kJointState;
   joints.joints = {"elbow \"left\"", "tab\there"};
+  joints.fields = {"position", "velocity"};  // what the parser fills in
   spec.observation.push_back(joints);
   const DataSpecResult again = parse_data_spec(to_yaml(spec));
   ASSERT_TRUE(again.ok) << again.error << "\n" << to_yaml(spec);

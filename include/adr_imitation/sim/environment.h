@@ -145,6 +145,15 @@ class Environment {
   struct TargetTerm;
   Environment();
   std::string resolve();  // names -> ids, sizes buffers; returns error or ""
+  // the steps of resolve(), each "" or the error
+  struct NameLookup;
+  std::string resolve_observation(NameLookup& names);
+  std::string resolve_actions(NameLookup& names);
+  std::string resolve_rewards(NameLookup& names);
+  std::string resolve_health(NameLookup& names);
+  std::string resolve_initial_state(NameLookup& names);
+  std::string resolve_targets(NameLookup& names);
+  std::string collect_scene(NameLookup& names);
   void compute_observation(Eigen::VectorXd& out) const;
   double compute_reward();
   void point_position(int kind, int id, double out[3]) const;
