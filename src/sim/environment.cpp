@@ -148,14 +148,8 @@ std::string Environment::resolve() {
 // The observation terms: ids of their joints, actuators, sensors, bodies and sites, and the
 // name of every observation value.
 std::string Environment::resolve_observation(NameLookup& names) {
-  [[maybe_unused]] const mjModel* m = model_.get();
+  const mjModel* m = model_.get();
   std::string& error = names.error;
-  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
-                                   const std::string& where) {
-    return names.find(type, name, what, where);
-  };
-  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
-                                         int& id) { names.find_point(point, where, kind, id); };
   int offset = 0;
   for (std::size_t t = 0; t < spec_.observation.size(); ++t) {
     const auto& ts = spec_.observation[t];
@@ -177,7 +171,7 @@ std::string Environment::resolve_observation(NameLookup& names) {
       int id = -1;
       switch (ts.type) {
         case ObservationType::kJointPos: {
-          id = find(mjOBJ_JOINT, name, "joint", where + ".joints");
+          id = names.find(mjOBJ_JOINT, name, "joint", where + ".joints");
           if (id < 0)
             break;
           const int type = m->jnt_type[id];
@@ -193,7 +187,7 @@ std::string Environment::resolve_observation(NameLookup& names) {
           break;
         }
         case ObservationType::kJointVel: {
-          id = find(mjOBJ_JOINT, name, "joint", where + ".joints");
+          id = names.find(mjOBJ_JOINT, name, "joint", where + ".joints");
           if (id < 0)
             break;
           const int type = m->jnt_type[id];
@@ -207,11 +201,11 @@ std::string Environment::resolve_observation(NameLookup& names) {
           break;
         }
         case ObservationType::kActuator:
-          id = find(mjOBJ_ACTUATOR, name, "actuator", where + ".actuators");
+          id = names.find(mjOBJ_ACTUATOR, name, "actuator", where + ".actuators");
           add_names(name, {ts.field});
           break;
         case ObservationType::kSensor: {
-          id = find(mjOBJ_SENSOR, name, "sensor", where + ".sensors");
+          id = names.find(mjOBJ_SENSOR, name, "sensor", where + ".sensors");
           if (id < 0)
             break;
           for (int i = 0; i < m->sensor_dim[id]; ++i)
@@ -219,27 +213,27 @@ std::string Environment::resolve_observation(NameLookup& names) {
           break;
         }
         case ObservationType::kBodyPos:
-          id = find(mjOBJ_BODY, name, "body", where + ".bodies");
+          id = names.find(mjOBJ_BODY, name, "body", where + ".bodies");
           add_names(name, {"x", "y", "z"});
           break;
         case ObservationType::kBodyQuat:
-          id = find(mjOBJ_BODY, name, "body", where + ".bodies");
+          id = names.find(mjOBJ_BODY, name, "body", where + ".bodies");
           add_names(name, {"qw", "qx", "qy", "qz"});
           break;
         case ObservationType::kBodyLinVel:
-          id = find(mjOBJ_BODY, name, "body", where + ".bodies");
+          id = names.find(mjOBJ_BODY, name, "body", where + ".bodies");
           add_names(name, {"vx", "vy", "vz"});
           break;
         case ObservationType::kBodyAngVel:
-          id = find(mjOBJ_BODY, name, "body", where + ".bodies");
+          id = names.find(mjOBJ_BODY, name, "body", where + ".bodies");
           add_names(name, {"wx", "wy", "wz"});
           break;
         case ObservationType::kSitePos:
-          id = find(mjOBJ_SITE, name, "site", where + ".sites");
+          id = names.find(mjOBJ_SITE, name, "site", where + ".sites");
           add_names(name, {"x", "y", "z"});
           break;
         case ObservationType::kSiteQuat:
-          id = find(mjOBJ_SITE, name, "site", where + ".sites");
+          id = names.find(mjOBJ_SITE, name, "site", where + ".sites");
           add_names(name, {"qw", "qx", "qy", "qz"});
           break;
         case ObservationType::kDifference:
@@ -253,8 +247,8 @@ std::string Environment::resolve_observation(NameLookup& names) {
       term.field = ts.field == "ctrl" ? 0 : ts.field == "force" ? 1 : ts.field == "length" ? 2 : 3;
     }
     if (ts.type == ObservationType::kDifference) {
-      find_point(ts.a, where + ".a", term.a_kind, term.a_id);
-      find_point(ts.b, where + ".b", term.b_kind, term.b_id);
+      names.find_point(ts.a, where + ".a", term.a_kind, term.a_id);
+      names.find_point(ts.b, where + ".b", term.b_kind, term.b_id);
       if (!error.empty())
         return error;
       const std::string a = ts.a.site.empty() ? ts.a.body : ts.a.site;
@@ -270,14 +264,8 @@ std::string Environment::resolve_observation(NameLookup& names) {
 
 // The action mapping: the actuators driven, in order, and their control ranges.
 std::string Environment::resolve_actions(NameLookup& names) {
-  [[maybe_unused]] const mjModel* m = model_.get();
+  const mjModel* m = model_.get();
   std::string& error = names.error;
-  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
-                                   const std::string& where) {
-    return names.find(type, name, what, where);
-  };
-  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
-                                         int& id) { names.find_point(point, where, kind, id); };
   if (spec_.actuators.empty()) {
     for (int i = 0; i < m->nu; ++i) {
       actuator_ids_.push_back(i);
@@ -286,7 +274,7 @@ std::string Environment::resolve_actions(NameLookup& names) {
     }
   } else {
     for (const auto& name : spec_.actuators) {
-      const int id = find(mjOBJ_ACTUATOR, name, "actuator", "action.actuators");
+      const int id = names.find(mjOBJ_ACTUATOR, name, "actuator", "action.actuators");
       if (id < 0)
         return error;
       actuator_ids_.push_back(id);
@@ -323,14 +311,8 @@ std::string Environment::resolve_actions(NameLookup& names) {
 
 // The reward terms and what they read.
 std::string Environment::resolve_rewards(NameLookup& names) {
-  [[maybe_unused]] const mjModel* m = model_.get();
+  const mjModel* m = model_.get();
   std::string& error = names.error;
-  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
-                                   const std::string& where) {
-    return names.find(type, name, what, where);
-  };
-  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
-                                         int& id) { names.find_point(point, where, kind, id); };
   for (std::size_t t = 0; t < spec_.reward.size(); ++t) {
     const auto& rs = spec_.reward[t];
     const std::string where = "reward[" + std::to_string(t) + "]";
@@ -342,19 +324,19 @@ std::string Environment::resolve_rewards(NameLookup& names) {
     switch (rs.type) {
       case RewardType::kForwardVelocity:
       case RewardType::kUpright:
-        term.id = find(mjOBJ_BODY, rs.body, "body", where + ".body");
+        term.id = names.find(mjOBJ_BODY, rs.body, "body", where + ".body");
         break;
       case RewardType::kJointAngleCost:
       case RewardType::kJointVelocityCost:
-        term.id = find(mjOBJ_JOINT, rs.joint, "joint", where + ".joint");
+        term.id = names.find(mjOBJ_JOINT, rs.joint, "joint", where + ".joint");
         if (term.id >= 0 && m->jnt_type[term.id] != mjJNT_HINGE &&
             m->jnt_type[term.id] != mjJNT_SLIDE && error.empty()) {
           error = where + ".joint: joint '" + rs.joint + "' is not a hinge or slide joint";
         }
         break;
       case RewardType::kDistance:
-        find_point(rs.a, where + ".a", term.a_kind, term.a_id);
-        find_point(rs.b, where + ".b", term.b_kind, term.b_id);
+        names.find_point(rs.a, where + ".a", term.a_kind, term.a_id);
+        names.find_point(rs.b, where + ".b", term.b_kind, term.b_id);
         break;
       default:
         break;
@@ -369,14 +351,8 @@ std::string Environment::resolve_rewards(NameLookup& names) {
 
 // The healthy conditions (termination when one fails).
 std::string Environment::resolve_health(NameLookup& names) {
-  [[maybe_unused]] const mjModel* m = model_.get();
+  const mjModel* m = model_.get();
   std::string& error = names.error;
-  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
-                                   const std::string& where) {
-    return names.find(type, name, what, where);
-  };
-  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
-                                         int& id) { names.find_point(point, where, kind, id); };
   for (std::size_t t = 0; t < spec_.healthy.size(); ++t) {
     const auto& hs = spec_.healthy[t];
     const std::string where = "termination.healthy[" + std::to_string(t) + "]";
@@ -386,7 +362,7 @@ std::string Environment::resolve_health(NameLookup& names) {
     term.high = hs.high;
     term.axis = hs.axis;
     if (hs.kind == HealthySpec::Kind::kJointRange) {
-      term.id = find(mjOBJ_JOINT, hs.name, "joint", where + ".joint");
+      term.id = names.find(mjOBJ_JOINT, hs.name, "joint", where + ".joint");
       if (term.id >= 0 && m->jnt_type[term.id] != mjJNT_HINGE &&
           m->jnt_type[term.id] != mjJNT_SLIDE && error.empty()) {
         error = where + ".joint: joint '" + hs.name + "' is not a hinge or slide joint";
@@ -394,7 +370,7 @@ std::string Environment::resolve_health(NameLookup& names) {
       if (error.empty())
         term.address = m->jnt_qposadr[term.id];
     } else {
-      term.id = find(mjOBJ_BODY, hs.name, "body", where + ".body");
+      term.id = names.find(mjOBJ_BODY, hs.name, "body", where + ".body");
     }
     if (!error.empty())
       return error;
@@ -405,19 +381,13 @@ std::string Environment::resolve_health(NameLookup& names) {
 
 // The initial state by joint name.
 std::string Environment::resolve_initial_state(NameLookup& names) {
-  [[maybe_unused]] const mjModel* m = model_.get();
+  const mjModel* m = model_.get();
   std::string& error = names.error;
-  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
-                                   const std::string& where) {
-    return names.find(type, name, what, where);
-  };
-  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
-                                         int& id) { names.find_point(point, where, kind, id); };
   auto resolve_initial = [&](const std::vector<std::pair<std::string, double>>& values,
                              const std::string& where, bool velocity,
                              std::vector<std::pair<int, double>>& out) {
     for (const auto& [name, value] : values) {
-      const int id = find(mjOBJ_JOINT, name, "joint", where);
+      const int id = names.find(mjOBJ_JOINT, name, "joint", where);
       if (id < 0)
         return;
       if (m->jnt_type[id] != mjJNT_HINGE && m->jnt_type[id] != mjJNT_SLIDE) {
@@ -436,20 +406,14 @@ std::string Environment::resolve_initial_state(NameLookup& names) {
 
 // The randomised targets (mocap bodies or joints set at every reset).
 std::string Environment::resolve_targets(NameLookup& names) {
-  [[maybe_unused]] const mjModel* m = model_.get();
+  const mjModel* m = model_.get();
   std::string& error = names.error;
-  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
-                                   const std::string& where) {
-    return names.find(type, name, what, where);
-  };
-  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
-                                         int& id) { names.find_point(point, where, kind, id); };
   for (std::size_t t = 0; t < spec_.targets.size(); ++t) {
     const auto& ts = spec_.targets[t];
     const std::string where = "reset.targets[" + std::to_string(t) + "]";
     TargetTerm term;
     if (!ts.mocap_body.empty()) {
-      const int body = find(mjOBJ_BODY, ts.mocap_body, "body", where + ".mocap_body");
+      const int body = names.find(mjOBJ_BODY, ts.mocap_body, "body", where + ".mocap_body");
       if (body < 0)
         return error;
       term.mocap_id = m->body_mocapid[body];
@@ -458,7 +422,7 @@ std::string Environment::resolve_targets(NameLookup& names) {
       }
     } else {
       for (const auto& name : ts.joints) {
-        const int id = find(mjOBJ_JOINT, name, "joint", where + ".joints");
+        const int id = names.find(mjOBJ_JOINT, name, "joint", where + ".joints");
         if (id < 0)
           return error;
         if (m->jnt_type[id] != mjJNT_HINGE && m->jnt_type[id] != mjJNT_SLIDE) {
@@ -482,14 +446,8 @@ std::string Environment::resolve_targets(NameLookup& names) {
 
 // Bodies, geoms and scalar joints, for tf, markers and joint states.
 std::string Environment::collect_scene(NameLookup& names) {
-  [[maybe_unused]] const mjModel* m = model_.get();
+  const mjModel* m = model_.get();
   std::string& error = names.error;
-  [[maybe_unused]] auto find = [&](int type, const std::string& name, const char* what,
-                                   const std::string& where) {
-    return names.find(type, name, what, where);
-  };
-  [[maybe_unused]] auto find_point = [&](const PointRef& point, const std::string& where, int& kind,
-                                         int& id) { names.find_point(point, where, kind, id); };
   for (int b = 0; b < m->nbody; ++b) {
     const char* name = mj_id2name(m, mjOBJ_BODY, b);
     body_names_.push_back(name && *name ? name : "body" + std::to_string(b));
