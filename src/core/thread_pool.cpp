@@ -1,6 +1,5 @@
 #include "adr_imitation/core/thread_pool.h"
 
-#include <pmmintrin.h>
 #include <sched.h>
 #include <xmmintrin.h>
 
@@ -11,14 +10,11 @@
 #include <memory>
 #include <string>
 
+#include "adr_imitation/core/threading.h"
+
 namespace adr_imitation::core {
 
 namespace {
-
-void flush_denormals() {
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-}
 
 // Spins for at most ~20 us while `waiting()` holds: products follow each other closely, and a
 // futex sleep and wake costs more than that; longer spins would take CPU from other processes.
@@ -92,7 +88,7 @@ void ThreadPool::run(int count, Trampoline trampoline, void* body) {
 }
 
 void ThreadPool::work() {
-  flush_denormals();  // as the trainer's own thread (see threading.h)
+  flush_denormals_in_this_thread();  // as the trainer's own thread (see threading.h)
   std::uint32_t seen = 0;
   for (;;) {
     // a new job: spin briefly, then sleep

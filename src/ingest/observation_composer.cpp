@@ -1,7 +1,6 @@
 #include "adr_imitation/ingest/observation_composer.h"
 
 #include <algorithm>
-
 #include <cmath>
 
 namespace adr_imitation::ingest {

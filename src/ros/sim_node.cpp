@@ -307,19 +307,14 @@ void SimNode::start_episode_locked(std::uint64_t seed) {
 void SimNode::publish_new_observation_locked(bool force_state) {
   last_observation_stamp_ = stamp_locked();
   publish_state_locked(force_state);
-  publish_clock_locked();
+  if (use_sim_time_) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = sim_time_;
+    clock_pub_.publish(clock);
+  }
   fill_observation(env_->observation(), last_observation_stamp_, observation_msg_);
   awaiting_answer_ = true;
   observation_pub_.publish(observation_msg_);
-}
-
-// /clock before every new observation
-void SimNode::publish_clock_locked() {
-  if (!use_sim_time_)
-    return;
-  rosgraph_msgs::Clock clock;
-  clock.clock = sim_time_;
-  clock_pub_.publish(clock);
 }
 
 void SimNode::publish_state_locked(bool force) {

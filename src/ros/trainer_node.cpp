@@ -23,6 +23,19 @@ ingest::DataSpecResult spec_from_text(const std::string& text) {
   return ingest::parse_data_spec(text);
 }
 
+// the fields ~retrain's response and ~train's result share: success, message, model path and
+// the model file's summary metrics
+template <typename Answer>
+void fill_answer(const ingest::TrainingOutcome& outcome, Answer& answer) {
+  answer.success = outcome.ok();
+  answer.message = outcome.message;
+  answer.model_path = outcome.ok() ? outcome.model_path : "";
+  for (const auto& [name, value] : outcome.metrics) {
+    answer.metric_names.push_back(name);
+    answer.metric_values.push_back(value);
+  }
+}
+
 }  // namespace
 
 const char* TrainerNode::state_name(State state) {
@@ -220,13 +233,7 @@ bool TrainerNode::on_retrain(adr_imitation::Retrain::Request& request,
     return true;
   }
   done_.wait(lock, [&] { return finished_id_ >= id || !ros::ok(); });
-  response.success = outcome_.ok();
-  response.message = outcome_.message;
-  response.model_path = outcome_.ok() ? outcome_.model_path : "";
-  for (const auto& [name, value] : outcome_.metrics) {
-    response.metric_names.push_back(name);
-    response.metric_values.push_back(value);
-  }
+  fill_answer(outcome_, response);
   return true;
 }
 
@@ -324,15 +331,9 @@ void TrainerNode::work(ingest::TrainingRequest request) {
   }
   if (active_goal_) {
     adr_imitation::TrainResult result;
-    result.success = outcome.ok();
+    fill_answer(outcome, result);
     result.status = state_name(state_);
-    result.message = outcome.message;
-    result.model_path = outcome.ok() ? outcome.model_path : "";
     result.summary = outcome.summary;
-    for (const auto& [name, value] : outcome.metrics) {
-      result.metric_names.push_back(name);
-      result.metric_values.push_back(value);
-    }
     if (outcome.ok())
       active_goal_->setSucceeded(result, outcome.message);
     else if (outcome.status == ingest::JobStatus::kCancelled)

@@ -46,17 +46,11 @@ check() {
 
 # a small system: bags and a model from the tools, then the three nodes
 cd "$work"
-rosrun adr_imitation collect --task pendulum --behaviour expert --episodes 2 --seed 0 \
-  --max-episode-steps 100 --no-tf --output demo.bag > tools.log 2>&1 || fail "collect"
-rosrun adr_imitation collect --task pendulum --behaviour mixture --episodes 3 --seed 50 \
-  --max-episode-steps 100 --no-tf --output logs.bag >> tools.log 2>&1 || fail "collect"
-rosrun adr_imitation adr_train --demo-bags demo.bag --suboptimal-bags logs.bag --preset quick \
-  --output model.adr >> tools.log 2>&1 || fail "adr_train: $(tail -3 tools.log)"
-port=$((20000 + RANDOM % 20000))
-export ROS_MASTER_URI="http://localhost:$port"
-roscore -p "$port" > roscore.log 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
+source "$repo/test/scripts/test_helpers.sh"
+make_tiny_model "$work" || fail "collect / adr_train: $(tail -3 tools.log)"
+source "$repo/scripts/ros_evaluation.sh"
+start_private_master "$work/roscore.log"
+trap 'stop_private_master; cleanup' EXIT  # start_private_master replaced the trap
 rosparam set /use_sim_time true
 rosrun adr_imitation sim_node _task:=pendulum _mode:=lockstep _markers_every:=1 > sim.log 2>&1 &
 pids+=($!)

@@ -51,18 +51,10 @@ for executable in sim_node policy_server_node trainer_node evaluator_node pipeli
   case "$out" in *"loop detected"*) fail "rosrun $executable: $out" ;; esac
 done
 cd "$PREFIX"
-rosrun adr_imitation collect --task pendulum --behaviour expert --episodes 2 --seed 0 \
-  --max-episode-steps 100 --no-tf --output demo.bag > collect.log 2>&1 || fail "collect: $(tail -3 collect.log)"
-rosrun adr_imitation collect --task pendulum --behaviour mixture --episodes 3 --seed 50 \
-  --max-episode-steps 100 --no-tf --output sub.bag >> collect.log 2>&1 || fail "collect: $(tail -3 collect.log)"
-rosrun adr_imitation adr_train --demo-bags demo.bag --suboptimal-bags sub.bag --preset quick \
-  --output model.adr > train.log 2>&1 || fail "adr_train: $(tail -5 train.log)"
-port=$((20000 + RANDOM % 20000))
-export ROS_MASTER_URI="http://localhost:$port"
-roscore -p "$port" > roscore.log 2>&1 &
-master=$!
-trap 'kill $master 2>/dev/null; wait $master 2>/dev/null' EXIT
-for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
+source "$SOURCE/test/scripts/test_helpers.sh"
+make_tiny_model "$PREFIX" || fail "the installed collect / adr_train: $(tail -5 tools.log)"
+source "$SOURCE/scripts/ros_evaluation.sh"
+start_private_master "$PREFIX/roscore.log"
 timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$PREFIX/model.adr" \
   task:=pendulum episodes:=2 output:="$PREFIX/scores.csv" > evaluate.log 2>&1 ||
   fail "evaluate.launch: $(tail -20 evaluate.log)"

@@ -32,13 +32,8 @@ for ns in "$a" "$b"; do ip -n "$ns" link set lo up; done
 ip -n "$a" link set "va$suffix" up && ip -n "$b" link set "vb$suffix" up
 
 # a model from the tools (no master needed)
-(set +u; source "$ADR_WS/devel/setup.bash"; cd "$work" &&
-  rosrun adr_imitation collect --task pendulum --behaviour expert --episodes 2 --seed 0 \
-    --max-episode-steps 100 --no-tf --output demo.bag &&
-  rosrun adr_imitation collect --task pendulum --behaviour mixture --episodes 2 --seed 9 \
-    --max-episode-steps 100 --no-tf --output logs.bag &&
-  rosrun adr_imitation adr_train --demo-bags demo.bag --suboptimal-bags logs.bag --preset quick \
-    --output model.adr) > "$work/tools.log" 2>&1 || fail "building the model: $(tail -3 "$work/tools.log")"
+(set +u; source "$ADR_WS/devel/setup.bash"; source "$repo/test/scripts/test_helpers.sh"
+  make_tiny_model "$work") || fail "building the model: $(tail -3 "$work/tools.log")"
 
 master_uri=http://10.231.0.1:11311
 in_ns() {  # NS VARIABLES... -- COMMAND: a clean environment with the workspace sourced

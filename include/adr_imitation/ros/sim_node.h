@@ -86,7 +86,6 @@ class SimNode {
   void finish_episode_locked(const std::string& reason);
   void publish_new_observation_locked(bool force_state);
   void publish_state_locked(bool force);
-  void publish_clock_locked();
   bool limits_reached_locked() const;
   ros::Time stamp_locked() const;
 
