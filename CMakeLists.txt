@@ -75,6 +75,9 @@ if(CATKIN_ENABLE_TESTING)
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/install_space_test.sh)
   set_tests_properties(install_space_test PROPERTIES TIMEOUT 900
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+  # the same package built by `catkin build` (catkin-tools) in a fresh workspace, run from it
+  add_test(NAME catkin_tools_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/catkin_tools_test.sh)
+  set_tests_properties(catkin_tools_test PROPERTIES TIMEOUT 1200)
   # catkin_lint at -W2, every remaining message an error. Ignored, on purpose: unsorted_list
   # (source and target lists follow the layers and roles, not the alphabet); the two
   # exceptions of single lines are marked where they occur (#catkin_lint: ignore_once).

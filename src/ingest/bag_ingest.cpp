@@ -15,9 +15,12 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
+#include <type_traits>
 #include <unordered_map>
 
 #include "adr_imitation/ingest/bag_check.h"
+#include "adr_imitation/ingest/message_types.h"
 
 namespace adr_imitation::ingest {
 
@@ -123,23 +126,7 @@ const char* md5_of() {
 }
 
 const char* md5_of_type(MessageType type) {
-  switch (type) {
-    case MessageType::kJointState:
-      return md5_of<sensor_msgs::JointState>();
-    case MessageType::kObservation:
-      return md5_of<adr_imitation::Observation>();
-    case MessageType::kFloat64MultiArray:
-      return md5_of<std_msgs::Float64MultiArray>();
-    case MessageType::kPoseStamped:
-      return md5_of<geometry_msgs::PoseStamped>();
-    case MessageType::kPointStamped:
-      return md5_of<geometry_msgs::PointStamped>();
-    case MessageType::kTwistStamped:
-      return md5_of<geometry_msgs::TwistStamped>();
-    case MessageType::kAction:
-      return md5_of<adr_imitation::Action>();
-  }
-  return "";
+  return visit_message_type(type, [](auto tag) { return md5_of<typename decltype(tag)::type>(); });
 }
 
 // deserialises a message from checked bytes
@@ -148,6 +135,29 @@ void decode(const std::vector<std::uint8_t>& bytes, T& msg) {
   ros::serialization::IStream stream(const_cast<std::uint8_t*>(bytes.data()),
                                      static_cast<std::uint32_t>(bytes.size()));
   ros::serialization::deserialize(stream, msg);
+}
+
+// Where a message is, for errors: "bag 'b.bag', topic '/t': message 12 (t=3.000000)".
+struct MessagePlace {
+  const std::string& prefix;
+  const std::string& topic;
+  std::int64_t index;
+  ros::Time receive;
+  std::string text() const {
+    return prefix + ", topic '" + topic + "': message " + std::to_string(index) +
+           " (t=" + format_time(receive.toSec()) + ")";
+  }
+};
+
+// The error of an array whose length differs from the one fixed earlier.
+std::string dimension_changed(const MessagePlace& place, std::size_t length, int known,
+                              bool bag_has_earlier) {
+  return place.text() + " has " + std::to_string(length) + " values, " +
+         (bag_has_earlier
+              ? "earlier messages had " + std::to_string(known) + " (dimension changed mid-bag)"
+              : "earlier bags had " + std::to_string(known) +
+                    " (dimension differs between bags)") +
+         "; set 'dim' in the data spec to drop such messages instead";
 }
 
 // the state shared by all bags of one ingestion
@@ -168,6 +178,20 @@ class Ingestion {
 
  private:
   std::string read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report);
+  // the steps of read_messages()
+  void assign_roles();
+  std::string check_topics(rosbag::Bag& bag, const std::string& prefix, BagReport& report,
+                           std::vector<std::string>& topics);
+  std::string read_message(const rosbag::MessageInstance& message, const std::string& prefix,
+                           BagReport& report);
+  void read_marker(const rosbag::MessageInstance& message, const ros::Time& receive);
+  template <typename Message>
+  std::string read_action(const Message& message, const MessagePlace& place, BagReport& report);
+  template <typename Message>
+  std::string read_observation(const Message& message, const TopicRole& role,
+                               const MessagePlace& place, TopicReport& topic_report,
+                               BagReport& report);
+
   std::string pair_and_split(const std::string& path, core::Source source, BagReport& report);
   // the steps of pair_and_split()
   void pair_actions(BagReport& report, BagPairs& pairs);
@@ -181,7 +205,17 @@ class Ingestion {
   ActionExtractor action_;
   const std::atomic<bool>* cancel_;
 
+  // which topic plays which role, what type it must have (topic -> type name, md5; "" = any)
+  std::map<std::string, TopicRole> roles_;
+  std::map<std::string, std::pair<std::string, std::string>> expected_;
+  std::unordered_map<std::string, const TopicRole*> role_of_topic_;
+  std::map<std::string, bool> marker_has_header_;  // episode topic -> its type has a header
+  MessageSet messages_;                            // reused decoding targets
+  adr_imitation::EpisodeResult episode_result_;
+  std_msgs::Float64 reward_;
+
   // per bag
+  std::set<int> reported_sources_;  // sources whose first mismatch is in report.problems
   std::vector<Stream> streams_;
   ActionStream action_stream_;
   std::vector<double> marker_times_, marker_returns_;
@@ -215,44 +249,73 @@ std::string Ingestion::add_bag(const std::string& path, core::Source source, Bag
   return pair_and_split(path, source, report);
 }
 
+// Reads every message of the spec's topics into per-source streams, the action stream, the
+// episode markers and the rewards, in bag order. Each message's bytes are bounds-checked
+// against its type before they are deserialised.
 std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report) {
   const std::string prefix = "bag '" + path + "'";
-  std::set<int> reported_sources;  // sources whose first mismatch is in report.problems
-  std::map<std::string, bool> marker_has_header;  // episode topic -> its type has a header
-  // which topic plays which role, and what type it must have
-  std::map<std::string, TopicRole> roles;
-  std::map<std::string, std::pair<std::string, std::string>> expected;  // topic -> type, md5
+  if (roles_.empty())
+    assign_roles();
+  std::vector<std::string> topics;
+  if (std::string error = check_topics(bag, prefix, report, topics); !error.empty())
+    return error;
+
+  reported_sources_.clear();
+  streams_.assign(composer_.num_sources(), Stream{});
+  action_stream_ = ActionStream{};
+  marker_times_.clear();
+  marker_returns_.clear();
+  reward_messages_.clear();
+
+  rosbag::View view(bag, rosbag::TopicQuery(topics));
+  std::int64_t count = 0;
+  for (const rosbag::MessageInstance& message : view) {
+    if (cancel_ != nullptr && (++count & 1023) == 0 && cancel_->load())
+      return "ingestion cancelled";
+    if (std::string error = read_message(message, prefix, report); !error.empty())
+      return error;
+  }
+  return "";
+}
+
+// Which topic feeds what (the same for every bag of the ingestion).
+void Ingestion::assign_roles() {
   for (int s = 0; s < composer_.num_sources(); ++s) {
     const ObservationSource& source = composer_.source(s);
-    TopicRole& role = roles[source.topic];
+    TopicRole& role = roles_[source.topic];
     role.role = Role::kObservation;
     role.type = source.type;
     role.sources.push_back(s);
-    expected[source.topic] = {message_type_name(source.type), md5_of_type(source.type)};
+    expected_[source.topic] = {message_type_name(source.type), md5_of_type(source.type)};
   }
-  roles[spec_.action.topic] = {Role::kAction, spec_.action.type, {}, 0};
-  expected[spec_.action.topic] = {message_type_name(spec_.action.type),
-                                  md5_of_type(spec_.action.type)};
+  roles_[spec_.action.topic] = {Role::kAction, spec_.action.type, {}, 0};
+  expected_[spec_.action.topic] = {message_type_name(spec_.action.type),
+                                   md5_of_type(spec_.action.type)};
   if (spec_.episodes.split == EpisodeSplit::kTopic) {
-    roles[spec_.episodes.topic] = {Role::kEpisode, MessageType::kObservation, {}, 0};
+    roles_[spec_.episodes.topic] = {Role::kEpisode, MessageType::kObservation, {}, 0};
     if (spec_.reward.source == RewardSource::kEpisodeReturn)
-      expected[spec_.episodes.topic] = {"adr_imitation/EpisodeResult",
-                                        md5_of<adr_imitation::EpisodeResult>()};
+      expected_[spec_.episodes.topic] = {"adr_imitation/EpisodeResult",
+                                         md5_of<adr_imitation::EpisodeResult>()};
     else
-      expected[spec_.episodes.topic] = {"", ""};  // any type
+      expected_[spec_.episodes.topic] = {"", ""};  // any type
   }
   if (spec_.reward.source == RewardSource::kTopic) {
-    roles[spec_.reward.topic] = {Role::kReward, MessageType::kObservation, {}, 0};
-    expected[spec_.reward.topic] = {"std_msgs/Float64", md5_of<std_msgs::Float64>()};
+    roles_[spec_.reward.topic] = {Role::kReward, MessageType::kObservation, {}, 0};
+    expected_[spec_.reward.topic] = {"std_msgs/Float64", md5_of<std_msgs::Float64>()};
   }
+  for (const auto& [topic, role] : roles_)
+    role_of_topic_[topic] = &role;
+}
 
-  // every topic must be there with the expected type
+// Every topic of the spec must be in the bag with the expected type and md5sum; lists them in
+// `topics` and gives each its TopicReport.
+std::string Ingestion::check_topics(rosbag::Bag& bag, const std::string& prefix,
+                                    BagReport& report, std::vector<std::string>& topics) {
   rosbag::View everything(bag);
   std::map<std::string, std::vector<const rosbag::ConnectionInfo*>> connections;
   for (const rosbag::ConnectionInfo* info : everything.getConnections())
     connections[info->topic].push_back(info);
-  std::vector<std::string> topics;
-  for (const auto& [topic, type] : expected) {
+  for (const auto& [topic, type] : expected_) {
     auto it = connections.find(topic);
     if (it == connections.end()) {
       std::string present;
@@ -273,239 +336,173 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
     TopicReport topic_report;
     topic_report.topic = topic;
     topic_report.type = it->second.front()->datatype;
-    roles[topic].report_index = static_cast<int>(report.topics.size());
+    roles_[topic].report_index = static_cast<int>(report.topics.size());
     report.topics.push_back(topic_report);
     topics.push_back(topic);
   }
+  return "";
+}
 
-  streams_.assign(composer_.num_sources(), Stream{});
-  action_stream_ = ActionStream{};
-  marker_times_.clear();
-  marker_returns_.clear();
-  reward_messages_.clear();
+// One message: its bytes checked, then handed to its role's reader.
+std::string Ingestion::read_message(const rosbag::MessageInstance& message,
+                                    const std::string& prefix, BagReport& report) {
+  const std::string& topic = message.getTopic();
+  const TopicRole& role = *role_of_topic_.at(topic);
+  TopicReport& topic_report = report.topics[role.report_index];
+  const ros::Time receive = message.getTime();
+  const MessagePlace place{prefix, topic, topic_report.messages++, receive};
+  // the bytes, bounds-checked before deserialisation
+  const std::uint32_t size = message.size();
+  bytes_.resize(size);
+  ros::serialization::OStream out(bytes_.data(), size);
+  message.write(out);
+  WireType wire = WireType::kObservation;
+  if (role.role == Role::kObservation || role.role == Role::kAction)
+    wire = wire_type_of(role.type);
+  else if (role.role == Role::kEpisode)
+    wire = WireType::kEpisodeResult;
+  else
+    wire = WireType::kFloat64;
+  const bool check_bytes =
+      role.role != Role::kEpisode || spec_.reward.source == RewardSource::kEpisodeReturn;
+  if (check_bytes && !check_message_bytes(wire, bytes_.data(), bytes_.size()))
+    return place.text() + " is corrupted (its serialized form does not match " +
+           topic_report.type + ")";
 
-  // reused messages
-  sensor_msgs::JointState joint_state;
-  adr_imitation::Observation observation;
-  std_msgs::Float64MultiArray array;
-  geometry_msgs::PoseStamped pose;
-  geometry_msgs::PointStamped point;
-  geometry_msgs::TwistStamped twist;
-  adr_imitation::Action action;
-  adr_imitation::EpisodeResult episode_result;
-  std_msgs::Float64 reward;
-
-  std::unordered_map<std::string, const TopicRole*> lookup;
-  for (const auto& [topic, role] : roles)
-    lookup[topic] = &role;
-
-  rosbag::View view(bag, rosbag::TopicQuery(topics));
-  std::int64_t count = 0;
-  for (const rosbag::MessageInstance& m : view) {
-    if (cancel_ != nullptr && (++count & 1023) == 0 && cancel_->load())
-      return "ingestion cancelled";
-    const std::string& topic = m.getTopic();
-    const TopicRole& role = *lookup.at(topic);
-    TopicReport& topic_report = report.topics[role.report_index];
-    const std::int64_t index = topic_report.messages++;
-    const ros::Time receive = m.getTime();
-    const auto where = [&]() {
-      return prefix + ", topic '" + topic + "': message " + std::to_string(index) +
-             " (t=" + format_time(receive.toSec()) + ")";
-    };
-    // the bytes, bounds-checked before deserialisation
-    const std::uint32_t size = m.size();
-    bytes_.resize(size);
-    ros::serialization::OStream out(bytes_.data(), size);
-    m.write(out);
-    WireType wire = WireType::kObservation;
-    if (role.role == Role::kObservation || role.role == Role::kAction)
-      wire = wire_type_of(role.type);
-    else if (role.role == Role::kEpisode)
-      wire = WireType::kEpisodeResult;
-    else
-      wire = WireType::kFloat64;
-    const bool check_bytes =
-        role.role != Role::kEpisode || spec_.reward.source == RewardSource::kEpisodeReturn;
-    if (check_bytes && !check_message_bytes(wire, bytes_.data(), bytes_.size()))
-      return where() + " is corrupted (its serialized form does not match " + topic_report.type +
-             ")";
-
-    if (role.role == Role::kEpisode) {
-      // the marker's header stamp (the first field of a type with a header: seq, then the
-      // stamp's sec and nsec), unless the spec asks for the receive time
-      double marker_time = receive.toSec();
-      if (spec_.episodes.stamp == StampSource::kHeader && bytes_.size() >= 12) {
-        auto known = marker_has_header.find(topic);
-        if (known == marker_has_header.end())
-          known = marker_has_header.emplace(topic, has_header(m.getMessageDefinition())).first;
-        if (known->second) {
-          std::uint32_t sec = 0, nsec = 0;
-          std::memcpy(&sec, bytes_.data() + 4, 4);
-          std::memcpy(&nsec, bytes_.data() + 8, 4);
-          if (sec != 0 || nsec != 0)
-            marker_time = static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);
-        }
-      }
-      marker_times_.push_back(marker_time);
-      if (spec_.reward.source == RewardSource::kEpisodeReturn) {
-        decode(bytes_, episode_result);
-        marker_returns_.push_back(episode_result.episode_return);
-      }
-      continue;
-    }
-    if (role.role == Role::kReward) {
-      decode(bytes_, reward);
-      reward_messages_.emplace_back(receive.toSec() + spec_.reward.time_offset, reward.data);
-      continue;
-    }
-
-    // the array length of the message (array types), for the dimension-change check
-    std::size_t array_length = 0;
-    const std_msgs::Header* header = nullptr;
-    switch (role.type) {
-      case MessageType::kJointState:
-        decode(bytes_, joint_state);
-        header = &joint_state.header;
-        break;
-      case MessageType::kObservation:
-        decode(bytes_, observation);
-        header = &observation.header;
-        array_length = observation.data.size();
-        break;
-      case MessageType::kFloat64MultiArray:
-        decode(bytes_, array);
-        array_length = array.data.size();
-        break;
-      case MessageType::kPoseStamped:
-        decode(bytes_, pose);
-        header = &pose.header;
-        break;
-      case MessageType::kPointStamped:
-        decode(bytes_, point);
-        header = &point.header;
-        break;
-      case MessageType::kTwistStamped:
-        decode(bytes_, twist);
-        header = &twist.header;
-        break;
-      case MessageType::kAction:
-        decode(bytes_, action);
-        header = &action.header;
-        array_length = action.data.size();
-        break;
-    }
-    const bool is_array = role.type == MessageType::kObservation ||
-                          role.type == MessageType::kFloat64MultiArray ||
-                          role.type == MessageType::kAction;
-    const auto dimension_changed = [&](int known, bool bag_has_earlier) {
-      return where() + " has " + std::to_string(array_length) + " values, " +
-             (bag_has_earlier
-                  ? "earlier messages had " + std::to_string(known) + " (dimension changed mid-bag)"
-                  : "earlier bags had " + std::to_string(known) +
-                        " (dimension differs between bags)") +
-             "; set 'dim' in the data spec to drop such messages instead";
-    };
-
+  if (role.role == Role::kEpisode) {
+    read_marker(message, receive);
+    return "";
+  }
+  if (role.role == Role::kReward) {
+    decode(bytes_, reward_);
+    reward_messages_.emplace_back(receive.toSec() + spec_.reward.time_offset, reward_.data);
+    return "";
+  }
+  return visit_message_type(role.type, [&](auto tag) -> std::string {
+    using Message = typename decltype(tag)::type;
+    Message& decoded = std::get<Message>(messages_);
+    decode(bytes_, decoded);
     if (role.role == Role::kAction) {
-      const double time = role.type == MessageType::kAction ? action_.message_time(action, receive)
-                                                            : action_.message_time(array, receive);
-      const bool inferred = spec_.action.dim == 0 && spec_.action.indices.empty();
-      if (inferred && action_.dimension() > 0 &&
-          array_length != static_cast<std::size_t>(action_.dimension()))
-        return dimension_changed(action_.dimension(), !action_stream_.times.empty());
-      scratch_.resize(std::max<std::size_t>(array_length, action_.dimension()));
-      PairStatus status = PairStatus::kOk;
-      if (!action_stream_.times.empty() && time < action_stream_.times.back()) {
-        status = PairStatus::kNonMonotonic;
-      } else {
-        const ValueStatus value = role.type == MessageType::kAction
-                                      ? action_.extract(action, scratch_.data())
-                                      : action_.extract(array, scratch_.data());
-        status = value == ValueStatus::kOk               ? PairStatus::kOk
-                 : value == ValueStatus::kWrongDimension ? PairStatus::kWrongDimension
-                                                         : PairStatus::kNonFinite;
-      }
-      if (action_.dimension() == 0)
-        return where() + " is an empty action";
-      // a non-monotonic action is dropped without moving the reference time
-      if (status != PairStatus::kNonMonotonic || action_stream_.times.empty())
-        action_stream_.times.push_back(time);
-      else
-        action_stream_.times.push_back(action_stream_.times.back());
-      action_stream_.status.push_back(status);
-      action_stream_.answers.push_back(role.type == MessageType::kAction
-                                           ? seconds_of(action.observation_stamp)
-                                           : std::numeric_limits<double>::quiet_NaN());
-      if (status == PairStatus::kOk && report.first_absurd.empty()) {
-        if (const int k = first_absurd(scratch_.data(), action_.dimension()); k >= 0)
-          report.first_absurd =
-              describe_absurd(where(), scratch_[k], "action[" + std::to_string(k) + "]");
-      }
-      for (int k = 0; k < action_.dimension(); ++k)
-        action_stream_.values.push_back(status == PairStatus::kOk ? scratch_[k] : 0.0);
+      if constexpr (kIsActionMessage<Message>)
+        return read_action(decoded, place, report);
+    } else if constexpr (kIsObservationMessage<Message>) {
+      return read_observation(decoded, role, place, topic_report, report);
+    }
+    return place.text() + ": type " + topic_report.type + " cannot play this role";
+  });
+}
+
+// An episode marker: its header stamp (the first field of a type with a header: seq, then the
+// stamp's sec and nsec) unless the spec asks for the receive time; its return when rewards
+// come from episode results.
+void Ingestion::read_marker(const rosbag::MessageInstance& message, const ros::Time& receive) {
+  double marker_time = receive.toSec();
+  if (spec_.episodes.stamp == StampSource::kHeader && bytes_.size() >= 12) {
+    const std::string& topic = message.getTopic();
+    auto known = marker_has_header_.find(topic);
+    if (known == marker_has_header_.end())
+      known = marker_has_header_.emplace(topic, has_header(message.getMessageDefinition())).first;
+    if (known->second) {
+      std::uint32_t sec = 0, nsec = 0;
+      std::memcpy(&sec, bytes_.data() + 4, 4);
+      std::memcpy(&nsec, bytes_.data() + 8, 4);
+      if (sec != 0 || nsec != 0)
+        marker_time = static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);
+    }
+  }
+  marker_times_.push_back(marker_time);
+  if (spec_.reward.source == RewardSource::kEpisodeReturn) {
+    decode(bytes_, episode_result_);
+    marker_returns_.push_back(episode_result_.episode_return);
+  }
+}
+
+// An action message: its time, values and status appended to the action stream. A message
+// whose stamp goes back is kept as non-monotonic (dropped later) without moving the time.
+template <typename Message>
+std::string Ingestion::read_action(const Message& message, const MessagePlace& place,
+                                   BagReport& report) {
+  const std::size_t array_length = array_length_of(message);
+  const double time = action_.message_time(message, place.receive);
+  const bool inferred = spec_.action.dim == 0 && spec_.action.indices.empty();
+  if (inferred && action_.dimension() > 0 &&
+      array_length != static_cast<std::size_t>(action_.dimension()))
+    return dimension_changed(place, array_length, action_.dimension(),
+                             !action_stream_.times.empty());
+  scratch_.resize(std::max<std::size_t>(array_length, action_.dimension()));
+  PairStatus status = PairStatus::kOk;
+  if (!action_stream_.times.empty() && time < action_stream_.times.back()) {
+    status = PairStatus::kNonMonotonic;
+  } else {
+    const ValueStatus value = action_.extract(message, scratch_.data());
+    status = value == ValueStatus::kOk               ? PairStatus::kOk
+             : value == ValueStatus::kWrongDimension ? PairStatus::kWrongDimension
+                                                     : PairStatus::kNonFinite;
+  }
+  if (action_.dimension() == 0)
+    return place.text() + " is an empty action";
+  if (status != PairStatus::kNonMonotonic || action_stream_.times.empty())
+    action_stream_.times.push_back(time);
+  else
+    action_stream_.times.push_back(action_stream_.times.back());
+  action_stream_.status.push_back(status);
+  if constexpr (std::is_same_v<Message, adr_imitation::Action>)
+    action_stream_.answers.push_back(seconds_of(message.observation_stamp));
+  else
+    action_stream_.answers.push_back(std::numeric_limits<double>::quiet_NaN());
+  if (status == PairStatus::kOk && report.first_absurd.empty()) {
+    if (const int k = first_absurd(scratch_.data(), action_.dimension()); k >= 0)
+      report.first_absurd =
+          describe_absurd(place.text(), scratch_[k], "action[" + std::to_string(k) + "]");
+  }
+  for (int k = 0; k < action_.dimension(); ++k)
+    action_stream_.values.push_back(status == PairStatus::kOk ? scratch_[k] : 0.0);
+  return "";
+}
+
+// An observation message: appended to the stream of every source reading its topic. A message
+// whose stamp goes back is skipped and counted.
+template <typename Message>
+std::string Ingestion::read_observation(const Message& message, const TopicRole& role,
+                                        const MessagePlace& place, TopicReport& topic_report,
+                                        BagReport& report) {
+  const std::size_t array_length = array_length_of(message);
+  for (int s : role.sources) {
+    Stream& stream = streams_[s];
+    const ObservationSource& source = composer_.source(s);
+    const double time = composer_.message_time(s, header_of(message), place.receive);
+    if (!stream.times.empty() && time < stream.times.back()) {
+      ++topic_report.non_monotonic;
       continue;
     }
-
-    // an observation topic feeds one or more sources
-    for (int s : role.sources) {
-      Stream& stream = streams_[s];
-      const ObservationSource& source = composer_.source(s);
-      const double time = composer_.message_time(s, header, receive);
-      if (!stream.times.empty() && time < stream.times.back()) {
-        ++topic_report.non_monotonic;
-        continue;
-      }
-      const int known = composer_.source_dimension(s);
-      if (is_array && source.dim == 0 && source.indices.empty() && known > 0 &&
-          array_length != static_cast<std::size_t>(known))
-        return dimension_changed(known, !stream.times.empty());
-      scratch_.resize(std::max<std::size_t>(array_length, known) + 16);
-      ValueStatus status = ValueStatus::kOk;
-      switch (role.type) {
-        case MessageType::kJointState:
-          status = composer_.extract(s, joint_state, scratch_.data());
-          break;
-        case MessageType::kObservation:
-          status = composer_.extract(s, observation, scratch_.data());
-          break;
-        case MessageType::kFloat64MultiArray:
-          status = composer_.extract(s, array, scratch_.data());
-          break;
-        case MessageType::kPoseStamped:
-          status = composer_.extract(s, pose, scratch_.data());
-          break;
-        case MessageType::kPointStamped:
-          status = composer_.extract(s, point, scratch_.data());
-          break;
-        case MessageType::kTwistStamped:
-          status = composer_.extract(s, twist, scratch_.data());
-          break;
-        case MessageType::kAction:
-          break;
-      }
-      if (status == ValueStatus::kWrongDimension && role.type == MessageType::kJointState &&
-          reported_sources.insert(s).second) {
-        const std::string why = composer_.describe_mismatch(s, joint_state);
+    const int known = composer_.source_dimension(s);
+    if (kIsArrayMessage<Message> && source.dim == 0 && source.indices.empty() && known > 0 &&
+        array_length != static_cast<std::size_t>(known))
+      return dimension_changed(place, array_length, known, !stream.times.empty());
+    scratch_.resize(std::max<std::size_t>(array_length, known) + 16);
+    const ValueStatus status = composer_.extract(s, message, scratch_.data());
+    if constexpr (std::is_same_v<Message, sensor_msgs::JointState>) {
+      if (status == ValueStatus::kWrongDimension && reported_sources_.insert(s).second) {
+        const std::string why = composer_.describe_mismatch(s, message);
         if (!why.empty())
-          report.problems.push_back(where() + ": " + why);
+          report.problems.push_back(place.text() + ": " + why);
       }
-      const int dim = composer_.source_dimension(s);
-      if (dim == 0)
-        return where() + " is an empty array";
-      if (status == ValueStatus::kOk && report.first_absurd.empty()) {
-        if (const int k = first_absurd(scratch_.data(), dim); k >= 0) {
-          const std::vector<std::string> names = composer_.value_names();
-          const auto index = static_cast<std::size_t>(composer_.source_offset(s) + k);
-          report.first_absurd = describe_absurd(
-              where(), scratch_[k], index < names.size() ? names[index] : std::string("?"));
-        }
-      }
-      stream.times.push_back(time);
-      stream.status.push_back(status);
-      for (int k = 0; k < dim; ++k)
-        stream.values.push_back(status == ValueStatus::kOk ? scratch_[k] : 0.0);
     }
+    const int dim = composer_.source_dimension(s);
+    if (dim == 0)
+      return place.text() + " is an empty array";
+    if (status == ValueStatus::kOk && report.first_absurd.empty()) {
+      if (const int k = first_absurd(scratch_.data(), dim); k >= 0) {
+        const std::vector<std::string> names = composer_.value_names();
+        const auto index = static_cast<std::size_t>(composer_.source_offset(s) + k);
+        report.first_absurd = describe_absurd(
+            place.text(), scratch_[k], index < names.size() ? names[index] : std::string("?"));
+      }
+    }
+    stream.times.push_back(time);
+    stream.status.push_back(status);
+    for (int k = 0; k < dim; ++k)
+      stream.values.push_back(status == ValueStatus::kOk ? scratch_[k] : 0.0);
   }
   return "";
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "adr_imitation/ingest/data_spec.h"
+#include "adr_imitation/ingest/message_types.h"
 #include "adr_imitation/ingest/observation_composer.h"
 
 namespace adr_imitation::ros_serve {
@@ -102,28 +103,12 @@ class DataSpecInput : public ObservationInput {
       if (seen)
         continue;
       topics.push_back(source.topic);
-      switch (source.type) {
-        case ingest::MessageType::kJointState:
-          subscribe<sensor_msgs::JointState>(node, hints, source.topic);
-          break;
-        case ingest::MessageType::kObservation:
-          subscribe<adr_imitation::Observation>(node, hints, source.topic);
-          break;
-        case ingest::MessageType::kFloat64MultiArray:
-          subscribe<std_msgs::Float64MultiArray>(node, hints, source.topic);
-          break;
-        case ingest::MessageType::kPoseStamped:
-          subscribe<geometry_msgs::PoseStamped>(node, hints, source.topic);
-          break;
-        case ingest::MessageType::kPointStamped:
-          subscribe<geometry_msgs::PointStamped>(node, hints, source.topic);
-          break;
-        case ingest::MessageType::kTwistStamped:
-          subscribe<geometry_msgs::TwistStamped>(node, hints, source.topic);
-          break;
-        case ingest::MessageType::kAction:
-          break;  // not an observation type (parse_data_spec rejects it)
-      }
+      // every observation type (parse_data_spec rejects an Action as observation source)
+      ingest::visit_message_type(source.type, [&](auto tag) {
+        using Message = typename decltype(tag)::type;
+        if constexpr (ingest::kIsObservationMessage<Message>)
+          subscribe<Message>(node, hints, source.topic);
+      });
     }
     // what each source is, under its resolved name (for messages)
     source_names_.clear();
@@ -194,9 +179,7 @@ class DataSpecInput : public ObservationInput {
     }
     if (!triggers)
       return;
-    const std_msgs::Header* header = nullptr;
-    if constexpr (ros::message_traits::HasHeader<Message>::value)
-      header = &msg.header;
+    const std_msgs::Header* header = ingest::header_of(msg);
     const double time = composer_.message_time(trigger_source_, header, receive);
     ObservationSample sample;
     sample.stamp = header != nullptr ? header->stamp : receive;
