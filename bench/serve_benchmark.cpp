@@ -136,10 +136,6 @@ class Client {
     arrival_.assign(count, -1.0);
     last_answered_ = -1;
   }
-  std::size_t answered() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return answered_;
-  }
 
  private:
   void on_action(const adr_imitation::Action::ConstPtr& msg) {
@@ -149,7 +145,6 @@ class Client {
       std::lock_guard<std::mutex> lock(mutex_);
       if (id >= 0 && id < static_cast<long>(arrival_.size()) && arrival_[id] < 0) {
         arrival_[id] = t;
-        ++answered_;
       }
       last_answered_ = std::max(last_answered_, id);
     }
@@ -165,7 +160,6 @@ class Client {
   std::condition_variable cv_;
   std::vector<double> arrival_;
   long last_answered_ = -1;
-  std::size_t answered_ = 0;
 };
 
 void print_latency(const char* label, const std::vector<double>& latency_us) {

@@ -44,6 +44,8 @@
     <param name="episodes" value="$(arg episodes)"/>
     <param name="output" value="$(arg output)"/>
     <param name="label" value="$(arg label)"/>
+    <!-- a success ends the launch like Ctrl-C (no "REQUIRED process has died" banner) -->
+    <param name="end_launch" value="true"/>
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find adr_imitation)/config/sim.rviz"/>

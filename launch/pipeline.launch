@@ -47,6 +47,8 @@
     <param name="label" value="$(arg task)"/>
     <!-- collection and training come first -->
     <param name="timeout" value="3600"/>
+    <!-- a success ends the launch like Ctrl-C (no "REQUIRED process has died" banner) -->
+    <param name="end_launch" value="true"/>
   </node>
   <node pkg="adr_imitation" type="pipeline_node" name="adr_pipeline" output="screen"
         required="true">

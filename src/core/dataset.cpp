@@ -252,10 +252,4 @@ Eigen::MatrixXf Normalizer::normalize_actions(const Eigen::MatrixXd& actions) co
       .cast<float>();
 }
 
-Eigen::MatrixXd Normalizer::denormalize_actions(const Eigen::MatrixXf& actions) const {
-  return ((actions.cast<double>().array().colwise() * action_scale.array()).colwise() +
-          action_center.array())
-      .matrix();
-}
-
 }  // namespace adr_imitation::core

@@ -58,18 +58,6 @@ void add_product_with_transpose(Out& out, const Lhs& lhs, const Rhs& rhs) {
 
 }  // namespace
 
-const char* activation_name(Activation activation) {
-  switch (activation) {
-    case Activation::kIdentity:
-      return "identity";
-    case Activation::kRelu:
-      return "relu";
-    case Activation::kTanh:
-      return "tanh";
-  }
-  return "unknown";
-}
-
 Eigen::Index MlpShape::parameter_count() const {
   Eigen::Index count = 0;
   for (std::size_t i = 0; i + 1 < sizes.size(); ++i) {

@@ -20,22 +20,6 @@
 
 namespace adr_imitation::core {
 
-const char* training_status_name(TrainingStatus status) {
-  switch (status) {
-    case TrainingStatus::kSucceeded:
-      return "succeeded";
-    case TrainingStatus::kInvalidConfig:
-      return "invalid_config";
-    case TrainingStatus::kInvalidData:
-      return "invalid_data";
-    case TrainingStatus::kCancelled:
-      return "cancelled";
-    case TrainingStatus::kDiverged:
-      return "diverged";
-  }
-  return "unknown";
-}
-
 Eigen::VectorXd log_density_of(ConditionalVae<float>& vae, const Eigen::MatrixXf& states,
                                const Eigen::MatrixXf& actions, int samples, Rng& rng) {
   const Eigen::Index count = states.cols();

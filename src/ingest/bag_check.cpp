@@ -214,187 +214,214 @@ void check_chunk_data(const std::uint8_t* data, std::size_t length, Chunk& chunk
   }
 }
 
-void check_structure(const File& file) {
-  std::vector<std::uint8_t> buffer;
-  if (file.size() < kVersionLength)
-    fail("not a rosbag (the file has only " + std::to_string(file.size()) + " bytes)");
-  file.read(0, kVersionLength, buffer);
-  const std::string version(buffer.begin(), buffer.end());
-  if (version != kVersionLine) {
+// The walk over a bag's records: each record checked as it comes (check_record() dispatches
+// on its op), then the counts and cross-references of the whole file (check_totals()).
+class StructureCheck {
+ public:
+  explicit StructureCheck(const File& file) : file_(file) {}
+
+  void run() {
+    check_version();
+    std::uint64_t position = kVersionLength;
+    while (position < file_.size()) {
+      const Record record = read_record(file_, position, buffer_);
+      record_starts_.insert(position);
+      check_record(record);
+      first_ = false;
+      position = record.end;
+    }
+    check_totals();
+  }
+
+ private:
+  void check_version() {
+    if (file_.size() < kVersionLength)
+      fail("not a rosbag (the file has only " + std::to_string(file_.size()) + " bytes)");
+    file_.read(0, kVersionLength, buffer_);
+    const std::string version(buffer_.begin(), buffer_.end());
+    if (version == kVersionLine)
+      return;
     if (version.rfind("#ROSBAG V", 0) == 0)
       fail("unsupported bag format '" + version.substr(1, version.find('\n') - 1) +
            "' (only V2.0 is supported)");
     fail("not a rosbag (no '#ROSBAG V2.0' line at the start)");
   }
 
-  std::uint64_t index_position = 0;
-  std::uint32_t connection_count = 0, chunk_count = 0;
-  std::set<std::uint64_t> record_starts;
-  std::map<std::uint64_t, std::unique_ptr<Chunk>> chunks;
-  Chunk* current_chunk = nullptr;
-  std::set<std::uint32_t> connections, chunk_connections;
-  std::uint32_t chunk_infos = 0;
-  bool first = true;
-
-  std::uint64_t position = kVersionLength;
-  while (position < file.size()) {
-    const Record record = read_record(file, position, buffer);
-    record_starts.insert(position);
-    const std::string where = "record at byte " + std::to_string(position);
+  void check_record(const Record& record) {
+    const std::string where = "record at byte " + std::to_string(record.position);
     const std::uint8_t op = record_op(record.fields, where);
-    if (first && op != kOpBagHeader)
-      fail("corrupted: the first record (byte " + std::to_string(position) +
+    if (first_ && op != kOpBagHeader)
+      fail("corrupted: the first record (byte " + std::to_string(record.position) +
            ") is not the bag header");
     switch (op) {
       case kOpBagHeader:
-        if (!first)
-          fail("corrupted: a second bag header at byte " + std::to_string(position));
-        index_position = field_u64(record.fields, "index_pos", where);
-        connection_count = field_u32(record.fields, "conn_count", where);
-        chunk_count = field_u32(record.fields, "chunk_count", where);
-        if (index_position == 0)
-          fail(
-              "unindexed (the recording did not finish; `rosbag reindex` may recover it, or the "
-              "file was truncated)");
-        if (index_position == file.size() && connection_count == 0 && chunk_count == 0)
-          fail("empty: the bag holds no messages (no connections, no chunks)");
-        if (index_position >= file.size())
-          fail("truncated: the bag header places the index at byte " +
-               std::to_string(index_position) + " but the file has " + std::to_string(file.size()) +
-               " bytes");
-        break;
-      case kOpChunk: {
-        const std::string& compression = field(record.fields, "compression", 0, where);
-        const std::uint32_t size = field_u32(record.fields, "size", where);
-        auto chunk = std::make_unique<Chunk>();
-        chunk->position = position;
-        if (compression == "none") {
-          if (size != record.data_length)
-            fail("corrupted: uncompressed chunk at byte " + std::to_string(position) +
-                 " declares " + std::to_string(size) + " bytes but holds " +
-                 std::to_string(record.data_length));
-          file.read(record.data_position, record.data_length, buffer);
-          check_chunk_data(buffer.data(), record.data_length, *chunk, chunk_connections);
-        } else if (compression == "bz2" || compression == "lz4") {
-          // decompressed here, into a buffer of the declared size, and its records checked like
-          // an uncompressed chunk's: the rosbag API trusts both the size and the records
-          const bool lz4 = compression == "lz4";
-          const std::uint64_t limit =
-              lz4 ? 256ull * record.data_length + 1024 : std::uint64_t{1} << 30;
-          if (size > (1u << 30) || size > limit)
-            fail("corrupted: " + compression + " chunk at byte " + std::to_string(position) +
-                 " declares " + std::to_string(size) + " uncompressed bytes from " +
-                 std::to_string(record.data_length) + " compressed ones");
-          file.read(record.data_position, record.data_length, buffer);
-          std::vector<std::uint8_t> plain(size);
-          unsigned int produced = size;
-          const int status =
-              lz4 ? roslz4_buffToBuffDecompress(reinterpret_cast<char*>(buffer.data()),
-                                                record.data_length,
-                                                reinterpret_cast<char*>(plain.data()), &produced)
-                  : BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(plain.data()), &produced,
-                                               reinterpret_cast<char*>(buffer.data()),
-                                               record.data_length, 0, 0);
-          if (status != (lz4 ? ROSLZ4_OK : BZ_OK) || produced != size)
-            fail("corrupted: " + compression + " chunk at byte " + std::to_string(position) +
-                 " does not decompress to its declared " + std::to_string(size) + " bytes");
-          check_chunk_data(plain.data(), size, *chunk, chunk_connections);
-        } else {
-          fail("corrupted: chunk at byte " + std::to_string(position) +
-               " has unknown compression '" + compression + "'");
-        }
-        current_chunk = chunk.get();
-        chunks[position] = std::move(chunk);
-        break;
-      }
-      case kOpIndex: {
-        if (current_chunk == nullptr)
-          fail("corrupted: index record at byte " + std::to_string(position) + " before any chunk");
-        const std::uint32_t version_field = field_u32(record.fields, "ver", where);
-        const std::uint32_t connection = field_u32(record.fields, "conn", where);
-        const std::uint32_t count = field_u32(record.fields, "count", where);
-        if (version_field != 1)
-          fail("corrupted: index record at byte " + std::to_string(position) + " has version " +
-               std::to_string(version_field));
-        if (static_cast<std::uint64_t>(count) * 12 != record.data_length)
-          fail("corrupted: index record at byte " + std::to_string(position) + " counts " +
-               std::to_string(count) + " entries in " + std::to_string(record.data_length) +
-               " bytes");
-        file.read(record.data_position, record.data_length, buffer);
-        for (std::uint32_t k = 0; k < count; ++k) {
-          const std::uint32_t offset = read_u32(buffer.data() + 12 * k + 8);
-          auto it = current_chunk->messages.find(offset);
-          if (it == current_chunk->messages.end() || it->second != connection)
-            fail("corrupted: index record at byte " + std::to_string(position) +
-                 " points at offset " + std::to_string(offset) +
-                 ", which is not a message of connection " + std::to_string(connection) +
-                 " in the chunk at byte " + std::to_string(current_chunk->position));
-        }
-        current_chunk->connections_used.insert(connection);
-        break;
-      }
-      case kOpConnection: {
-        connections.insert(field_u32(record.fields, "conn", where));
+        return bag_header(record, where);
+      case kOpChunk:
+        return chunk(record, where);
+      case kOpIndex:
+        return index(record, where);
+      case kOpConnection:
+        connections_.insert(field_u32(record.fields, "conn", where));
         field(record.fields, "topic", 0, where);
-        file.read(record.data_position, record.data_length, buffer);
-        check_connection_header(buffer.data(), record.data_length, where);
-        break;
-      }
-      case kOpChunkInfo: {
-        const std::uint32_t version_field = field_u32(record.fields, "ver", where);
-        const std::uint64_t chunk_position = field_u64(record.fields, "chunk_pos", where);
-        field_u64(record.fields, "start_time", where);
-        field_u64(record.fields, "end_time", where);
-        const std::uint32_t count = field_u32(record.fields, "count", where);
-        if (version_field != 1)
-          fail("corrupted: chunk-info record at byte " + std::to_string(position) +
-               " has version " + std::to_string(version_field));
-        if (static_cast<std::uint64_t>(count) * 8 != record.data_length)
-          fail("corrupted: chunk-info record at byte " + std::to_string(position) + " counts " +
-               std::to_string(count) + " connections in " + std::to_string(record.data_length) +
-               " bytes");
-        if (!chunks.count(chunk_position))
-          fail("corrupted: chunk-info record at byte " + std::to_string(position) +
-               " points at byte " + std::to_string(chunk_position) + ", which is not a chunk");
-        file.read(record.data_position, record.data_length, buffer);
-        for (std::uint32_t k = 0; k < count; ++k)
-          chunk_connections.insert(read_u32(buffer.data() + 8 * k));
-        ++chunk_infos;
-        break;
-      }
+        file_.read(record.data_position, record.data_length, buffer_);
+        return check_connection_header(buffer_.data(), record.data_length, where);
+      case kOpChunkInfo:
+        return chunk_info(record, where);
       case kOpMessage:
-        fail("corrupted: a message record outside any chunk at byte " + std::to_string(position));
+        fail("corrupted: a message record outside any chunk at byte " +
+             std::to_string(record.position));
       default:
         fail("corrupted: " + where + " has unknown op " + std::to_string(op));
     }
-    first = false;
-    position = record.end;
   }
-  if (first)
-    fail("truncated: the file ends after the version line");
-  if (!record_starts.count(index_position))
-    fail("corrupted: the bag header places the index at byte " + std::to_string(index_position) +
-         ", which is not the start of a record");
-  if (chunks.size() != chunk_count || chunk_infos != chunk_count)
-    fail("corrupted or truncated: the bag header announces " + std::to_string(chunk_count) +
-         " chunks; found " + std::to_string(chunks.size()) + " chunks and " +
-         std::to_string(chunk_infos) + " chunk-info records");
-  if (connections.size() != connection_count)
-    fail("corrupted or truncated: the bag header announces " + std::to_string(connection_count) +
-         " connections; the index holds " + std::to_string(connections.size()));
-  for (const auto& [chunk_position, chunk] : chunks) {
-    for (std::uint32_t connection : chunk->connections_used) {
-      if (!connections.count(connection))
-        fail("corrupted: the chunk at byte " + std::to_string(chunk_position) +
-             " uses connection " + std::to_string(connection) + ", which the index lacks");
+
+  // the bag header: where the index is and how many connections and chunks there are
+  void bag_header(const Record& record, const std::string& where) {
+    if (!first_)
+      fail("corrupted: a second bag header at byte " + std::to_string(record.position));
+    index_position_ = field_u64(record.fields, "index_pos", where);
+    connection_count_ = field_u32(record.fields, "conn_count", where);
+    chunk_count_ = field_u32(record.fields, "chunk_count", where);
+    if (index_position_ == 0)
+      fail(
+          "unindexed (the recording did not finish; `rosbag reindex` may recover it, or the "
+          "file was truncated)");
+    if (index_position_ == file_.size() && connection_count_ == 0 && chunk_count_ == 0)
+      fail("empty: the bag holds no messages (no connections, no chunks)");
+    if (index_position_ >= file_.size())
+      fail("truncated: the bag header places the index at byte " + std::to_string(index_position_) +
+           " but the file has " + std::to_string(file_.size()) + " bytes");
+  }
+
+  // A chunk: its records checked in the plain data. A compressed chunk is decompressed here,
+  // into a buffer of the declared size, and checked the same way: the rosbag API trusts both
+  // the size and the records.
+  void chunk(const Record& record, const std::string& where) {
+    const std::string& compression = field(record.fields, "compression", 0, where);
+    const std::uint32_t size = field_u32(record.fields, "size", where);
+    const std::string at = " chunk at byte " + std::to_string(record.position);
+    auto chunk = std::make_unique<Chunk>();
+    chunk->position = record.position;
+    if (compression == "none") {
+      if (size != record.data_length)
+        fail("corrupted: uncompressed" + at + " declares " + std::to_string(size) +
+             " bytes but holds " + std::to_string(record.data_length));
+      file_.read(record.data_position, record.data_length, buffer_);
+      check_chunk_data(buffer_.data(), record.data_length, *chunk, chunk_connections_);
+    } else if (compression == "bz2" || compression == "lz4") {
+      const bool lz4 = compression == "lz4";
+      const std::uint64_t limit = lz4 ? 256ull * record.data_length + 1024 : std::uint64_t{1} << 30;
+      if (size > (1u << 30) || size > limit)
+        fail("corrupted: " + compression + at + " declares " + std::to_string(size) +
+             " uncompressed bytes from " + std::to_string(record.data_length) + " compressed ones");
+      file_.read(record.data_position, record.data_length, buffer_);
+      plain_.resize(size);
+      unsigned int produced = size;
+      const int status =
+          lz4 ? roslz4_buffToBuffDecompress(reinterpret_cast<char*>(buffer_.data()),
+                                            record.data_length,
+                                            reinterpret_cast<char*>(plain_.data()), &produced)
+              : BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(plain_.data()), &produced,
+                                           reinterpret_cast<char*>(buffer_.data()),
+                                           record.data_length, 0, 0);
+      if (status != (lz4 ? ROSLZ4_OK : BZ_OK) || produced != size)
+        fail("corrupted: " + compression + at + " does not decompress to its declared " +
+             std::to_string(size) + " bytes");
+      check_chunk_data(plain_.data(), size, *chunk, chunk_connections_);
+    } else {
+      fail("corrupted:" + at + " has unknown compression '" + compression + "'");
+    }
+    current_chunk_ = chunk.get();
+    chunks_[record.position] = std::move(chunk);
+  }
+
+  // An index record of the chunk before it: every entry must point at a message record of its
+  // connection.
+  void index(const Record& record, const std::string& where) {
+    const std::string at = "index record at byte " + std::to_string(record.position);
+    if (current_chunk_ == nullptr)
+      fail("corrupted: " + at + " before any chunk");
+    const std::uint32_t version_field = field_u32(record.fields, "ver", where);
+    const std::uint32_t connection = field_u32(record.fields, "conn", where);
+    const std::uint32_t count = field_u32(record.fields, "count", where);
+    if (version_field != 1)
+      fail("corrupted: " + at + " has version " + std::to_string(version_field));
+    if (static_cast<std::uint64_t>(count) * 12 != record.data_length)
+      fail("corrupted: " + at + " counts " + std::to_string(count) + " entries in " +
+           std::to_string(record.data_length) + " bytes");
+    file_.read(record.data_position, record.data_length, buffer_);
+    for (std::uint32_t k = 0; k < count; ++k) {
+      const std::uint32_t offset = read_u32(buffer_.data() + 12 * k + 8);
+      auto it = current_chunk_->messages.find(offset);
+      if (it == current_chunk_->messages.end() || it->second != connection)
+        fail("corrupted: " + at + " points at offset " + std::to_string(offset) +
+             ", which is not a message of connection " + std::to_string(connection) +
+             " in the chunk at byte " + std::to_string(current_chunk_->position));
+    }
+    current_chunk_->connections_used.insert(connection);
+  }
+
+  // A chunk-info record of the index section: it must point at a chunk.
+  void chunk_info(const Record& record, const std::string& where) {
+    const std::string at = "chunk-info record at byte " + std::to_string(record.position);
+    const std::uint32_t version_field = field_u32(record.fields, "ver", where);
+    const std::uint64_t chunk_position = field_u64(record.fields, "chunk_pos", where);
+    field_u64(record.fields, "start_time", where);
+    field_u64(record.fields, "end_time", where);
+    const std::uint32_t count = field_u32(record.fields, "count", where);
+    if (version_field != 1)
+      fail("corrupted: " + at + " has version " + std::to_string(version_field));
+    if (static_cast<std::uint64_t>(count) * 8 != record.data_length)
+      fail("corrupted: " + at + " counts " + std::to_string(count) + " connections in " +
+           std::to_string(record.data_length) + " bytes");
+    if (!chunks_.count(chunk_position))
+      fail("corrupted: " + at + " points at byte " + std::to_string(chunk_position) +
+           ", which is not a chunk");
+    file_.read(record.data_position, record.data_length, buffer_);
+    for (std::uint32_t k = 0; k < count; ++k)
+      chunk_connections_.insert(read_u32(buffer_.data() + 8 * k));
+    ++chunk_infos_;
+  }
+
+  // the whole file: the header's counts and the index's position, every connection a chunk
+  // uses present in the index
+  void check_totals() const {
+    if (first_)
+      fail("truncated: the file ends after the version line");
+    if (!record_starts_.count(index_position_))
+      fail("corrupted: the bag header places the index at byte " + std::to_string(index_position_) +
+           ", which is not the start of a record");
+    if (chunks_.size() != chunk_count_ || chunk_infos_ != chunk_count_)
+      fail("corrupted or truncated: the bag header announces " + std::to_string(chunk_count_) +
+           " chunks; found " + std::to_string(chunks_.size()) + " chunks and " +
+           std::to_string(chunk_infos_) + " chunk-info records");
+    if (connections_.size() != connection_count_)
+      fail("corrupted or truncated: the bag header announces " + std::to_string(connection_count_) +
+           " connections; the index holds " + std::to_string(connections_.size()));
+    for (const auto& [chunk_position, chunk] : chunks_) {
+      for (std::uint32_t connection : chunk->connections_used) {
+        if (!connections_.count(connection))
+          fail("corrupted: the chunk at byte " + std::to_string(chunk_position) +
+               " uses connection " + std::to_string(connection) + ", which the index lacks");
+      }
+    }
+    for (std::uint32_t connection : chunk_connections_) {
+      if (!connections_.count(connection))
+        fail("corrupted: connection " + std::to_string(connection) +
+             " is used in a chunk but missing from the index");
     }
   }
-  for (std::uint32_t connection : chunk_connections) {
-    if (!connections.count(connection))
-      fail("corrupted: connection " + std::to_string(connection) +
-           " is used in a chunk but missing from the index");
-  }
-}
+
+  const File& file_;
+  std::vector<std::uint8_t> buffer_, plain_;
+  bool first_ = true;
+  std::uint64_t index_position_ = 0;
+  std::uint32_t connection_count_ = 0, chunk_count_ = 0, chunk_infos_ = 0;
+  std::set<std::uint64_t> record_starts_;
+  std::map<std::uint64_t, std::unique_ptr<Chunk>> chunks_;
+  Chunk* current_chunk_ = nullptr;
+  std::set<std::uint32_t> connections_, chunk_connections_;
+};
 
 // bounds-checked walk over serialized bytes
 class Wire {
@@ -454,7 +481,7 @@ std::string check_bag_structure(const std::string& path) {
   }
   File file(fd, static_cast<std::uint64_t>(info.st_size));
   try {
-    check_structure(file);
+    StructureCheck(file).run();
   } catch (const Problem& problem) {
     return prefix + problem.text;
   } catch (const std::exception& e) {

@@ -155,8 +155,7 @@ std::string dimension_changed(const MessagePlace& place, std::size_t length, int
   return place.text() + " has " + std::to_string(length) + " values, " +
          (bag_has_earlier
               ? "earlier messages had " + std::to_string(known) + " (dimension changed mid-bag)"
-              : "earlier bags had " + std::to_string(known) +
-                    " (dimension differs between bags)") +
+              : "earlier bags had " + std::to_string(known) + " (dimension differs between bags)") +
          "; set 'dim' in the data spec to drop such messages instead";
 }
 
@@ -309,8 +308,8 @@ void Ingestion::assign_roles() {
 
 // Every topic of the spec must be in the bag with the expected type and md5sum; lists them in
 // `topics` and gives each its TopicReport.
-std::string Ingestion::check_topics(rosbag::Bag& bag, const std::string& prefix,
-                                    BagReport& report, std::vector<std::string>& topics) {
+std::string Ingestion::check_topics(rosbag::Bag& bag, const std::string& prefix, BagReport& report,
+                                    std::vector<std::string>& topics) {
   rosbag::View everything(bag);
   std::map<std::string, std::vector<const rosbag::ConnectionInfo*>> connections;
   for (const rosbag::ConnectionInfo* info : everything.getConnections())
@@ -366,8 +365,8 @@ std::string Ingestion::read_message(const rosbag::MessageInstance& message,
   const bool check_bytes =
       role.role != Role::kEpisode || spec_.reward.source == RewardSource::kEpisodeReturn;
   if (check_bytes && !check_message_bytes(wire, bytes_.data(), bytes_.size()))
-    return place.text() + " is corrupted (its serialized form does not match " +
-           topic_report.type + ")";
+    return place.text() + " is corrupted (its serialized form does not match " + topic_report.type +
+           ")";
 
   if (role.role == Role::kEpisode) {
     read_marker(message, receive);

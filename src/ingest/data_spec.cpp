@@ -548,22 +548,6 @@ int ObservationSource::declared_dimension() const {
   return static_cast<int>(value_names(*this).size());
 }
 
-std::vector<std::string> DataSpec::topics() const {
-  std::vector<std::string> out;
-  auto add = [&](const std::string& topic) {
-    if (!topic.empty() && std::find(out.begin(), out.end(), topic) == out.end())
-      out.push_back(topic);
-  };
-  for (const ObservationSource& source : observation)
-    add(source.topic);
-  add(action.topic);
-  if (episodes.split == EpisodeSplit::kTopic)
-    add(episodes.topic);
-  if (reward.source == RewardSource::kTopic)
-    add(reward.topic);
-  return out;
-}
-
 DataSpecResult parse_data_spec(const std::string& yaml_text) {
   DataSpecResult result;
   try {

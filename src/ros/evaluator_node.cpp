@@ -1,6 +1,10 @@
 #include "adr_imitation/ros/evaluator_node.h"
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <fstream>
+#include <iterator>
 
 #include "adr_imitation/eval/experiment.h"
 
@@ -30,6 +34,24 @@ sim::EpisodeSummary to_summary(const adr_imitation::EpisodeResult& result) {
   return episode;
 }
 
+// True when the process `pid` runs roslaunch (an argument whose last path element is
+// "roslaunch": /usr/bin/roslaunch, or python3 /usr/bin/roslaunch).
+bool is_roslaunch(pid_t pid) {
+  std::ifstream file("/proc/" + std::to_string(pid) + "/cmdline", std::ios::binary);
+  const std::string cmdline((std::istreambuf_iterator<char>(file)),
+                            std::istreambuf_iterator<char>());
+  std::size_t start = 0;
+  for (int argument = 0; argument < 2 && start < cmdline.size(); ++argument) {
+    const std::size_t end = std::min(cmdline.find('\0', start), cmdline.size());
+    const std::string word = cmdline.substr(start, end - start);
+    const std::size_t slash = word.rfind('/');
+    if (word.substr(slash == std::string::npos ? 0 : slash + 1) == "roslaunch")
+      return true;
+    start = end + 1;
+  }
+  return false;
+}
+
 }  // namespace
 
 EvaluatorNode::EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node) {
@@ -37,6 +59,7 @@ EvaluatorNode::EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node)
   private_node.param<std::string>("output", output_, "");
   private_node.param<std::string>("label", label_, "policy");
   private_node.param("timeout", timeout_, 120.0);
+  private_node.param("end_launch", end_launch_, false);
   if (episodes_ < 1) {
     ROS_WARN("adr evaluator: ~episodes must be >= 1 (got %d); using 1", episodes_);
     episodes_ = 1;
@@ -61,8 +84,13 @@ bool EvaluatorNode::run() {
   ros::WallRate rate(100.0);
   while (ros::ok()) {
     ros::spinOnce();
-    if (static_cast<int>(summary_.episodes.size()) >= episodes_)
-      return finish();
+    if (static_cast<int>(summary_.episodes.size()) >= episodes_) {
+      if (!finish())
+        return false;
+      if (end_launch_)
+        end_parent_launch();
+      return true;
+    }
     if ((ros::WallTime::now() - last_result_).toSec() > timeout_) {
       ROS_ERROR(
           "adr evaluator: no episode result for %.0f s (%zu of %d collected); is the "
@@ -73,6 +101,22 @@ bool EvaluatorNode::run() {
     rate.sleep();
   }
   return false;
+}
+
+// SIGINT to the parent roslaunch, as Ctrl-C would send: roslaunch stops every node and exits
+// without the "REQUIRED process has died" banner, which it prints when a required node ends
+// before the launch is shutting down. The evaluator stays alive until roslaunch stops it (or
+// 30 s) so that its own exit is part of that shutdown.
+void EvaluatorNode::end_parent_launch() {
+  const pid_t parent = ::getppid();
+  if (!is_roslaunch(parent)) {
+    ROS_INFO("adr evaluator: ~end_launch: not started by roslaunch; exiting alone");
+    return;
+  }
+  ::kill(parent, SIGINT);
+  const ros::WallTime start = ros::WallTime::now();
+  while (ros::ok() && (ros::WallTime::now() - start).toSec() < 30.0)
+    ros::WallDuration(0.02).sleep();
 }
 
 bool EvaluatorNode::finish() {

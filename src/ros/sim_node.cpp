@@ -129,16 +129,6 @@ long SimNode::control_steps() const {
   return control_steps_;
 }
 
-long SimNode::episodes_done() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return episodes_done_;
-}
-
-long SimNode::rejected_actions_total() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return rejected_total_;
-}
-
 void SimNode::run() {
   if (!env_)
     return;

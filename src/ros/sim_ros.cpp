@@ -122,16 +122,10 @@ void init_joint_state(const sim::Environment& env, sensor_msgs::JointState& out)
 void update_joint_state(const sim::Environment& env, const ros::Time& stamp,
                         sensor_msgs::JointState& out) {
   out.header.stamp = stamp;
-  const mjModel* m = env.model();
-  const mjData* d = env.data();
-  std::size_t k = 0;
-  for (int j = 0; j < m->njnt && k < out.position.size(); ++j) {
-    if (m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_SLIDE) {
-      out.position[k] = d->qpos[m->jnt_qposadr[j]];
-      out.velocity[k] = d->qvel[m->jnt_dofadr[j]];
-      ++k;
-    }
-  }
+  // sized by init_joint_state() for this environment
+  if (out.position.size() == env.scalar_joint_names().size() &&
+      out.velocity.size() == out.position.size())
+    env.scalar_joint_state(out.position.data(), out.velocity.data());
 }
 
 void fill_observation(const Eigen::VectorXd& observation, const ros::Time& stamp,

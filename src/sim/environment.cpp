@@ -872,12 +872,8 @@ Eigen::Quaterniond Environment::geom_orientation(int geom) const {
   return Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]);
 }
 
-void Environment::scalar_joint_state(Eigen::VectorXd& position, Eigen::VectorXd& velocity) const {
+void Environment::scalar_joint_state(double* position, double* velocity) const {
   const int n = static_cast<int>(scalar_joint_qpos_.size());
-  if (position.size() != n)
-    position.resize(n);
-  if (velocity.size() != n)
-    velocity.resize(n);
   for (int i = 0; i < n; ++i) {
     position[i] = data_->qpos[scalar_joint_qpos_[i]];
     velocity[i] = data_->qvel[scalar_joint_dof_[i]];

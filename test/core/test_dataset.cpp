@@ -108,7 +108,6 @@ TEST(Normalizer, StandardisesStatesAndMapsActionsIntoTheUnitBox) {
   const Eigen::MatrixXf actions = n.normalize_actions(d.actions);
   EXPECT_FLOAT_EQ(actions(0, 0), -1.0f);
   EXPECT_FLOAT_EQ(actions(0, 3), 1.0f);
-  EXPECT_TRUE(n.denormalize_actions(actions).isApprox(d.actions, 1e-6));
 
   d.observations.row(1).setConstant(7.0);
   const Normalizer constant = Normalizer::fit(d, 0.05, &warnings);

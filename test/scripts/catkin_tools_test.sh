@@ -57,6 +57,8 @@ timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$WORK/model.a
   task:=pendulum episodes:=2 output:="$WORK/scores.csv" > evaluate.log 2>&1 ||
   fail "evaluate.launch: $(tail -20 evaluate.log)"
 [[ $(wc -l < scores.csv) -eq 3 ]] || fail "evaluate.launch wrote $(wc -l < scores.csv) lines: $(cat scores.csv)"
+# a successful evaluation ends the launch cleanly, without roslaunch's required-node banner
+grep -q "REQUIRED process" evaluate.log && fail "evaluate.launch ended with: $(grep -A2 'REQUIRED' evaluate.log)"
 echo "catkin_tools_test: catkin build's devel space runs ($count executables, evaluate.launch)"
 CHECK
 env -i HOME="$work" PATH="$PATH" WORK="$work" SOURCE="$source_dir" bash "$work/check.sh"

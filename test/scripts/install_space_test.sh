@@ -45,7 +45,7 @@ done
 for executable in sim_node policy_server_node trainer_node evaluator_node pipeline_node collect \
   adr_train adr_evaluate adr_benchmark adr_synthetic_table sim_reference_returns \
   adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark \
-  serve_latency_benchmark sim_benchmark; do
+  serve_latency_benchmark sim_benchmark sim_responder; do
   out=$(rosrun adr_imitation "$executable" --help 2>&1) || fail "rosrun $executable --help: $out"
   grep -qi "usage" <<< "$out" || fail "rosrun $executable --help printed no usage: $out"
   case "$out" in *"loop detected"*) fail "rosrun $executable: $out" ;; esac
@@ -59,8 +59,10 @@ timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$PREFIX/model
   task:=pendulum episodes:=2 output:="$PREFIX/scores.csv" > evaluate.log 2>&1 ||
   fail "evaluate.launch: $(tail -20 evaluate.log)"
 [[ $(wc -l < scores.csv) -eq 3 ]] || fail "evaluate.launch wrote $(wc -l < scores.csv) lines: $(cat scores.csv)"
+# a successful evaluation ends the launch cleanly, without roslaunch's required-node banner
+grep -q "REQUIRED process" evaluate.log && fail "evaluate.launch ended with: $(grep -A2 'REQUIRED' evaluate.log)"
 grep -q "loop detected" evaluate.log && fail "roslaunch: find loop: $(grep 'loop' evaluate.log)"
-echo "install_space_test: the install space runs on its own (17 executables, evaluate.launch)"
+echo "install_space_test: the install space runs on its own (18 executables, evaluate.launch)"
 CHECK
 source_dir="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 env -i HOME="$HOME" PATH="$PATH" PREFIX="$prefix" WS="$ws" SOURCE="$source_dir" \

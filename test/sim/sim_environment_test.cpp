@@ -387,8 +387,8 @@ TEST(SimEnvironment, BodiesGeomsAndJointsForRos) {
   // capsule centre: half way along the rotated arm
   EXPECT_NEAR(env.geom_position(1).x(), 0.5 + 0.5 * std::sin(0.3), 1e-12);
   ASSERT_EQ(env.scalar_joint_names().size(), 2u);
-  Eigen::VectorXd position, velocity;
-  env.scalar_joint_state(position, velocity);
+  Eigen::VectorXd position(2), velocity(2);
+  env.scalar_joint_state(position.data(), velocity.data());
   EXPECT_DOUBLE_EQ(position[1], 0.3);
   EXPECT_DOUBLE_EQ(velocity[0], 2.0);
 }

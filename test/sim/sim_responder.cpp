@@ -9,7 +9,20 @@
 
 #include <limits>
 
+#include "adr_imitation/ros/node_help.h"
+
+namespace {
+const char* const kUsage = R"(usage: rosrun adr_imitation sim_responder [_param:=value ...]
+A minimal policy node for tests and benchmarks: answers every observation at once with a
+constant action.
+  topics:     adr/observation (in), adr/action or adr/command (out)
+  parameters: ~action_dim (1), ~value (0.0), ~nan_every (0: never NaN), ~use_command (false)
+)";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (adr_imitation::ros_common::print_help_if_asked(argc, argv, kUsage))
+    return 0;
   ros::init(argc, argv, "sim_responder");
   ros::NodeHandle node, private_node("~");
   int action_dim = 1, nan_every = 0;

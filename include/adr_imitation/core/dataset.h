@@ -84,7 +84,6 @@ struct Normalizer {
 
   Eigen::MatrixXf normalize_states(const Eigen::MatrixXd& states) const;
   Eigen::MatrixXf normalize_actions(const Eigen::MatrixXd& actions) const;
-  Eigen::MatrixXd denormalize_actions(const Eigen::MatrixXf& actions) const;
   int state_dim() const { return static_cast<int>(state_mean.size()); }
   int action_dim() const { return static_cast<int>(action_center.size()); }
 };

@@ -15,9 +15,6 @@ namespace adr_imitation::core {
 /// Element-wise activation applied after a linear layer.
 enum class Activation : std::uint8_t { kIdentity = 0, kRelu = 1, kTanh = 2 };
 
-/// Name of an activation ("identity", "relu", "tanh").
-const char* activation_name(Activation activation);
-
 /// Shape of a network: layer widths from input to output, the activation of the hidden layers,
 /// that of the output layer and a constant factor applied after the output activation.
 struct MlpShape {

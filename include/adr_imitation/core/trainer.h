@@ -40,8 +40,6 @@ enum class TrainingStatus {
   kDiverged,       ///< a loss became NaN/Inf (message names phase and step)
 };
 
-const char* training_status_name(TrainingStatus status);
-
 struct PhaseMetrics {
   std::string phase;
   std::int64_t steps = 0;

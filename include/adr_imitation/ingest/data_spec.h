@@ -138,9 +138,6 @@ struct DataSpec {
   /// Optional bag lists (the CLI and the retrain service add to them).
   std::vector<std::string> demonstration_bags;
   std::vector<std::string> suboptimal_bags;
-
-  /// Every topic read from a bag (observation sources, action, episode, reward), unique.
-  std::vector<std::string> topics() const;
 };
 
 /// Outcome of parse_data_spec(): `ok`, or an error naming the key ("observation[1].joints:

@@ -59,8 +59,8 @@ decltype(auto) visit_message_type(MessageType type, Visitor&& visitor) {
 /// the arrays have grown).
 using MessageSet =
     std::tuple<sensor_msgs::JointState, adr_imitation::Observation, std_msgs::Float64MultiArray,
-               geometry_msgs::PoseStamped, geometry_msgs::PointStamped,
-               geometry_msgs::TwistStamped, adr_imitation::Action>;
+               geometry_msgs::PoseStamped, geometry_msgs::PointStamped, geometry_msgs::TwistStamped,
+               adr_imitation::Action>;
 
 /// True for the classes an observation source may read (every supported one but the Action).
 template <typename Message>

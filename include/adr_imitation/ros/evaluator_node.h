@@ -1,12 +1,15 @@
 // EvaluatorNode: collects the simulator's episode results for one evaluation run, prints the
-// score table and writes it as CSV, then shuts the node down (launch it with required="true"
-// so that the whole evaluation launch ends with it).
+// score table and writes it as CSV, then shuts the node down. Launch it with required="true"
+// so that a failure ends the whole launch, and with ~end_launch so that a success ends it
+// cleanly (without roslaunch's "REQUIRED process has died" banner).
 //
 // Parameters (private):
 //   ~episodes   number of episode results to collect (default 10)
 //   ~output     CSV path for the per-episode rows (default "": no file)
 //   ~label      what is evaluated, first CSV column and table title (default "policy")
 //   ~timeout    wall seconds without a new result before giving up with an error (default 120)
+//   ~end_launch after a successful run, ask the parent roslaunch to shut down (SIGINT, as
+//               Ctrl-C; default false; evaluate.launch and pipeline.launch set it)
 // Topics: in adr/episode_result (adr_imitation/EpisodeResult).
 #pragma once
 
@@ -31,12 +34,14 @@ class EvaluatorNode {
  private:
   void on_result(const adr_imitation::EpisodeResult& result);
   bool finish();
+  void end_parent_launch();
 
   ros::Subscriber subscriber_;
   int episodes_ = 10;
   std::string output_;
   std::string label_;
   double timeout_ = 120.0;
+  bool end_launch_ = false;
   std::string task_;
   sim::EvaluationSummary summary_;
   ros::WallTime last_result_;

@@ -70,10 +70,8 @@ class SimNode {
   // Asks run() to return (thread-safe).
   void stop();
 
-  // Counters (thread-safe), e.g. for benchmarks.
+  // Control steps run so far (thread-safe), e.g. for benchmarks.
   long control_steps() const;
-  long episodes_done() const;
-  long rejected_actions_total() const;
 
  private:
   enum class Mode { kLockstep, kRealtime };

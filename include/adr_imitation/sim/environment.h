@@ -127,7 +127,9 @@ class Environment {
 
   // Hinge/slide joints (names, qpos/qvel) for sensor_msgs/JointState.
   const std::vector<std::string>& scalar_joint_names() const { return scalar_joint_names_; }
-  void scalar_joint_state(Eigen::VectorXd& position, Eigen::VectorXd& velocity) const;
+  /// Writes the position and velocity of each scalar joint (scalar_joint_names() order) to
+  /// `position` and `velocity` (scalar_joint_names().size() values each).
+  void scalar_joint_state(double* position, double* velocity) const;
 
   const TaskSpec& spec() const { return spec_; }
   const std::string& task_name() const { return spec_.name; }
