@@ -3,6 +3,8 @@
 // the paper's PyTorch implementation, so a PyTorch timing of the same steps compares line by
 // line.
 //   adr_core_benchmark [--threads N] [--batch B] [--steps N] [--ade-steps N]
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -78,6 +80,113 @@ double gemm_rate(int rows, int inner, int columns, int repeats) {
     best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
   }
   return 2.0 * rows * inner * columns / best / 1e9;
+}
+
+// OpenBLAS's cblas_sgemm, loaded at run time (Debian's libopenblas0, which PyTorch uses), so
+// that the comparison needs no build dependency; null when the library is absent
+struct OpenBlas {
+  using Sgemm = void (*)(int order, int transa, int transb, int m, int n, int k, float alpha,
+                         const float* a, int lda, const float* b, int ldb, float beta, float* c,
+                         int ldc);
+  using SetThreads = void (*)(int);
+  Sgemm sgemm = nullptr;
+  SetThreads set_threads = nullptr;
+  std::string library;
+  OpenBlas() {
+    for (const char* name : {"libopenblas.so.0", "libopenblas.so"}) {
+      if (void* handle = ::dlopen(name, RTLD_NOW | RTLD_LOCAL)) {
+        sgemm = reinterpret_cast<Sgemm>(::dlsym(handle, "cblas_sgemm"));
+        set_threads = reinterpret_cast<SetThreads>(::dlsym(handle, "openblas_set_num_threads"));
+        library = name;
+        return;
+      }
+    }
+  }
+};
+
+// Best rate (GFLOP/s) of the three product shapes of one hidden layer's forward and backward
+// pass (out = W x, dW = delta x^T, dx = W^T delta) at hidden x hidden x columns, by Eigen (row
+// chunks on the product pool, as the networks run) and by OpenBLAS (its own threads, as many).
+void compare_blas(int hidden, int columns, int threads) {
+  static OpenBlas blas;
+  if (blas.sgemm == nullptr) {
+    std::printf("blas_gemm_gflops: unavailable (libopenblas.so.0 not found)\n");
+    return;
+  }
+  if (blas.set_threads != nullptr)
+    blas.set_threads(threads);
+  Rng rng(2);
+  Matrix weight(hidden, hidden), input(hidden, columns), out(hidden, columns);
+  Matrix delta(hidden, columns), grad(hidden, hidden);
+  rng.fill_normal(weight);
+  rng.fill_normal(input);
+  rng.fill_normal(delta);
+  ThreadPool& pool = product_pool();
+  const int chunks = pool.threads();
+  const int step = (hidden + chunks - 1) / chunks;
+  const auto best_of = [](int repeats, const std::function<void()>& product) {
+    for (int i = 0; i < 3; ++i)
+      product();
+    double best = 1e30;
+    for (int i = 0; i < repeats; ++i) {
+      const auto start = Clock::now();
+      product();
+      best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
+    }
+    return best;
+  };
+  const double flop = 2.0 * hidden * hidden * columns;
+  // CblasColMajor 102, CblasNoTrans 111, CblasTrans 112
+  struct Shape {
+    const char* name;
+    std::function<void()> eigen, openblas;
+  };
+  const Shape shapes[] = {
+      {"W*x",
+       [&] {
+         pool.parallel_for(chunks, [&](int c) {
+           const int start = c * step, height = std::min(step, hidden - start);
+           out.middleRows(start, height).noalias() = weight.middleRows(start, height) * input;
+         });
+       },
+       [&] {
+         blas.sgemm(102, 111, 111, hidden, columns, hidden, 1.0f, weight.data(), hidden,
+                    input.data(), hidden, 0.0f, out.data(), hidden);
+       }},
+      {"delta*x^T",
+       [&] {
+         pool.parallel_for(chunks, [&](int c) {
+           const int start = c * step, height = std::min(step, hidden - start);
+           grad.middleRows(start, height).noalias() =
+               delta.middleRows(start, height) * input.transpose();
+         });
+       },
+       [&] {
+         blas.sgemm(102, 111, 112, hidden, hidden, columns, 1.0f, delta.data(), hidden,
+                    input.data(), hidden, 0.0f, grad.data(), hidden);
+       }},
+      {"W^T*delta",
+       [&] {
+         pool.parallel_for(chunks, [&](int c) {
+           const int start = c * step, height = std::min(step, hidden - start);
+           out.middleRows(start, height).noalias() =
+               weight.middleCols(start, height).transpose() * delta;
+         });
+       },
+       [&] {
+         blas.sgemm(102, 112, 111, hidden, columns, hidden, 1.0f, weight.data(), hidden,
+                    delta.data(), hidden, 0.0f, out.data(), hidden);
+       }},
+  };
+  const int repeats = columns >= 2048 ? 10 : 30;
+  for (const Shape& shape : shapes) {
+    const double eigen = flop / best_of(repeats, shape.eigen) / 1e9;
+    const double openblas = flop / best_of(repeats, shape.openblas) / 1e9;
+    std::printf("blas_gemm_gflops: %-9s %dx%dx%d  eigen %.1f  openblas %.1f  (%s, %d threads)\n",
+                shape.name, hidden, hidden, columns, eigen, openblas, blas.library.c_str(),
+                threads);
+  }
+  std::fflush(stdout);
 }
 
 }  // namespace
@@ -238,6 +347,8 @@ int main(int argc, char** argv) {
   std::printf("gemm_gflops: 750x750x256 %.1f  750x750x2560 %.1f\n", gemm_rate(750, 750, 256, 30),
               gemm_rate(750, 750, 2560, 10));
   std::fflush(stdout);
+  compare_blas(750, 256, threads);
+  compare_blas(750, 2560, threads);
 
   // single-sample act() latency
   std::vector<float> state(state_dim), action(action_dim);

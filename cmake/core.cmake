@@ -34,7 +34,7 @@ endif()
 
 # Benchmark of the hot loops (prints figures; the phases of the paper's PyTorch implementation).
 add_executable(adr_core_benchmark bench/core_benchmark.cpp)
-target_link_libraries(adr_core_benchmark adr_core)
+target_link_libraries(adr_core_benchmark adr_core ${CMAKE_DL_LIBS})
 target_compile_options(adr_core_benchmark PRIVATE -O3)
 
 # Benchmark: training with 1 and 2 threads, quiet and under stress-ng (prints figures).

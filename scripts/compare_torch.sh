@@ -2,7 +2,8 @@
 # The learning core against PyTorch in one run: for 1 and 2 threads, adr_core_benchmark,
 # bench/torch_phases.py (Debian's python3-torch), adr_core_benchmark again; prints each phase's
 # rates and the ratio ours / torch (ours = the mean of its two runs), and the ELBO step's
-# GFLOP/s as a share of the best float32 product rate measured in the same run.
+# GFLOP/s as a share of the best float32 product rate measured in the same run, and the layer
+# products by Eigen against OpenBLAS (the BLAS PyTorch uses) at the same thread count.
 #   scripts/compare_torch.sh [OUT_DIR]      (needs scripts/install_deps.sh --bench)
 set -eo pipefail
 repo="$(cd -P "$(dirname "$0")/.." && pwd)"
@@ -44,4 +45,6 @@ for threads in 1 2; do
   awk -v g="$elbo_gflop" -v e="$elbo" -v best="$best" 'BEGIN {
     printf "ELBO step %.1f GFLOP/s = %.2f of the best float32 product rate (%.1f GFLOP/s)\n",
       g * e, g * e / best, best }'
+  # the layer products by Eigen (as the networks run them) and by OpenBLAS (PyTorch's BLAS)
+  grep '^blas_gemm_gflops:' "$out/ours_${threads}a.txt" | sed 's/^blas_gemm_gflops: /  /'
 done

@@ -48,14 +48,6 @@ void multiply_by_rows(Out& out, const Lhs& lhs, const Rhs& rhs) {
   });
 }
 
-// out += lhs * rhs^T, by chunks of lhs's (and out's) rows
-template <typename Out, typename Lhs, typename Rhs>
-void add_product_with_transpose(Out& out, const Lhs& lhs, const Rhs& rhs) {
-  for_row_chunks(lhs.rows(), [&](Eigen::Index start, Eigen::Index height) {
-    out.middleRows(start, height).noalias() += lhs.middleRows(start, height) * rhs.transpose();
-  });
-}
-
 }  // namespace
 
 Eigen::Index MlpShape::parameter_count() const {
@@ -192,10 +184,17 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
   for (int layer = 0; layer < layer_count(); ++layer) {
     Matrix& out = outputs_[layer];
     out.resize(shape_.sizes[layer + 1], input.cols());
-    multiply_by_rows(out, weight(layer), *current);
-    out.colwise() += bias(layer);
-    const bool last = layer + 1 == layer_count();
-    apply_activation(last ? shape_.output : shape_.hidden, out);
+    const Activation activation = layer + 1 == layer_count() ? shape_.output : shape_.hidden;
+    const auto weights = weight(layer);
+    const auto biases = bias(layer);
+    // the bias and the activation inside each row chunk: they run on the pool's threads too,
+    // on rows still in cache (elementwise, so the values do not depend on the chunks)
+    for_row_chunks(weights.rows(), [&](Eigen::Index start, Eigen::Index height) {
+      auto rows = out.middleRows(start, height);
+      rows.noalias() = weights.middleRows(start, height) * *current;
+      rows.colwise() += biases.segment(start, height);
+      apply_activation(activation, rows);
+    });
     current = &out;
   }
   if (shape_.output_scale == 1.0)
@@ -215,8 +214,14 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
   for (int layer = last; layer >= 0; --layer) {
     const Matrix& layer_input = layer == 0 ? *input_ : outputs_[layer - 1];
     MatrixMap weight_grad = weight_gradient(layer);
-    add_product_with_transpose(weight_grad, delta_, layer_input);
-    bias_gradient(layer) += delta_.rowwise().sum();
+    auto bias_grad = bias_gradient(layer);
+    // each chunk's rows of the bias gradient with its rows of the weight gradient (a row's sum
+    // runs over the columns in the same order whatever the chunk)
+    for_row_chunks(delta_.rows(), [&](Eigen::Index start, Eigen::Index height) {
+      weight_grad.middleRows(start, height).noalias() +=
+          delta_.middleRows(start, height) * layer_input.transpose();
+      bias_grad.segment(start, height) += delta_.middleRows(start, height).rowwise().sum();
+    });
     if (layer == 0) {
       if (input_gradient != nullptr) {
         input_gradient->resize(shape_.sizes[0], delta_.cols());
@@ -225,8 +230,13 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
       break;
     }
     delta_next_.resize(shape_.sizes[layer], delta_.cols());
-    multiply_by_rows(delta_next_, weight(layer).transpose(), delta_);
-    multiply_by_derivative(shape_.hidden, delta_next_, outputs_[layer - 1]);
+    const auto weights_transposed = weight(layer).transpose();
+    const Matrix& previous_output = outputs_[layer - 1];
+    for_row_chunks(weights_transposed.rows(), [&](Eigen::Index start, Eigen::Index height) {
+      auto rows = delta_next_.middleRows(start, height);
+      rows.noalias() = weights_transposed.middleRows(start, height) * delta_;
+      multiply_by_derivative(shape_.hidden, rows, previous_output.middleRows(start, height));
+    });
     delta_.swap(delta_next_);
   }
 }
