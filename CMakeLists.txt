@@ -20,7 +20,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(catkin REQUIRED COMPONENTS
   actionlib actionlib_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure geometry_msgs
-  message_generation rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_msgs
+  message_generation nodelet pluginlib rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_msgs
   tf2_ros visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
@@ -43,7 +43,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES adr_core adr_sim adr_eval adr_serve adr_ingest
   CATKIN_DEPENDS actionlib actionlib_msgs diagnostic_msgs dynamic_reconfigure geometry_msgs
-                 message_runtime rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs
+                 message_runtime nodelet rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs
                  visualization_msgs
   DEPENDS EIGEN3)
 
@@ -57,6 +57,8 @@ include(cmake/train.cmake)
 include(cmake/serve.cmake)
 # In-process experiments, evaluation tools, the evaluator node and the pipeline test.
 include(cmake/eval.cmake)
+# The simulator, the policy server and the evaluator as nodelets (one plugin library).
+include(cmake/nodelets.cmake)
 # What `catkin_make install` puts into the install space.
 include(cmake/install.cmake)
 
@@ -74,6 +76,10 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME install_space_test
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/install_space_test.sh)
   set_tests_properties(install_space_test PROPERTIES TIMEOUT 900
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+  # the nodelets: declared, node and nodelet modes agree, loaded into an existing manager
+  add_test(NAME nodelet_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/nodelet_test.sh)
+  set_tests_properties(nodelet_test PROPERTIES TIMEOUT 600
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # the same package built by `catkin build` (catkin-tools) in a fresh workspace, run from it
   add_test(NAME catkin_tools_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/catkin_tools_test.sh)

@@ -29,6 +29,8 @@
   <depend>dynamic_reconfigure</depend>
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_msgs</depend>
@@ -40,4 +42,8 @@
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>rosbash</test_depend>
+
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -8,11 +8,14 @@ target_link_libraries(adr_eval adr_core adr_sim)
 add_executable(adr_benchmark src/tools/benchmark.cpp)
 target_link_libraries(adr_benchmark adr_eval)
 
-# the evaluator node: collects episode results of a closed-loop run and writes the scores
-add_executable(evaluator_node src/nodes/evaluator_node.cpp src/ros/evaluator_node.cpp)
-target_include_directories(evaluator_node PRIVATE include)
-target_link_libraries(evaluator_node adr_eval ${catkin_LIBRARIES})
-add_dependencies(evaluator_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
+# the evaluator node: collects episode results of a closed-loop run and writes the scores (the
+# class in a library of its own, shared by the executable and the nodelet)
+add_library(adr_eval_ros src/ros/evaluator_node.cpp)
+target_include_directories(adr_eval_ros PUBLIC include)
+target_link_libraries(adr_eval_ros adr_eval ${catkin_LIBRARIES})
+add_dependencies(adr_eval_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+add_executable(evaluator_node src/nodes/evaluator_node.cpp)
+target_link_libraries(evaluator_node adr_eval_ros)
 
 # closed-loop evaluation of model files in-process
 add_executable(adr_evaluate src/tools/evaluate.cpp)

@@ -3,7 +3,7 @@
 # rosrun in lib/adr_imitation), headers, launch files, configs, the built-in tasks and the rviz
 # config. Messages, services, the action and the dynamic_reconfigure config install themselves.
 install(TARGETS adr_core adr_sim adr_sim_ros adr_ingest adr_trainer_ros adr_serve adr_serve_ros
-                adr_eval
+                adr_eval adr_eval_ros adr_nodelets
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -19,3 +19,4 @@ install(TARGETS
         RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -21,9 +21,18 @@
   <arg name="tf_every" default="0"/>
   <arg name="markers_every" default="0"/>
   <arg name="rviz" default="false"/>
+  <!-- use_nodelets: the simulator, the server and the evaluator as nodelets in one process
+       (docs/nodelets.md); manager: load them into that running manager instead of starting
+       one -->
+  <arg name="use_nodelets" default="false"/>
+  <arg name="manager" default=""/>
+  <arg name="own_manager"
+       value="$(eval str(arg('use_nodelets')).lower() in ('true', '1') and not arg('manager'))"/>
+  <arg name="manager_name" value="$(eval arg('manager') or 'adr_nodelet_manager')"/>
 
   <param name="/use_sim_time" value="true"/>
-  <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log">
+  <!-- the parameters of each node, read the same by the node and by the nodelet -->
+  <group ns="adr_sim">
     <rosparam command="load" file="$(find adr_imitation)/config/sim_node.yaml"/>
     <param name="task" value="$(arg task)"/>
     <param name="mode" value="lockstep"/>
@@ -32,21 +41,38 @@
     <param name="behaviour_label" value="$(arg label)"/>
     <param name="tf_every" value="$(arg tf_every)"/>
     <param name="markers_every" value="$(arg markers_every)"/>
-  </node>
-  <node if="$(arg policy_server)" pkg="adr_imitation" type="policy_server_node"
-        name="policy_server" output="log">
+  </group>
+  <group ns="policy_server" if="$(arg policy_server)">
     <param name="model_path" value="$(arg model)"/>
     <!-- one answer per observation: the Action message (the simulator matches its stamp) -->
     <param name="publish_command" value="false"/>
-  </node>
-  <node pkg="adr_imitation" type="evaluator_node" name="adr_evaluator" output="screen"
-        required="true">
+  </group>
+  <group ns="adr_evaluator">
     <param name="episodes" value="$(arg episodes)"/>
     <param name="output" value="$(arg output)"/>
     <param name="label" value="$(arg label)"/>
-    <!-- a success ends the launch like Ctrl-C (no "REQUIRED process has died" banner) -->
-    <param name="end_launch" value="true"/>
-  </node>
+    <!-- a success ends the launch like Ctrl-C (no "REQUIRED process has died" banner); not in
+         a manager of the user's (manager:=), whose roslaunch is not this one -->
+    <param name="end_launch" value="$(eval not arg('manager'))"/>
+  </group>
+
+  <group unless="$(arg use_nodelets)">
+    <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log"/>
+    <node if="$(arg policy_server)" pkg="adr_imitation" type="policy_server_node"
+          name="policy_server" output="log"/>
+    <node pkg="adr_imitation" type="evaluator_node" name="adr_evaluator" output="screen"
+          required="true"/>
+  </group>
+  <group if="$(arg use_nodelets)">
+    <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
+          args="manager" output="screen" required="true"/>
+    <node pkg="nodelet" type="nodelet" name="adr_sim" output="log"
+          args="load adr_imitation/SimNodelet $(arg manager_name)"/>
+    <node if="$(arg policy_server)" pkg="nodelet" type="nodelet" name="policy_server"
+          output="log" args="load adr_imitation/PolicyServerNodelet $(arg manager_name)"/>
+    <node pkg="nodelet" type="nodelet" name="adr_evaluator" output="screen"
+          args="load adr_imitation/EvaluatorNodelet $(arg manager_name)"/>
+  </group>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find adr_imitation)/config/sim.rviz"/>
 </launch>

@@ -4,7 +4,9 @@
      starts the paused lockstep simulator; the evaluator scores `episodes` episodes, writes
      `output_dir`/scores.csv and ends the launch. Example:
        roslaunch adr_imitation pipeline.launch task:=cartpole output_dir:=/tmp/cartpole
-     For several algorithms and seeds with a score table and plots use scripts/run_pipeline.sh. -->
+     For several algorithms and seeds with a score table and plots use scripts/run_pipeline.sh.
+     use_nodelets:=true runs the simulator, the server and the evaluator as nodelets in one
+     manager (docs/nodelets.md); the trainer and the pipeline node stay nodes. -->
 <launch>
   <arg name="task" default="pendulum"/>
   <arg name="output_dir" default="/tmp/adr_pipeline"/>
@@ -20,17 +22,20 @@
   <!-- the rostest runs its own scorer and keeps the launch up without the evaluator -->
   <arg name="evaluator" default="true"/>
   <arg name="pipeline_seed" default="1"/>
+  <arg name="use_nodelets" default="false"/>
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="adr_imitation" type="trainer_node" name="adr_trainer" output="screen">
     <param name="preset" value="$(arg preset)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
   </node>
-  <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="screen">
+  <!-- the parameters of the server, the simulator and the evaluator, read the same by the
+       nodes and by the nodelets -->
+  <group ns="policy_server">
     <param name="model_updates_topic" value="/adr_trainer/model_updates"/>
     <param name="publish_command" value="false"/>
-  </node>
-  <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log">
+  </group>
+  <group ns="adr_sim">
     <rosparam command="load" file="$(find adr_imitation)/config/sim_node.yaml"/>
     <param name="task" value="$(arg task)"/>
     <param name="mode" value="lockstep"/>
@@ -39,9 +44,8 @@
     <param name="max_episodes" value="$(arg episodes)"/>
     <param name="tf_every" value="$(eval 1 if arg('rviz') else 0)"/>
     <param name="markers_every" value="$(eval 10 if arg('rviz') else 0)"/>
-  </node>
-  <node if="$(arg evaluator)" pkg="adr_imitation" type="evaluator_node" name="adr_evaluator"
-        output="screen" required="true">
+  </group>
+  <group ns="adr_evaluator">
     <param name="episodes" value="$(arg episodes)"/>
     <param name="output" value="$(arg output_dir)/scores.csv"/>
     <param name="label" value="$(arg task)"/>
@@ -49,7 +53,23 @@
     <param name="timeout" value="3600"/>
     <!-- a success ends the launch like Ctrl-C (no "REQUIRED process has died" banner) -->
     <param name="end_launch" value="true"/>
-  </node>
+  </group>
+  <group unless="$(arg use_nodelets)">
+    <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="screen"/>
+    <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log"/>
+    <node if="$(arg evaluator)" pkg="adr_imitation" type="evaluator_node" name="adr_evaluator"
+          output="screen" required="true"/>
+  </group>
+  <group if="$(arg use_nodelets)">
+    <node pkg="nodelet" type="nodelet" name="adr_nodelet_manager" args="manager" output="screen"
+          required="true"/>
+    <node pkg="nodelet" type="nodelet" name="policy_server" output="screen"
+          args="load adr_imitation/PolicyServerNodelet adr_nodelet_manager"/>
+    <node pkg="nodelet" type="nodelet" name="adr_sim" output="log"
+          args="load adr_imitation/SimNodelet adr_nodelet_manager"/>
+    <node if="$(arg evaluator)" pkg="nodelet" type="nodelet" name="adr_evaluator"
+          output="screen" args="load adr_imitation/EvaluatorNodelet adr_nodelet_manager"/>
+  </group>
   <node pkg="adr_imitation" type="pipeline_node" name="adr_pipeline" output="screen"
         required="true">
     <param name="task" value="$(arg task)"/>

@@ -9,6 +9,8 @@
      A failed start (bad parameter, missing or corrupt model) stops the required server with
      exit code 1 and roslaunch with it; roslaunch itself exits 0, so a script waits for the
      latched /policy_server/active_model instead.
+     Nodelets:    use_nodelets:=true runs the server as a nodelet in a manager of its own;
+                  add manager:=/my_driver_manager to load it into a running one (docs/nodelets.md).
      Parameters:  config/policy_server_template.yaml (the manual). -->
 <launch>
   <arg name="model" default=""/>
@@ -16,12 +18,26 @@
   <!-- also start the simulator (lockstep, sim time) for closed-loop runs -->
   <arg name="sim" default="false"/>
   <arg name="task" default="pendulum"/>
-  <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="screen"
-        required="true">
+  <arg name="use_nodelets" default="false"/>
+  <arg name="manager" default=""/>
+  <arg name="own_manager"
+       value="$(eval str(arg('use_nodelets')).lower() in ('true', '1') and not arg('manager'))"/>
+  <arg name="manager_name" value="$(eval arg('manager') or 'adr_nodelet_manager')"/>
+  <!-- the parameters, read the same by the node and by the nodelet -->
+  <group ns="policy_server">
     <rosparam command="load" file="$(arg params)"/>
     <param name="model_path" value="$(arg model)"/>
-  </node>
+  </group>
+  <node unless="$(arg use_nodelets)" pkg="adr_imitation" type="policy_server_node"
+        name="policy_server" output="screen" required="true"/>
+  <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
+        args="manager" output="screen" required="true"/>
+  <node if="$(arg use_nodelets)" pkg="nodelet" type="nodelet" name="policy_server"
+        output="screen" args="load adr_imitation/PolicyServerNodelet $(arg manager_name)"/>
   <include if="$(arg sim)" file="$(find adr_imitation)/launch/sim.launch">
     <arg name="task" value="$(arg task)"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <!-- the same manager (started above, or the user's) -->
+    <arg name="manager" value="$(arg manager_name)"/>
   </include>
 </launch>

@@ -1,16 +1,30 @@
 <!-- The MuJoCo simulator node. Example:
-       roslaunch adr_imitation sim.launch task:=cartpole mode:=realtime rviz:=true -->
+       roslaunch adr_imitation sim.launch task:=cartpole mode:=realtime rviz:=true
+     use_nodelets:=true runs it as a nodelet in a manager of its own, or with manager:=NAME in
+     that running manager (docs/nodelets.md). -->
 <launch>
   <arg name="task" default="pendulum"/>
   <arg name="mode" default="lockstep"/>
   <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="false"/>
+  <arg name="use_nodelets" default="false"/>
+  <arg name="manager" default=""/>
+  <arg name="own_manager"
+       value="$(eval str(arg('use_nodelets')).lower() in ('true', '1') and not arg('manager'))"/>
+  <arg name="manager_name" value="$(eval arg('manager') or 'adr_nodelet_manager')"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
-  <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="screen" required="true">
+  <!-- the parameters, read the same by the node and by the nodelet -->
+  <group ns="adr_sim">
     <rosparam command="load" file="$(find adr_imitation)/config/sim_node.yaml"/>
     <param name="task" value="$(arg task)"/>
     <param name="mode" value="$(arg mode)"/>
-  </node>
+  </group>
+  <node unless="$(arg use_nodelets)" pkg="adr_imitation" type="sim_node" name="adr_sim"
+        output="screen" required="true"/>
+  <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
+        args="manager" output="screen" required="true"/>
+  <node if="$(arg use_nodelets)" pkg="nodelet" type="nodelet" name="adr_sim" output="screen"
+        args="load adr_imitation/SimNodelet $(arg manager_name)"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find adr_imitation)/config/sim.rviz"/>
 </launch>

@@ -112,6 +112,7 @@ sim::EvaluationSummary evaluate_model(sim::Environment& env, const core::Model& 
 bool write_episodes_csv(const std::string& path, const std::string& label, const std::string& task,
                         const sim::EvaluationSummary& summary, std::string& error) {
   std::ostringstream out;
+  out.precision(17);  // returns and scores round-trip exactly (runs compare to 1e-9)
   out << "label,task,episode,seed,return,normalized_score,length,termination,rejected_actions\n";
   for (std::size_t i = 0; i < summary.episodes.size(); ++i) {
     const sim::EpisodeSummary& e = summary.episodes[i];

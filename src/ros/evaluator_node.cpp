@@ -55,6 +55,8 @@ bool is_roslaunch(pid_t pid) {
 }  // namespace
 
 EvaluatorNode::EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node) {
+  // results on a queue of its own, served by run() (in a node and in a nodelet manager alike)
+  node.setCallbackQueue(&callback_queue_);
   private_node.param("episodes", episodes_, 10);
   private_node.param<std::string>("output", output_, "");
   private_node.param<std::string>("label", label_, "policy");
@@ -81,9 +83,8 @@ void EvaluatorNode::on_result(const adr_imitation::EpisodeResult& result) {
 
 bool EvaluatorNode::run() {
   last_result_ = ros::WallTime::now();
-  ros::WallRate rate(100.0);
-  while (ros::ok()) {
-    ros::spinOnce();
+  while (ros::ok() && !stop_) {
+    callback_queue_.callAvailable(ros::WallDuration(0.01));
     if (static_cast<int>(summary_.episodes.size()) >= episodes_) {
       if (!finish())
         return false;
@@ -98,7 +99,6 @@ bool EvaluatorNode::run() {
           timeout_, summary_.episodes.size(), episodes_);
       return false;
     }
-    rate.sleep();
   }
   return false;
 }
@@ -115,7 +115,7 @@ void EvaluatorNode::end_parent_launch() {
   }
   ::kill(parent, SIGINT);
   const ros::WallTime start = ros::WallTime::now();
-  while (ros::ok() && (ros::WallTime::now() - start).toSec() < 30.0)
+  while (ros::ok() && !stop_ && (ros::WallTime::now() - start).toSec() < 30.0)
     ros::WallDuration(0.02).sleep();
 }
 

@@ -24,6 +24,10 @@ bool throttle(ros::WallTime& last, double period) {
 
 SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
     : node_(node), private_node_(private_node) {
+  // the subscriptions and services on a queue of their own, spun by run()'s spinner: the same
+  // threads in a node and in a nodelet manager (whose own queues stay untouched)
+  node_.setCallbackQueue(&callback_queue_);
+  private_node_.setCallbackQueue(&callback_queue_);
   // parameters
   std::string task = "pendulum", mode = "lockstep";
   private_node_.param<std::string>("task", task, task);
@@ -132,7 +136,7 @@ long SimNode::control_steps() const {
 void SimNode::run() {
   if (!env_)
     return;
-  ros::AsyncSpinner spinner(2);
+  ros::AsyncSpinner spinner(2, &callback_queue_);
   spinner.start();
   {
     std::unique_lock<std::mutex> lock(mutex_);

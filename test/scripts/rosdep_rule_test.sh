@@ -6,13 +6,8 @@ export PATH="/usr/sbin:/usr/bin:/sbin:/bin"
 repo="$(cd -P "$(dirname "$0")/../.." && pwd)"
 scratch=$(mktemp -d /tmp/adr_rosdep.XXXXXX)
 trap 'rm -rf "$scratch"' EXIT
-mkdir -p "$scratch/sources"
-echo "yaml file://$repo/rosdep/adr_imitation.yaml" > "$scratch/sources/50-adr_imitation.list"
-printf '%%YAML 1.1\n---\ndistributions: {}\ntype: index\nversion: 4\n' > "$scratch/index-v4.yaml"
-export ROSDEP_SOURCE_PATH="$scratch/sources" ROS_HOME="$scratch/home"
-export ROSDISTRO_INDEX_URL="file://$scratch/index-v4.yaml"
-/usr/bin/python3 /usr/bin/rosdep update > "$scratch/update.log" 2>&1 ||
-  { cat "$scratch/update.log" >&2; exit 1; }
+source "$repo/test/scripts/test_helpers.sh"
+offline_rosdep_view "$scratch" || exit 1
 resolved=$(/usr/bin/python3 /usr/bin/rosdep resolve mujoco --os=debian:bookworm 2>&1)
 if ! grep -qx "libmujoco-dev" <<< "$resolved"; then
   echo "rosdep_rule_test: mujoco resolves to: $resolved" >&2

@@ -14,7 +14,10 @@
 #pragma once
 
 #include <adr_imitation/EpisodeResult.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
+
+#include <atomic>
 
 #include <string>
 
@@ -26,17 +29,25 @@ class EvaluatorNode {
  public:
   EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node);
 
-  /// Spins until the episodes are collected (true) or the timeout passes (false).
+  /// Serves the node's own callback queue on the calling thread until the episodes are
+  /// collected (true), the timeout passes, ROS shuts down or stop() is called (false).
   bool run();
+  /// Asks run() to return (thread-safe).
+  void stop() { stop_ = true; }
+  /// With ~end_launch: asks the parent roslaunch to shut the launch down (SIGINT, as Ctrl-C)
+  /// and waits up to 30 s for it; nothing when the parent is not roslaunch.
+  void end_parent_launch();
+  bool end_launch() const { return end_launch_; }
 
   const sim::EvaluationSummary& summary() const { return summary_; }
 
  private:
   void on_result(const adr_imitation::EpisodeResult& result);
   bool finish();
-  void end_parent_launch();
 
+  ros::CallbackQueue callback_queue_;  // declared before the subscriber using it
   ros::Subscriber subscriber_;
+  std::atomic<bool> stop_{false};
   int episodes_ = 10;
   std::string output_;
   std::string label_;

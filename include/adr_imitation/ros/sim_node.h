@@ -38,6 +38,7 @@
 #include <adr_imitation/Observation.h>
 #include <adr_imitation/Reset.h>
 #include <adr_imitation/Step.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
@@ -64,8 +65,10 @@ class SimNode {
   bool ok() const { return env_ != nullptr; }
   const std::string& error() const { return error_; }
 
-  // Runs the simulation loop until ros::ok() is false or a max_* limit is reached. Services and
-  // subscriptions are served by an internal AsyncSpinner while it runs.
+  // Runs the simulation loop until ros::ok() is false, stop() or a max_* limit is reached.
+  // Services and subscriptions are on a callback queue of the node's own, served by two
+  // spinner threads while it runs (in a node and in a nodelet manager alike); the loop itself
+  // runs on the calling thread (main() in the node, a thread of the nodelet's).
   void run();
   // Asks run() to return (thread-safe).
   void stop();
@@ -94,6 +97,7 @@ class SimNode {
   bool on_unpause(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   bool on_step(adr_imitation::Step::Request& request, adr_imitation::Step::Response& response);
 
+  ros::CallbackQueue callback_queue_;  // declared before the handles and subscriptions using it
   ros::NodeHandle node_, private_node_;
   std::unique_ptr<sim::Environment> env_;
   std::string error_;

@@ -1,0 +1,93 @@
+// The three runtime nodes as nodelets, for one process with the user's own nodelets (a driver,
+// perception): the node classes are the same as the executables', these shells only give them
+// the nodelet's handles and threads. Messages between nodelets of one manager go by shared
+// pointer, without serialisation.
+//
+// Threads (docs/nodelets.md):
+//   SimNodelet           the simulation loop on a thread of its own (not onInit's, which
+//                        must return); subscriptions and services on the node's own queue,
+//                        served by two spinner threads of its own
+//   PolicyServerNodelet  the control path (observation callbacks, timers) on the nodelet's
+//                        single-threaded queue, served by the manager's worker threads one
+//                        callback at a time; the loader and OOD threads as in the node
+//   EvaluatorNodelet     its result queue served by a thread of its own
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <memory>
+#include <thread>
+
+#include "adr_imitation/ros/evaluator_node.h"
+#include "adr_imitation/ros/policy_server.h"
+#include "adr_imitation/ros/sim_node.h"
+
+namespace adr_imitation::nodelets {
+
+class SimNodelet : public nodelet::Nodelet {
+ public:
+  ~SimNodelet() override {
+    if (node_)
+      node_->stop();
+    if (loop_.joinable())
+      loop_.join();
+  }
+
+ private:
+  void onInit() override {
+    node_ = std::make_unique<ros_sim::SimNode>(getNodeHandle(), getPrivateNodeHandle());
+    if (!node_->ok()) {
+      NODELET_FATAL("adr sim: %s", node_->error().c_str());
+      return;
+    }
+    loop_ = std::thread([this] { node_->run(); });
+  }
+
+  std::unique_ptr<ros_sim::SimNode> node_;
+  std::thread loop_;
+};
+
+class PolicyServerNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    server_ =
+        std::make_unique<ros_serve::PolicyServerNode>(getNodeHandle(), getPrivateNodeHandle());
+    // a failed start leaves the nodelet idle (the manager may hold the user's other nodelets)
+    if (!server_->ok()) {
+      NODELET_FATAL("adr policy server: %s", server_->error().c_str());
+      server_.reset();
+    }
+  }
+
+  std::unique_ptr<ros_serve::PolicyServerNode> server_;
+};
+
+class EvaluatorNodelet : public nodelet::Nodelet {
+ public:
+  ~EvaluatorNodelet() override {
+    if (node_)
+      node_->stop();
+    if (loop_.joinable())
+      loop_.join();
+  }
+
+ private:
+  void onInit() override {
+    node_ = std::make_unique<ros_eval::EvaluatorNode>(getNodeHandle(), getPrivateNodeHandle());
+    loop_ = std::thread([this] {
+      const bool done = node_->run();
+      // a nodelet has no exit code for roslaunch to see: with ~end_launch a failed evaluation
+      // ends the launch too (its error is in the log)
+      if (!done && node_->end_launch())
+        node_->end_parent_launch();
+    });
+  }
+
+  std::unique_ptr<ros_eval::EvaluatorNode> node_;
+  std::thread loop_;
+};
+
+}  // namespace adr_imitation::nodelets
+
+PLUGINLIB_EXPORT_CLASS(adr_imitation::nodelets::SimNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(adr_imitation::nodelets::PolicyServerNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(adr_imitation::nodelets::EvaluatorNodelet, nodelet::Nodelet)
