@@ -77,10 +77,6 @@ if(CATKIN_ENABLE_TESTING)
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/install_space_test.sh)
   set_tests_properties(install_space_test PROPERTIES TIMEOUT 900
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
-  # the nodelets: declared, node and nodelet modes agree, loaded into an existing manager
-  add_test(NAME nodelet_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/nodelet_test.sh)
-  set_tests_properties(nodelet_test PROPERTIES TIMEOUT 600
-                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # the same package built by `catkin build` (catkin-tools) in a fresh workspace, run from it
   add_test(NAME catkin_tools_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/catkin_tools_test.sh)
   set_tests_properties(catkin_tools_test PROPERTIES TIMEOUT 1200)

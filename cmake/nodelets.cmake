@@ -7,3 +7,22 @@ target_include_directories(adr_nodelets PUBLIC include)
 target_include_directories(adr_nodelets SYSTEM PRIVATE ${PLUGINLIB_INCLUDE_DIR})
 target_link_libraries(adr_nodelets adr_sim_ros adr_serve_ros adr_eval_ros ${catkin_LIBRARIES})
 add_dependencies(adr_nodelets ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  # The simulator's and the server's rostests once more with the node under test as a nodelet
+  # in a manager (the same .test files, use_nodelets:=true). The server's field tests stay node
+  # only: they check the process itself (its exit code, its threads) or start their own.
+  foreach(name nan wrong_length stale clamp rate_limit ood reload_good reload_truncated
+          reload_dimensions reload_streaming fixed_rate data_spec)
+    add_rostest(test/serve/serve_${name}.test ARGS use_nodelets:=true
+                DEPENDENCIES serve_rostest adr_nodelets)
+  endforeach()
+  foreach(name node realtime command)
+    add_rostest(test/sim/sim_${name}.test ARGS use_nodelets:=true
+                DEPENDENCIES sim_${name}_rostest adr_nodelets)
+  endforeach()
+  # declared_nodelets, node and nodelet modes equal to 1e-9, a manager of the user's
+  add_test(NAME nodelet_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/nodelet_test.sh)
+  set_tests_properties(nodelet_test PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+endif()

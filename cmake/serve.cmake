@@ -57,6 +57,11 @@ if(CATKIN_ENABLE_TESTING)
           failed_start reconfigure)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_field_rostest)
   endforeach()
+  # the message pool of the zero-copy publications
+  catkin_add_gtest(message_pool_test test/serve/test_message_pool.cpp)
+  target_include_directories(message_pool_test PRIVATE include)
+  target_link_libraries(message_pool_test ${catkin_LIBRARIES} GTest::gtest_main)
+  add_dependencies(message_pool_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
 
 if(CATKIN_ENABLE_TESTING)

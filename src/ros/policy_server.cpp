@@ -91,7 +91,9 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
       input_(std::move(input)),
       core_(params_.safety),
       time_jumps_(params_.time_jump_forward_threshold),
-      updater_(node, private_node) {
+      // named after the private namespace: the node name, also for a nodelet (whose process is
+      // the manager)
+      updater_(node, private_node, private_node.getNamespace()) {
   if (!error_.empty())
     return;
   for (const auto& unknown : unknown_params_)
@@ -459,15 +461,19 @@ void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time&
   if (!result.publish)
     return;
   const ros::Time now = ros::Time::now();
+  // messages of a pool, published by pointer (no serialisation to a simulator or controller
+  // in the same nodelet manager; refilling a pooled message does not allocate)
   if (params_.publish_command) {
-    command_msg_.data.assign(result.action, result.action + result.action_dim);
-    command_pub_.publish(command_msg_);
+    boost::shared_ptr<std_msgs::Float64MultiArray>& command = command_pool_.next();
+    command->data.assign(result.action, result.action + result.action_dim);
+    command_pub_.publish(command);
   }
   if (params_.publish_action) {
-    action_msg_.header.stamp = now;
-    action_msg_.observation_stamp = stamp;
-    action_msg_.data.assign(result.action, result.action + result.action_dim);
-    action_pub_.publish(action_msg_);
+    boost::shared_ptr<adr_imitation::Action>& action = action_pool_.next();
+    action->header.stamp = now;
+    action->observation_stamp = stamp;
+    action->data.assign(result.action, result.action + result.action_dim);
+    action_pub_.publish(action);
   }
 }
 

@@ -198,7 +198,7 @@ void SimNode::run_lockstep(std::unique_lock<std::mutex>& lock) {
             last_observation_stamp_.toSec(), lockstep_timeout_, action_sub_.getTopic().c_str(),
             command_sub_.getTopic().c_str(), timeouts_);
       }
-      observation_pub_.publish(observation_msg_);  // the same observation, same stamp
+      observation_pub_.publish(observation_);  // the same observation, same stamp
     }
   }
 }
@@ -302,13 +302,16 @@ void SimNode::publish_new_observation_locked(bool force_state) {
   last_observation_stamp_ = stamp_locked();
   publish_state_locked(force_state);
   if (use_sim_time_) {
-    rosgraph_msgs::Clock clock;
-    clock.clock = sim_time_;
+    boost::shared_ptr<rosgraph_msgs::Clock>& clock = clock_pool_.next();
+    clock->clock = sim_time_;
     clock_pub_.publish(clock);
   }
-  fill_observation(env_->observation(), last_observation_stamp_, observation_msg_);
+  // a message of the pool, published by pointer: a policy in the same nodelet manager gets it
+  // without serialisation; this one stays the current observation (repeats, ~reset's answer)
+  observation_ = observation_pool_.next();
+  fill_observation(env_->observation(), last_observation_stamp_, *observation_);
   awaiting_answer_ = true;
-  observation_pub_.publish(observation_msg_);
+  observation_pub_.publish(observation_);
 }
 
 void SimNode::publish_state_locked(bool force) {
@@ -358,7 +361,7 @@ bool SimNode::on_reset(adr_imitation::Reset::Request& request,
   response.success = true;
   response.message =
       "episode " + std::to_string(episode_index_) + " started with seed " + std::to_string(seed);
-  response.observation = observation_msg_;
+  response.observation = *observation_;
   wake_.notify_all();
   return true;
 }
@@ -378,7 +381,7 @@ bool SimNode::on_unpause(std_srvs::Trigger::Request&, std_srvs::Trigger::Respons
   response.message = paused_ ? "unpaused" : "was not paused";
   paused_ = false;
   if (mode_ == Mode::kLockstep && !waiting_reset_) {
-    observation_pub_.publish(observation_msg_);  // the policy may have missed it
+    observation_pub_.publish(observation_);  // the policy may have missed it
   }
   wake_.notify_all();
   return true;

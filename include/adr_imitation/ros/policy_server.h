@@ -35,6 +35,8 @@
 #include <mutex>
 #include <string>
 
+#include "adr_imitation/ros/message_pool.h"
+#include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/ros/policy_server_input.h"
 #include "adr_imitation/ros/policy_server_params.h"
 #include "adr_imitation/serve/ood_worker.h"
@@ -119,8 +121,8 @@ class PolicyServerNode {
   ros::SteadyTimer rate_timer_, watchdog_timer_, diagnostic_timer_, clock_timer_;
   serve::TimeJumpDetector time_jumps_;
   std::uint64_t timeline_restarts_ = 0;  // a source's stamps went back (no clock jump)
-  adr_imitation::Action action_msg_;
-  std_msgs::Float64MultiArray command_msg_;
+  ros_common::MessagePool<adr_imitation::Action> action_pool_;
+  ros_common::MessagePool<std_msgs::Float64MultiArray> command_pool_;
   adr_imitation::OodScore ood_msg_, background_ood_msg_;
   ros::WallTime last_background_ood_warning_;
   std::unique_ptr<serve::OodWorker> ood_worker_;  // scores the actions at the lowest priority

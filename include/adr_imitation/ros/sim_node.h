@@ -40,6 +40,7 @@
 #include <adr_imitation/Step.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_srvs/Trigger.h>
@@ -52,6 +53,7 @@
 #include <string>
 #include <vector>
 
+#include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/sim/environment.h"
 
 namespace adr_imitation::ros_sim {
@@ -126,7 +128,10 @@ class SimNode {
   ros::WallTime last_reject_warning_, last_timeout_warning_;
 
   // messages (preallocated)
-  adr_imitation::Observation observation_msg_;
+  ros_common::MessagePool<adr_imitation::Observation> observation_pool_;
+  boost::shared_ptr<adr_imitation::Observation> observation_ =
+      boost::make_shared<adr_imitation::Observation>();  // the current one
+  ros_common::MessagePool<rosgraph_msgs::Clock> clock_pool_;
   sensor_msgs::JointState joint_msg_;
   std::vector<geometry_msgs::TransformStamped> transforms_;
   visualization_msgs::MarkerArray markers_;
