@@ -21,6 +21,8 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/sim/sim_${name}.test ARGS use_nodelets:=true
                 DEPENDENCIES sim_${name}_rostest adr_nodelets)
   endforeach()
+  add_rostest(test/pipeline/pipeline.test ARGS use_nodelets:=true
+              DEPENDENCIES pipeline_rostest adr_nodelets)
   # declared_nodelets, node and nodelet modes equal to 1e-9, a manager of the user's
   add_test(NAME nodelet_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/nodelet_test.sh)
   set_tests_properties(nodelet_test PROPERTIES TIMEOUT 600

@@ -56,23 +56,33 @@
     <param name="end_launch" value="$(eval not arg('manager'))"/>
   </group>
 
-  <group unless="$(arg use_nodelets)">
-    <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log"/>
-    <node if="$(arg policy_server)" pkg="adr_imitation" type="policy_server_node"
-          name="policy_server" output="log"/>
-    <node pkg="adr_imitation" type="evaluator_node" name="adr_evaluator" output="screen"
-          required="true"/>
-  </group>
-  <group if="$(arg use_nodelets)">
-    <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
-          args="manager" output="screen" required="true"/>
-    <node pkg="nodelet" type="nodelet" name="adr_sim" output="log"
-          args="load adr_imitation/SimNodelet $(arg manager_name)"/>
-    <node if="$(arg policy_server)" pkg="nodelet" type="nodelet" name="policy_server"
-          output="log" args="load adr_imitation/PolicyServerNodelet $(arg manager_name)"/>
-    <node pkg="nodelet" type="nodelet" name="adr_evaluator" output="screen"
-          args="load adr_imitation/EvaluatorNodelet $(arg manager_name)"/>
-  </group>
+  <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
+        args="manager" output="screen" required="true"/>
+  <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="adr_sim"/>
+    <arg name="executable" value="sim_node"/>
+    <arg name="nodelet" value="SimNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="$(arg manager_name)"/>
+    <arg name="output" value="log"/>
+  </include>
+  <include if="$(arg policy_server)" file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="policy_server"/>
+    <arg name="executable" value="policy_server_node"/>
+    <arg name="nodelet" value="PolicyServerNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="$(arg manager_name)"/>
+    <arg name="output" value="log"/>
+  </include>
+  <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="adr_evaluator"/>
+    <arg name="executable" value="evaluator_node"/>
+    <arg name="nodelet" value="EvaluatorNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="$(arg manager_name)"/>
+    <arg name="output" value="screen"/>
+    <arg name="required" value="true"/>
+  </include>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find adr_imitation)/config/sim.rviz"/>
 </launch>

@@ -54,22 +54,33 @@
     <!-- a success ends the launch like Ctrl-C (no "REQUIRED process has died" banner) -->
     <param name="end_launch" value="true"/>
   </group>
-  <group unless="$(arg use_nodelets)">
-    <node pkg="adr_imitation" type="policy_server_node" name="policy_server" output="screen"/>
-    <node pkg="adr_imitation" type="sim_node" name="adr_sim" output="log"/>
-    <node if="$(arg evaluator)" pkg="adr_imitation" type="evaluator_node" name="adr_evaluator"
-          output="screen" required="true"/>
-  </group>
-  <group if="$(arg use_nodelets)">
-    <node pkg="nodelet" type="nodelet" name="adr_nodelet_manager" args="manager" output="screen"
-          required="true"/>
-    <node pkg="nodelet" type="nodelet" name="policy_server" output="screen"
-          args="load adr_imitation/PolicyServerNodelet adr_nodelet_manager"/>
-    <node pkg="nodelet" type="nodelet" name="adr_sim" output="log"
-          args="load adr_imitation/SimNodelet adr_nodelet_manager"/>
-    <node if="$(arg evaluator)" pkg="nodelet" type="nodelet" name="adr_evaluator"
-          output="screen" args="load adr_imitation/EvaluatorNodelet adr_nodelet_manager"/>
-  </group>
+  <node if="$(arg use_nodelets)" pkg="nodelet" type="nodelet" name="adr_nodelet_manager"
+        args="manager" output="screen" required="true"/>
+  <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="policy_server"/>
+    <arg name="executable" value="policy_server_node"/>
+    <arg name="nodelet" value="PolicyServerNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="adr_nodelet_manager"/>
+    <arg name="output" value="screen"/>
+  </include>
+  <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="adr_sim"/>
+    <arg name="executable" value="sim_node"/>
+    <arg name="nodelet" value="SimNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="adr_nodelet_manager"/>
+    <arg name="output" value="log"/>
+  </include>
+  <include if="$(arg evaluator)" file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="adr_evaluator"/>
+    <arg name="executable" value="evaluator_node"/>
+    <arg name="nodelet" value="EvaluatorNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="adr_nodelet_manager"/>
+    <arg name="output" value="screen"/>
+    <arg name="required" value="true"/>
+  </include>
   <node pkg="adr_imitation" type="pipeline_node" name="adr_pipeline" output="screen"
         required="true">
     <param name="task" value="$(arg task)"/>

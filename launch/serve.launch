@@ -28,12 +28,17 @@
     <rosparam command="load" file="$(arg params)"/>
     <param name="model_path" value="$(arg model)"/>
   </group>
-  <node unless="$(arg use_nodelets)" pkg="adr_imitation" type="policy_server_node"
-        name="policy_server" output="screen" required="true"/>
   <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
         args="manager" output="screen" required="true"/>
-  <node if="$(arg use_nodelets)" pkg="nodelet" type="nodelet" name="policy_server"
-        output="screen" args="load adr_imitation/PolicyServerNodelet $(arg manager_name)"/>
+  <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="policy_server"/>
+    <arg name="executable" value="policy_server_node"/>
+    <arg name="nodelet" value="PolicyServerNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="$(arg manager_name)"/>
+    <arg name="output" value="screen"/>
+    <arg name="required" value="true"/>
+  </include>
   <include if="$(arg sim)" file="$(find adr_imitation)/launch/sim.launch">
     <arg name="task" value="$(arg task)"/>
     <arg name="use_nodelets" value="$(arg use_nodelets)"/>

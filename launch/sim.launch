@@ -19,12 +19,17 @@
     <param name="task" value="$(arg task)"/>
     <param name="mode" value="$(arg mode)"/>
   </group>
-  <node unless="$(arg use_nodelets)" pkg="adr_imitation" type="sim_node" name="adr_sim"
-        output="screen" required="true"/>
   <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
         args="manager" output="screen" required="true"/>
-  <node if="$(arg use_nodelets)" pkg="nodelet" type="nodelet" name="adr_sim" output="screen"
-        args="load adr_imitation/SimNodelet $(arg manager_name)"/>
+  <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
+    <arg name="name" value="adr_sim"/>
+    <arg name="executable" value="sim_node"/>
+    <arg name="nodelet" value="SimNodelet"/>
+    <arg name="use_nodelets" value="$(arg use_nodelets)"/>
+    <arg name="manager" value="$(arg manager_name)"/>
+    <arg name="output" value="screen"/>
+    <arg name="required" value="true"/>
+  </include>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find adr_imitation)/config/sim.rviz"/>
 </launch>

@@ -36,7 +36,6 @@
 #include <string>
 
 #include "adr_imitation/ros/message_pool.h"
-#include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/ros/policy_server_input.h"
 #include "adr_imitation/ros/policy_server_params.h"
 #include "adr_imitation/serve/ood_worker.h"
