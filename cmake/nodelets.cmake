@@ -28,3 +28,15 @@ if(CATKIN_ENABLE_TESTING)
   set_tests_properties(nodelet_test PROPERTIES TIMEOUT 600
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
 endif()
+
+# the nodelets against separate processes (prints figures; bench/nodelet_benchmark.cpp)
+add_executable(nodelet_benchmark bench/nodelet_benchmark.cpp)
+target_include_directories(nodelet_benchmark PRIVATE include)
+target_link_libraries(nodelet_benchmark adr_eval adr_core ${catkin_LIBRARIES})
+target_compile_options(nodelet_benchmark PRIVATE -O3)
+target_compile_definitions(nodelet_benchmark PRIVATE
+                           POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>"
+                           SIM_NODE_BIN="$<TARGET_FILE:sim_node>"
+                           RESPONDER_BIN="$<TARGET_FILE:sim_responder>")
+add_dependencies(nodelet_benchmark adr_nodelets policy_server_node sim_node sim_responder
+                 ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -43,7 +43,7 @@ count=0
 for executable in sim_node policy_server_node trainer_node evaluator_node pipeline_node collect \
   adr_train adr_evaluate adr_benchmark adr_synthetic_table sim_reference_returns \
   adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark \
-  serve_latency_benchmark sim_benchmark sim_responder; do
+  serve_latency_benchmark sim_benchmark sim_responder nodelet_benchmark; do
   out=$(rosrun adr_imitation "$executable" --help 2>&1) || fail "rosrun $executable --help: $out"
   grep -qi "usage" <<< "$out" || fail "rosrun $executable --help printed no usage: $out"
   count=$((count + 1))

@@ -1,0 +1,293 @@
+// The nodelets against separate processes, in one run (prints figures; not a test):
+//  1. round trip observation -> action: this process publishes each observation (by shared
+//     pointer) and waits for its action, one in flight, to
+//       echo       the C++ responder in another process (the TCPROS floor),
+//       process    policy_server_node in another process,
+//       nodelet    PolicyServerNodelet loaded into this process (nodelet::Loader): no
+//                  serialisation, no socket;
+//     interleaved in blocks; the server with ~ood_enabled false (the monitor runs after the
+//     action anyway) and a model of the default network sizes.
+//  2. lockstep control steps per second on the pendulum (/use_sim_time false):
+//       two processes  sim_node and policy_server_node, each its own process;
+//       nodelets       SimNodelet and PolicyServerNodelet in this process;
+//       in-process     adr_evaluate's loop (Environment + PolicyRuntime, no ROS): the bound.
+//   nodelet_benchmark [--observations N (5000)] [--seconds S (4)]
+#include <adr_imitation/Action.h>
+#include <adr_imitation/Observation.h>
+#include <nodelet/loader.h>
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "adr_imitation/core/model_file.h"
+#include "adr_imitation/core/trainer.h"
+#include "adr_imitation/eval/experiment.h"
+#include "adr_imitation/ros/message_pool.h"
+#include "adr_imitation/sim/builtin_tasks.h"
+#include "adr_imitation/sim/environment.h"
+#include "private_master.h"
+#include "process_group.h"
+#include "timing.h"
+
+namespace {
+
+using namespace adr_imitation;
+using bench::now_seconds;
+using bench::percentile;
+using bench::spawn;
+using bench::stop_group;
+
+// Publishes observations in one namespace and waits for each answer.
+class Endpoint {
+ public:
+  Endpoint(const std::string& name, int state_dim) : name_(name), node_("/" + name) {
+    pub_ = node_.advertise<adr_imitation::Observation>("adr/observation", 10);
+    sub_ = node_.subscribe("adr/action", 10, &Endpoint::on_action, this,
+                           ros::TransportHints().tcpNoDelay());
+    state_dim_ = state_dim;
+  }
+  bool connected() const { return pub_.getNumSubscribers() > 0 && sub_.getNumPublishers() > 0; }
+  const std::string& name() const { return name_; }
+
+  void run_block(int count, const Eigen::VectorXd& state) {
+    for (int i = 0; i < count; ++i) {
+      const std::uint32_t id = ++sent_;
+      boost::shared_ptr<adr_imitation::Observation>& msg = pool_.next();
+      msg->header.stamp = ros::Time(1.0 + 1e-6 * id);
+      msg->data.resize(state_dim_);
+      for (int k = 0; k < state_dim_; ++k)
+        msg->data[k] = state(k) + 1e-4 * (id % 100);
+      const double start = now_seconds();
+      pub_.publish(msg);
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (cv_.wait_for(lock, std::chrono::seconds(1), [&] { return answered_ >= id; }))
+        round_trips_us_.push_back((arrival_ - start) * 1e6);
+      else
+        ++missed_;
+    }
+  }
+  void reset() {
+    round_trips_us_.clear();
+    missed_ = 0;
+  }
+  const std::vector<double>& round_trips() const { return round_trips_us_; }
+  int missed() const { return missed_; }
+
+ private:
+  void on_action(const adr_imitation::Action::ConstPtr& msg) {
+    const double t = now_seconds();
+    const auto id =
+        static_cast<std::uint32_t>(std::llround((msg->observation_stamp.toSec() - 1.0) * 1e6));
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (id > answered_) {
+        answered_ = id;
+        arrival_ = t;
+      }
+    }
+    cv_.notify_one();
+  }
+
+  std::string name_;
+  ros::NodeHandle node_;
+  ros::Publisher pub_;
+  ros::Subscriber sub_;
+  ros_common::MessagePool<adr_imitation::Observation> pool_;
+  int state_dim_ = 0;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint32_t sent_ = 0, answered_ = 0;
+  double arrival_ = 0.0;
+  std::vector<double> round_trips_us_;
+  int missed_ = 0;
+};
+
+bool wait_connected(const std::vector<Endpoint*>& endpoints) {
+  for (int i = 0; i < 300; ++i) {
+    if (std::all_of(endpoints.begin(), endpoints.end(),
+                    [](const Endpoint* e) { return e->connected(); }))
+      return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+// Counts observations on one topic: the lockstep's control steps.
+class StepCounter {
+ public:
+  explicit StepCounter(const std::string& topic) {
+    sub_ = ros::NodeHandle().subscribe(topic, 100, &StepCounter::on_observation, this);
+  }
+  long count() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return count_;
+  }
+
+ private:
+  void on_observation(const adr_imitation::Observation::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++count_;
+  }
+  ros::Subscriber sub_;
+  mutable std::mutex mutex_;
+  long count_ = 0;
+};
+
+double steps_per_second(const std::string& topic, double seconds) {
+  StepCounter counter(topic);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // connect, warm up
+  const long before = counter.count();
+  const double start = now_seconds();
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  return (counter.count() - before) / (now_seconds() - start);
+}
+
+void set_sim_params(const std::string& ns) {
+  ros::param::set(ns + "/adr_sim/task", std::string("pendulum"));
+  ros::param::set(ns + "/adr_sim/mode", std::string("lockstep"));
+  ros::param::set(ns + "/adr_sim/tf_every", 0);
+  ros::param::set(ns + "/adr_sim/markers_every", 0);
+  ros::param::set(ns + "/adr_sim/lockstep_timeout", 0.2);
+}
+
+void set_server_params(const std::string& ns, const std::string& model_path) {
+  ros::param::set(ns + "/policy_server/model_path", model_path);
+  ros::param::set(ns + "/policy_server/ood_enabled", false);
+  ros::param::set(ns + "/policy_server/publish_command", false);
+  ros::param::set(ns + "/policy_server/stale_timeout", 0.0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int observations = 5000;
+  double seconds = 4.0;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--observations") == 0 && i + 1 < argc) {
+      observations = std::max(250, std::atoi(argv[++i]));
+    } else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) {
+      seconds = std::max(1.0, std::atof(argv[++i]));
+    } else if (std::strcmp(argv[i], "--help") == 0) {
+      std::printf(
+          "usage: nodelet_benchmark [--observations N (5000)] [--seconds S (4)]\n"
+          "Round trips and lockstep steps/s of the nodelets against separate processes, in one\n"
+          "run, on a private roscore.\n");
+      return 0;
+    }
+  }
+  auto loaded = sim::Environment::load(sim::builtin_task_path("pendulum"));
+  if (!loaded.ok()) {
+    std::printf("%s\n", loaded.error.c_str());
+    return 1;
+  }
+  loaded.env->reset(0);
+  const int state_dim = loaded.env->observation_dim(), action_dim = loaded.env->action_dim();
+  const core::TrainerConfig defaults;  // the product's network sizes
+  const core::Model model = bench::train_sized_model(state_dim, action_dim, defaults.vae_hidden,
+                                                     defaults.policy_hidden, 50);
+  char pattern[] = "/tmp/nodelet_benchmark_XXXXXX";
+  const std::string dir = mkdtemp(pattern);
+  const std::string model_path = dir + "/pendulum_default_size.adrmodel";
+  if (!core::save_model(model_path, model).ok)
+    return 1;
+  const pid_t roscore = bench::start_private_master(argc, argv, "nodelet_benchmark");
+  if (roscore < 0)
+    return 1;
+  ros::param::set("/use_sim_time", false);
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  nodelet::Loader loader(false);
+  const nodelet::M_string no_remappings;
+  const std::vector<std::string> no_args;
+
+  // 1. round trips
+  set_server_params("/process", model_path);
+  set_server_params("/nodelet", model_path);
+  const pid_t echo = spawn(
+      {RESPONDER_BIN, "__ns:=echo", "__name:=echo", "_action_dim:=" + std::to_string(action_dim)});
+  const pid_t server = spawn({POLICY_SERVER_BIN, "__ns:=process", "__name:=policy_server"});
+  loader.load("/nodelet/policy_server", "adr_imitation/PolicyServerNodelet", no_remappings,
+              no_args);
+  std::printf("pendulum (%d -> %d), policy %d-%d, VAEs %d-%d, OOD off; %u hardware threads\n",
+              state_dim, action_dim, defaults.policy_hidden[0], defaults.policy_hidden[1],
+              defaults.vae_hidden[0], defaults.vae_hidden[1], std::thread::hardware_concurrency());
+  {
+    Endpoint e_echo("echo", state_dim), e_process("process", state_dim),
+        e_nodelet("nodelet", state_dim);
+    std::vector<Endpoint*> endpoints = {&e_echo, &e_process, &e_nodelet};
+    if (!wait_connected(endpoints)) {
+      std::printf("an answerer did not connect\n");
+    } else {
+      const Eigen::VectorXd state = model.normalizer.state_mean;
+      for (Endpoint* e : endpoints) {
+        e->run_block(200, state);  // warm-up
+        e->reset();
+      }
+      for (int done = 0; done < observations; done += 250)
+        for (Endpoint* e : endpoints)
+          e->run_block(std::min(250, observations - done), state);
+      std::printf("\nround trip observation -> action (%d each, one in flight, blocks of 250):\n",
+                  observations);
+      std::printf("  %-8s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "max us", "missed");
+      for (const Endpoint* e : endpoints) {
+        const auto& rt = e->round_trips();
+        std::printf("  %-8s %9.1f %9.1f %9.1f %8d\n", e->name().c_str(), percentile(rt, 0.5),
+                    percentile(rt, 0.99),
+                    rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()), e->missed());
+      }
+      const auto& in = e_nodelet.round_trips();
+      std::printf("  nodelet: p50 %.1f us (target <= 10: %s), p99 %.1f us (target <= 30: %s)\n",
+                  percentile(in, 0.5), percentile(in, 0.5) <= 10 ? "met" : "MISSED",
+                  percentile(in, 0.99), percentile(in, 0.99) <= 30 ? "met" : "MISSED");
+    }
+  }
+  loader.unload("/nodelet/policy_server");
+  stop_group(server);
+  stop_group(echo);
+
+  // 2. lockstep steps per second
+  std::printf("\nlockstep control steps/s, pendulum, tf and markers off (%.0f s each):\n", seconds);
+  set_sim_params("/two_processes");
+  set_server_params("/two_processes", model_path);
+  const pid_t sim = spawn({SIM_NODE_BIN, "__ns:=two_processes", "__name:=adr_sim"});
+  const pid_t sim_server =
+      spawn({POLICY_SERVER_BIN, "__ns:=two_processes", "__name:=policy_server"});
+  const double two_processes = steps_per_second("/two_processes/adr/observation", seconds);
+  stop_group(sim_server);
+  stop_group(sim);
+  set_sim_params("/nodelets");
+  set_server_params("/nodelets", model_path);
+  loader.load("/nodelets/policy_server", "adr_imitation/PolicyServerNodelet", no_remappings,
+              no_args);
+  loader.load("/nodelets/adr_sim", "adr_imitation/SimNodelet", no_remappings, no_args);
+  const double nodelets = steps_per_second("/nodelets/adr/observation", seconds);
+  loader.unload("/nodelets/adr_sim");
+  loader.unload("/nodelets/policy_server");
+  // the bound: adr_evaluate's loop on the same model
+  const int episodes = 20;
+  const double start = now_seconds();
+  const sim::EvaluationSummary summary = eval::evaluate_model(*loaded.env, model, episodes, 900000);
+  long steps = 0;
+  for (const auto& episode : summary.episodes)
+    steps += episode.length;
+  const double in_process = steps / (now_seconds() - start);
+  std::printf("  two processes  %9.0f /s\n", two_processes);
+  std::printf("  nodelets       %9.0f /s  (%.1fx two processes; target >= 25000: %s)\n", nodelets,
+              nodelets / two_processes, nodelets >= 25000 ? "met" : "MISSED");
+  std::printf("  in-process     %9.0f /s  (adr_evaluate's loop, no ROS: the bound)\n", in_process);
+
+  spinner.stop();
+  ros::shutdown();
+  stop_group(roscore);
+  std::remove(model_path.c_str());
+  rmdir(dir.c_str());
+  return 0;
+}
