@@ -24,7 +24,8 @@ target_link_libraries(sim_reference_returns adr_sim)
 
 if(CATKIN_ENABLE_TESTING)
   # plain gtests of the simulator core (no roscore)
-  catkin_add_gtest(sim_environment_test test/sim/sim_environment_test.cpp)
+  catkin_add_gtest(sim_environment_test test/sim/sim_environment_test.cpp
+                   test/common/allocation_counter.cpp)
   target_link_libraries(sim_environment_test adr_sim GTest::gtest_main)
   target_compile_definitions(sim_environment_test PRIVATE ADR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   catkin_add_gtest(sim_tasks_test test/sim/sim_tasks_test.cpp)

@@ -342,55 +342,6 @@ std::string Ingestion::check_topics(rosbag::Bag& bag, const std::string& prefix,
   return "";
 }
 
-// One message: its bytes checked, then handed to its role's reader.
-std::string Ingestion::read_message(const rosbag::MessageInstance& message,
-                                    const std::string& prefix, BagReport& report) {
-  const std::string& topic = message.getTopic();
-  const TopicRole& role = *role_of_topic_.at(topic);
-  TopicReport& topic_report = report.topics[role.report_index];
-  const ros::Time receive = message.getTime();
-  const MessagePlace place{prefix, topic, topic_report.messages++, receive};
-  // the bytes, bounds-checked before deserialisation
-  const std::uint32_t size = message.size();
-  bytes_.resize(size);
-  ros::serialization::OStream out(bytes_.data(), size);
-  message.write(out);
-  WireType wire = WireType::kObservation;
-  if (role.role == Role::kObservation || role.role == Role::kAction)
-    wire = wire_type_of(role.type);
-  else if (role.role == Role::kEpisode)
-    wire = WireType::kEpisodeResult;
-  else
-    wire = WireType::kFloat64;
-  const bool check_bytes =
-      role.role != Role::kEpisode || spec_.reward.source == RewardSource::kEpisodeReturn;
-  if (check_bytes && !check_message_bytes(wire, bytes_.data(), bytes_.size()))
-    return place.text() + " is corrupted (its serialized form does not match " + topic_report.type +
-           ")";
-
-  if (role.role == Role::kEpisode) {
-    read_marker(message, receive);
-    return "";
-  }
-  if (role.role == Role::kReward) {
-    decode(bytes_, reward_);
-    reward_messages_.emplace_back(receive.toSec() + spec_.reward.time_offset, reward_.data);
-    return "";
-  }
-  return visit_message_type(role.type, [&](auto tag) -> std::string {
-    using Message = typename decltype(tag)::type;
-    Message& decoded = std::get<Message>(messages_);
-    decode(bytes_, decoded);
-    if (role.role == Role::kAction) {
-      if constexpr (kIsActionMessage<Message>)
-        return read_action(decoded, place, report);
-    } else if constexpr (kIsObservationMessage<Message>) {
-      return read_observation(decoded, role, place, topic_report, report);
-    }
-    return place.text() + ": type " + topic_report.type + " cannot play this role";
-  });
-}
-
 // An episode marker: its header stamp (the first field of a type with a header: seq, then the
 // stamp's sec and nsec) unless the spec asks for the receive time; its return when rewards
 // come from episode results.
@@ -504,6 +455,55 @@ std::string Ingestion::read_observation(const Message& message, const TopicRole&
       stream.values.push_back(status == ValueStatus::kOk ? scratch_[k] : 0.0);
   }
   return "";
+}
+
+// One message: its bytes checked, then handed to its role's reader.
+std::string Ingestion::read_message(const rosbag::MessageInstance& message,
+                                    const std::string& prefix, BagReport& report) {
+  const std::string& topic = message.getTopic();
+  const TopicRole& role = *role_of_topic_.at(topic);
+  TopicReport& topic_report = report.topics[role.report_index];
+  const ros::Time receive = message.getTime();
+  const MessagePlace place{prefix, topic, topic_report.messages++, receive};
+  // the bytes, bounds-checked before deserialisation
+  const std::uint32_t size = message.size();
+  bytes_.resize(size);
+  ros::serialization::OStream out(bytes_.data(), size);
+  message.write(out);
+  WireType wire = WireType::kObservation;
+  if (role.role == Role::kObservation || role.role == Role::kAction)
+    wire = wire_type_of(role.type);
+  else if (role.role == Role::kEpisode)
+    wire = WireType::kEpisodeResult;
+  else
+    wire = WireType::kFloat64;
+  const bool check_bytes =
+      role.role != Role::kEpisode || spec_.reward.source == RewardSource::kEpisodeReturn;
+  if (check_bytes && !check_message_bytes(wire, bytes_.data(), bytes_.size()))
+    return place.text() + " is corrupted (its serialized form does not match " + topic_report.type +
+           ")";
+
+  if (role.role == Role::kEpisode) {
+    read_marker(message, receive);
+    return "";
+  }
+  if (role.role == Role::kReward) {
+    decode(bytes_, reward_);
+    reward_messages_.emplace_back(receive.toSec() + spec_.reward.time_offset, reward_.data);
+    return "";
+  }
+  return visit_message_type(role.type, [&](auto tag) -> std::string {
+    using Message = typename decltype(tag)::type;
+    Message& decoded = std::get<Message>(messages_);
+    decode(bytes_, decoded);
+    if (role.role == Role::kAction) {
+      if constexpr (kIsActionMessage<Message>)
+        return read_action(decoded, place, report);
+    } else if constexpr (kIsObservationMessage<Message>) {
+      return read_observation(decoded, role, place, topic_report, report);
+    }
+    return place.text() + ": type " + topic_report.type + " cannot play this role";
+  });
 }
 
 // Step 1 of a bag: pair every action with the newest message of each source at or before it.

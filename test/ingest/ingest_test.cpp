@@ -154,7 +154,7 @@ TEST_F(Ingest, PairingMatchesHandComputation) {
     }
     for (double t : {10.02, 10.12, 10.26, 10.31, 10.50}) {
       std_msgs::Float64MultiArray command;
-      command.data = {t, -t};
+      command.data = std::vector<double>{t, -t};
       bag.write("/command", ros::Time(t), command);
     }
   }
@@ -379,7 +379,7 @@ TEST_F(Ingest, AMissingJointIsNamed) {
       js.position = {0.1, 0.2};
       bag.write("/joint_states", ros::Time(t), js);
       std_msgs::Float64MultiArray command;
-      command.data = {t};
+      command.data = std::vector<double>{t};
       bag.write("/command", ros::Time(t + 0.001), command);
     }
   }
@@ -577,7 +577,7 @@ TEST_F(Ingest, WrongMessageType) {
   {
     rosbag::Bag bag(path("type.bag"), rosbag::bagmode::Write);
     std_msgs::Float64MultiArray array;
-    array.data = {1.0};
+    array.data = std::vector<double>{1.0};
     bag.write("/adr/observation", ros::Time(1.0), array);
     bag.write("/adr/action", ros::Time(1.0), action(1.0, {0.1}));
     bag.write("/adr/episode_result", ros::Time(2.0), adr_imitation::EpisodeResult());

@@ -3,36 +3,14 @@
 // MuJoCo sample model, and "step() allocates nothing".
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <new>
 
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/environment.h"
 #include "adr_imitation/sim/rollout.h"
-
-// --- allocation counter: global operator new replaced for this test binary ---
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting)
-    ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1))
-    return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "../common/allocation_counter.h"
 
 namespace adr_imitation::sim {
 namespace {
@@ -538,12 +516,10 @@ TEST(SimEnvironment, StepAllocatesNothing) {
     env.reset(0);
     Eigen::VectorXd action = Eigen::VectorXd::Zero(env.action_dim());
     Eigen::VectorXd bad = Eigen::VectorXd::Constant(env.action_dim(), std::nan(""));
-    g_allocations = 0;
-    g_counting = true;
+    const long before = adr_imitation::testing::allocation_count();
     for (int i = 0; i < 200 && !env.done(); ++i)
       env.step(i % 10 == 0 ? bad : action);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0) << path;
+    EXPECT_EQ(adr_imitation::testing::allocation_count() - before, 0) << path;
   }
 }
 
