@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../common/allocation_counter.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/environment.h"
 #include "adr_imitation/sim/rollout.h"
-#include "../common/allocation_counter.h"
 
 namespace adr_imitation::sim {
 namespace {
