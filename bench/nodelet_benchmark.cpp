@@ -35,6 +35,7 @@
 #include "adr_imitation/sim/environment.h"
 #include "private_master.h"
 #include "process_group.h"
+#include "round_trip_client.h"
 #include "timing.h"
 
 namespace {
@@ -42,83 +43,10 @@ namespace {
 using namespace adr_imitation;
 using bench::now_seconds;
 using bench::percentile;
+using bench::RoundTripClient;
 using bench::spawn;
 using bench::stop_group;
-
-// Publishes observations in one namespace and waits for each answer.
-class Endpoint {
- public:
-  Endpoint(const std::string& name, int state_dim) : name_(name), node_("/" + name) {
-    pub_ = node_.advertise<adr_imitation::Observation>("adr/observation", 10);
-    sub_ = node_.subscribe("adr/action", 10, &Endpoint::on_action, this,
-                           ros::TransportHints().tcpNoDelay());
-    state_dim_ = state_dim;
-  }
-  bool connected() const { return pub_.getNumSubscribers() > 0 && sub_.getNumPublishers() > 0; }
-  const std::string& name() const { return name_; }
-
-  void run_block(int count, const Eigen::VectorXd& state) {
-    for (int i = 0; i < count; ++i) {
-      const std::uint32_t id = ++sent_;
-      boost::shared_ptr<adr_imitation::Observation>& msg = pool_.next();
-      msg->header.stamp = ros::Time(1.0 + 1e-6 * id);
-      msg->data.resize(state_dim_);
-      for (int k = 0; k < state_dim_; ++k)
-        msg->data[k] = state(k) + 1e-4 * (id % 100);
-      const double start = now_seconds();
-      pub_.publish(msg);
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (cv_.wait_for(lock, std::chrono::seconds(1), [&] { return answered_ >= id; }))
-        round_trips_us_.push_back((arrival_ - start) * 1e6);
-      else
-        ++missed_;
-    }
-  }
-  void reset() {
-    round_trips_us_.clear();
-    missed_ = 0;
-  }
-  const std::vector<double>& round_trips() const { return round_trips_us_; }
-  int missed() const { return missed_; }
-
- private:
-  void on_action(const adr_imitation::Action::ConstPtr& msg) {
-    const double t = now_seconds();
-    const auto id =
-        static_cast<std::uint32_t>(std::llround((msg->observation_stamp.toSec() - 1.0) * 1e6));
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (id > answered_) {
-        answered_ = id;
-        arrival_ = t;
-      }
-    }
-    cv_.notify_one();
-  }
-
-  std::string name_;
-  ros::NodeHandle node_;
-  ros::Publisher pub_;
-  ros::Subscriber sub_;
-  ros_common::MessagePool<adr_imitation::Observation> pool_;
-  int state_dim_ = 0;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::uint32_t sent_ = 0, answered_ = 0;
-  double arrival_ = 0.0;
-  std::vector<double> round_trips_us_;
-  int missed_ = 0;
-};
-
-bool wait_connected(const std::vector<Endpoint*>& endpoints) {
-  for (int i = 0; i < 300; ++i) {
-    if (std::all_of(endpoints.begin(), endpoints.end(),
-                    [](const Endpoint* e) { return e->connected(); }))
-      return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
+using bench::wait_connected;
 
 // Counts observations on one topic: the lockstep's control steps.
 class StepCounter {
@@ -220,24 +148,24 @@ int main(int argc, char** argv) {
               state_dim, action_dim, defaults.policy_hidden[0], defaults.policy_hidden[1],
               defaults.vae_hidden[0], defaults.vae_hidden[1], std::thread::hardware_concurrency());
   {
-    Endpoint e_echo("echo", state_dim), e_process("process", state_dim),
+    RoundTripClient e_echo("echo", state_dim), e_process("process", state_dim),
         e_nodelet("nodelet", state_dim);
-    std::vector<Endpoint*> endpoints = {&e_echo, &e_process, &e_nodelet};
+    std::vector<RoundTripClient*> endpoints = {&e_echo, &e_process, &e_nodelet};
     if (!wait_connected(endpoints)) {
       std::printf("an answerer did not connect\n");
     } else {
       const Eigen::VectorXd state = model.normalizer.state_mean;
-      for (Endpoint* e : endpoints) {
+      for (RoundTripClient* e : endpoints) {
         e->run_block(200, state);  // warm-up
         e->reset();
       }
       for (int done = 0; done < observations; done += 250)
-        for (Endpoint* e : endpoints)
+        for (RoundTripClient* e : endpoints)
           e->run_block(std::min(250, observations - done), state);
       std::printf("\nround trip observation -> action (%d each, one in flight, blocks of 250):\n",
                   observations);
       std::printf("  %-8s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "max us", "missed");
-      for (const Endpoint* e : endpoints) {
+      for (const RoundTripClient* e : endpoints) {
         const auto& rt = e->round_trips();
         std::printf("  %-8s %9.1f %9.1f %9.1f %8d\n", e->name().c_str(), percentile(rt, 0.5),
                     percentile(rt, 0.99),

@@ -17,7 +17,6 @@
 // (--server-arg: extra parameters for the "defaults" server, for experiments)
 #include <adr_imitation/Action.h>
 #include <adr_imitation/Observation.h>
-#include <dirent.h>
 #include <ros/ros.h>
 
 #include <algorithm>
@@ -25,7 +24,6 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -36,6 +34,7 @@
 #include "adr_imitation/core/trainer.h"
 #include "private_master.h"
 #include "process_group.h"
+#include "round_trip_client.h"
 #include "timing.h"
 
 namespace {
@@ -47,100 +46,7 @@ using Clock = std::chrono::steady_clock;
 
 using bench::now_seconds;
 using bench::percentile;
-
-// CPU time (s) of every thread of a process
-double cpu_seconds(pid_t pid) {
-  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
-  DIR* tasks = opendir(dir.c_str());
-  if (tasks == nullptr)
-    return 0.0;
-  double total = 0.0;
-  while (const dirent* entry = readdir(tasks)) {
-    if (entry->d_name[0] == '.')
-      continue;
-    std::ifstream stat(dir + "/" + entry->d_name + "/schedstat");
-    double on_cpu_ns = 0.0;
-    if (stat >> on_cpu_ns)
-      total += on_cpu_ns * 1e-9;
-  }
-  closedir(tasks);
-  return total;
-}
-
-// One answerer's client: publishes observations in its namespace, waits for each answer.
-class Endpoint {
- public:
-  Endpoint(const std::string& name, pid_t pid) : name_(name), pid_(pid), node_("/" + name) {
-    pub_ = node_.advertise<adr_imitation::Observation>("adr/observation", 10);
-    sub_ = node_.subscribe("adr/action", 10, &Endpoint::on_action, this,
-                           ros::TransportHints().tcpNoDelay());
-    msg_.data.assign(11, 0.0);
-  }
-  bool connected() const { return pub_.getNumSubscribers() > 0 && sub_.getNumPublishers() > 0; }
-  const std::string& name() const { return name_; }
-
-  // `count` observations, one in flight; appends round trips (us) and counts misses
-  void run_block(int count, const Eigen::VectorXd& state) {
-    const double cpu_before = cpu_seconds(pid_);
-    for (int i = 0; i < count; ++i) {
-      const std::uint32_t id = ++sent_;
-      msg_.header.stamp = ros::Time(1.0 + 1e-6 * id);
-      for (int k = 0; k < 11; ++k)
-        msg_.data[k] = state(k) + 1e-4 * (id % 100);
-      const double start = now_seconds();
-      pub_.publish(msg_);
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (cv_.wait_for(lock, std::chrono::seconds(1), [&] { return answered_ >= id; }))
-        round_trips_us_.push_back((arrival_ - start) * 1e6);
-      else
-        ++missed_;
-    }
-    cpu_ += cpu_seconds(pid_) - cpu_before;
-    observations_ += count;
-  }
-
-  void reset() {
-    round_trips_us_.clear();
-    missed_ = 0;
-    cpu_ = 0.0;
-    observations_ = 0;
-  }
-  const std::vector<double>& round_trips() const { return round_trips_us_; }
-  int missed() const { return missed_; }
-  double cpu_per_observation_us() const {
-    return observations_ > 0 ? cpu_ / observations_ * 1e6 : 0.0;
-  }
-
- private:
-  void on_action(const adr_imitation::Action::ConstPtr& msg) {
-    const double t = now_seconds();
-    const auto id =
-        static_cast<std::uint32_t>(std::llround((msg->observation_stamp.toSec() - 1.0) * 1e6));
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (id > answered_) {
-        answered_ = id;
-        arrival_ = t;
-      }
-    }
-    cv_.notify_one();
-  }
-
-  std::string name_;
-  pid_t pid_;
-  ros::NodeHandle node_;
-  ros::Publisher pub_;
-  ros::Subscriber sub_;
-  adr_imitation::Observation msg_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::uint32_t sent_ = 0, answered_ = 0;
-  double arrival_ = 0.0;
-  std::vector<double> round_trips_us_;
-  int missed_ = 0;
-  double cpu_ = 0.0;
-  int observations_ = 0;
-};
+using bench::RoundTripClient;
 
 core::Model train_default_size_model() {
   const core::TrainerConfig defaults;  // the product's network sizes
@@ -154,20 +60,20 @@ struct PhaseResult {
   std::vector<int> missed;
 };
 
-PhaseResult run_phase(const char* phase, std::vector<Endpoint*>& endpoints, int observations,
+PhaseResult run_phase(const char* phase, std::vector<RoundTripClient*>& endpoints, int observations,
                       const Eigen::VectorXd& state) {
-  for (Endpoint* e : endpoints) {
+  for (RoundTripClient* e : endpoints) {
     e->run_block(200, state);  // warm-up, not counted
     e->reset();
   }
   const int block = 250;
   for (int done = 0; done < observations; done += block) {
-    for (Endpoint* e : endpoints)
+    for (RoundTripClient* e : endpoints)
       e->run_block(std::min(block, observations - done), state);
   }
   PhaseResult out;
   out.phase = phase;
-  for (Endpoint* e : endpoints) {
+  for (RoundTripClient* e : endpoints) {
     const auto& rt = e->round_trips();
     out.names.push_back(e->name());
     out.p50.push_back(percentile(rt, 0.5));
@@ -247,16 +153,10 @@ int main(int argc, char** argv) {
   ros::AsyncSpinner spinner(1);
   spinner.start();
   {
-    Endpoint e_echo("echo", echo), e_defaults("defaults", defaults), e_off("ood_off", ood_off),
-        e_every("ood_every", ood_every);
-    std::vector<Endpoint*> endpoints = {&e_echo, &e_defaults, &e_off, &e_every};
-    bool connected = false;
-    for (int i = 0; i < 300 && !connected; ++i) {
-      connected = std::all_of(endpoints.begin(), endpoints.end(),
-                              [](const Endpoint* e) { return e->connected(); });
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    if (!connected) {
+    RoundTripClient e_echo("echo", 11, echo), e_defaults("defaults", 11, defaults),
+        e_off("ood_off", 11, ood_off), e_every("ood_every", 11, ood_every);
+    std::vector<RoundTripClient*> endpoints = {&e_echo, &e_defaults, &e_off, &e_every};
+    if (!bench::wait_connected(endpoints)) {
       std::printf("an answerer did not connect\n");
     } else {
       const Eigen::VectorXd state = model.normalizer.state_mean;

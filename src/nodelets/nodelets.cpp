@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <thread>
+#include <utility>
 
 #include "adr_imitation/ros/evaluator_node.h"
 #include "adr_imitation/ros/policy_server.h"
@@ -23,15 +24,30 @@
 
 namespace adr_imitation::nodelets {
 
-class SimNodelet : public nodelet::Nodelet {
+// A nodelet whose node class has a run() loop: the loop gets a thread of its own (onInit must
+// return), and unloading stops it and waits for it.
+template <typename Node>
+class LoopNodelet : public nodelet::Nodelet {
  public:
-  ~SimNodelet() override {
+  ~LoopNodelet() override {
     if (node_)
       node_->stop();
     if (loop_.joinable())
       loop_.join();
   }
 
+ protected:
+  template <typename Loop>
+  void start_loop(Loop&& loop) {
+    loop_ = std::thread(std::forward<Loop>(loop));
+  }
+  std::unique_ptr<Node> node_;
+
+ private:
+  std::thread loop_;
+};
+
+class SimNodelet : public LoopNodelet<ros_sim::SimNode> {
  private:
   void onInit() override {
     node_ = std::make_unique<ros_sim::SimNode>(getNodeHandle(), getPrivateNodeHandle());
@@ -39,11 +55,8 @@ class SimNodelet : public nodelet::Nodelet {
       NODELET_FATAL("adr sim: %s", node_->error().c_str());
       return;
     }
-    loop_ = std::thread([this] { node_->run(); });
+    start_loop([this] { node_->run(); });
   }
-
-  std::unique_ptr<ros_sim::SimNode> node_;
-  std::thread loop_;
 };
 
 class PolicyServerNodelet : public nodelet::Nodelet {
@@ -61,19 +74,11 @@ class PolicyServerNodelet : public nodelet::Nodelet {
   std::unique_ptr<ros_serve::PolicyServerNode> server_;
 };
 
-class EvaluatorNodelet : public nodelet::Nodelet {
- public:
-  ~EvaluatorNodelet() override {
-    if (node_)
-      node_->stop();
-    if (loop_.joinable())
-      loop_.join();
-  }
-
+class EvaluatorNodelet : public LoopNodelet<ros_eval::EvaluatorNode> {
  private:
   void onInit() override {
     node_ = std::make_unique<ros_eval::EvaluatorNode>(getNodeHandle(), getPrivateNodeHandle());
-    loop_ = std::thread([this] {
+    start_loop([this] {
       const bool done = node_->run();
       // a nodelet has no exit code for roslaunch to see: with ~end_launch a failed evaluation
       // ends the launch too (its error is in the log)
@@ -81,9 +86,6 @@ class EvaluatorNodelet : public nodelet::Nodelet {
         node_->end_parent_launch();
     });
   }
-
-  std::unique_ptr<ros_eval::EvaluatorNode> node_;
-  std::thread loop_;
 };
 
 }  // namespace adr_imitation::nodelets

@@ -39,26 +39,13 @@ fail() { echo "catkin_tools_test: $*" >&2; exit 1; }
 export ROS_HOSTNAME=localhost ROS_HOME="$WORK/ros_home"
 package=$(rospack find adr_imitation)
 [[ "$package" == "$WORK/ws/src/adr_imitation" ]] || fail "rospack finds $package"
-count=0
-for executable in sim_node policy_server_node trainer_node evaluator_node pipeline_node collect \
-  adr_train adr_evaluate adr_benchmark adr_synthetic_table sim_reference_returns \
-  adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark \
-  serve_latency_benchmark sim_benchmark sim_responder nodelet_benchmark; do
-  out=$(rosrun adr_imitation "$executable" --help 2>&1) || fail "rosrun $executable --help: $out"
-  grep -qi "usage" <<< "$out" || fail "rosrun $executable --help printed no usage: $out"
-  count=$((count + 1))
-done
 cd "$WORK"
 source "$SOURCE/test/scripts/test_helpers.sh"
+why=$(check_executables_help) || fail "$why"
 make_tiny_model "$WORK" || fail "collect / adr_train: $(tail -5 tools.log)"
 source "$SOURCE/scripts/ros_evaluation.sh"
 start_private_master "$WORK/roscore.log"
-timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$WORK/model.adr" \
-  task:=pendulum episodes:=2 output:="$WORK/scores.csv" > evaluate.log 2>&1 ||
-  fail "evaluate.launch: $(tail -20 evaluate.log)"
-[[ $(wc -l < scores.csv) -eq 3 ]] || fail "evaluate.launch wrote $(wc -l < scores.csv) lines: $(cat scores.csv)"
-# a successful evaluation ends the launch cleanly, without roslaunch's required-node banner
-grep -q "REQUIRED process" evaluate.log && fail "evaluate.launch ended with: $(grep -A2 'REQUIRED' evaluate.log)"
-echo "catkin_tools_test: catkin build's devel space runs ($count executables, evaluate.launch)"
+why=$(check_evaluate_launch "$WORK" nodes) || fail "$why"
+echo "catkin_tools_test: catkin build's devel space runs (${#ADR_EXECUTABLES[@]} executables, evaluate.launch)"
 CHECK
 env -i HOME="$work" PATH="$PATH" WORK="$work" SOURCE="$source_dir" bash "$work/check.sh"

@@ -39,36 +39,19 @@ done
 package=$(rospack find adr_imitation)
 [[ "$package" == "$PREFIX/install/share/adr_imitation" ]] || fail "rospack finds $package"
 for file in launch/evaluate.launch config/sim_node.yaml config/sim.rviz tasks/pendulum/task.yaml \
-  config/data_spec_template.yaml config/policy_server_template.yaml; do
+  config/data_spec_template.yaml config/policy_server_template.yaml nodelet_plugins.xml; do
   [[ -f "$package/$file" ]] || fail "$file is not installed"
-done
-for executable in sim_node policy_server_node trainer_node evaluator_node pipeline_node collect \
-  adr_train adr_evaluate adr_benchmark adr_synthetic_table sim_reference_returns \
-  adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark \
-  serve_latency_benchmark sim_benchmark sim_responder nodelet_benchmark; do
-  out=$(rosrun adr_imitation "$executable" --help 2>&1) || fail "rosrun $executable --help: $out"
-  grep -qi "usage" <<< "$out" || fail "rosrun $executable --help printed no usage: $out"
-  case "$out" in *"loop detected"*) fail "rosrun $executable: $out" ;; esac
 done
 cd "$PREFIX"
 source "$SOURCE/test/scripts/test_helpers.sh"
+why=$(check_executables_help) || fail "$why"
 make_tiny_model "$PREFIX" || fail "the installed collect / adr_train: $(tail -5 tools.log)"
 source "$SOURCE/scripts/ros_evaluation.sh"
 start_private_master "$PREFIX/roscore.log"
-timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$PREFIX/model.adr" \
-  task:=pendulum episodes:=2 output:="$PREFIX/scores.csv" > evaluate.log 2>&1 ||
-  fail "evaluate.launch: $(tail -20 evaluate.log)"
-[[ $(wc -l < scores.csv) -eq 3 ]] || fail "evaluate.launch wrote $(wc -l < scores.csv) lines: $(cat scores.csv)"
-# a successful evaluation ends the launch cleanly, without roslaunch's required-node banner
-grep -q "REQUIRED process" evaluate.log && fail "evaluate.launch ended with: $(grep -A2 'REQUIRED' evaluate.log)"
-grep -q "loop detected" evaluate.log && fail "roslaunch: find loop: $(grep 'loop' evaluate.log)"
+why=$(check_evaluate_launch "$PREFIX" nodes) || fail "$why"
 # the nodelets from the install space (plugin description and library found there)
-timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$PREFIX/model.adr" \
-  task:=pendulum episodes:=2 output:="$PREFIX/scores_nodelets.csv" use_nodelets:=true \
-  > evaluate_nodelets.log 2>&1 || fail "evaluate.launch use_nodelets:=true: $(tail -20 evaluate_nodelets.log)"
-[[ $(wc -l < scores_nodelets.csv) -eq 3 ]] ||
-  fail "evaluate.launch use_nodelets:=true wrote: $(cat scores_nodelets.csv) $(tail -20 evaluate_nodelets.log)"
-echo "install_space_test: the install space runs on its own (19 executables, evaluate.launch with nodes and nodelets)"
+why=$(check_evaluate_launch "$PREFIX" nodelets use_nodelets:=true) || fail "$why"
+echo "install_space_test: the install space runs on its own (${#ADR_EXECUTABLES[@]} executables, evaluate.launch with nodes and nodelets)"
 CHECK
 source_dir="$(cd -P "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 env -i HOME="$HOME" PATH="$PATH" PREFIX="$prefix" WS="$ws" SOURCE="$source_dir" \

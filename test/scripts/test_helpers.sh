@@ -4,6 +4,13 @@
 #                         DIR/logs.bag: 3 mixture episodes, 100 steps each) and a model trained
 #                         on them with the quick preset (DIR/model.adr), all through rosrun;
 #                         the tools' output goes to DIR/tools.log. Non-zero when a tool fails.
+#   check_executables_help   `rosrun adr_imitation X --help` for every installed executable
+#                         (ADR_EXECUTABLES): exit 0 and a usage text, no find loop; prints the
+#                         first failure and returns 1
+#   check_evaluate_launch DIR LABEL [ARGS...]  evaluate.launch on DIR/model.adr (pendulum, 2
+#                         episodes, ARGS added) with a running master: exit 0, a CSV of 2 rows
+#                         (DIR/scores_LABEL.csv), no "REQUIRED process" banner, no find loop;
+#                         prints the failure and returns 1
 #   offline_rosdep_view DIR  a rosdep view built offline from the repository's rule file only
 #                         (an empty distribution index), in DIR; exports ROSDEP_SOURCE_PATH,
 #                         ROS_HOME and ROSDISTRO_INDEX_URL. What `rosdep init && rosdep update`
@@ -29,4 +36,39 @@ offline_rosdep_view() {
   export ROSDEP_SOURCE_PATH="$dir/sources" ROS_HOME="$dir/home"
   export ROSDISTRO_INDEX_URL="file://$dir/index-v4.yaml"
   /usr/bin/python3 /usr/bin/rosdep update > "$dir/update.log" 2>&1 || { cat "$dir/update.log" >&2; return 1; }
+}
+
+ADR_EXECUTABLES=(sim_node policy_server_node trainer_node evaluator_node pipeline_node collect
+  adr_train adr_evaluate adr_benchmark adr_synthetic_table sim_reference_returns
+  adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark
+  serve_latency_benchmark sim_benchmark sim_responder nodelet_benchmark)
+
+check_executables_help() {
+  local executable out
+  for executable in "${ADR_EXECUTABLES[@]}"; do
+    out=$(rosrun adr_imitation "$executable" --help 2>&1) ||
+      { echo "rosrun $executable --help: $out"; return 1; }
+    grep -qi "usage" <<< "$out" || { echo "rosrun $executable --help printed no usage: $out"; return 1; }
+    case "$out" in *"loop detected"*) echo "rosrun $executable: $out"; return 1 ;; esac
+  done
+}
+
+check_evaluate_launch() {
+  local dir="$1" label="$2"
+  shift 2
+  local log="$dir/evaluate_$label.log" csv="$dir/scores_$label.csv"
+  timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$dir/model.adr" \
+    task:=pendulum episodes:=2 output:="$csv" "$@" > "$log" 2>&1 ||
+    { echo "evaluate.launch $*: $(tail -20 "$log")"; return 1; }
+  [[ -f "$csv" && $(wc -l < "$csv") -eq 3 ]] ||
+    { echo "evaluate.launch $* wrote: $(cat "$csv" 2>&1) $(tail -20 "$log")"; return 1; }
+  # a successful evaluation ends the launch cleanly, without roslaunch's required-node banner
+  if grep -q "REQUIRED process" "$log"; then
+    echo "evaluate.launch $* ended with: $(grep -A2 'REQUIRED' "$log")"
+    return 1
+  fi
+  if grep -q "loop detected" "$log"; then
+    echo "roslaunch: find loop: $(grep 'loop' "$log")"
+    return 1
+  fi
 }
