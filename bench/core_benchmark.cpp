@@ -54,6 +54,32 @@ void gather(const Matrix& pool, Rng& rng, int batch, Matrix& out) {
     out.col(k) = pool.col(rng.index(pool.cols()));
 }
 
+// Best time (s) of `repeats` calls of `product`, after 3 warm-up calls.
+double best_seconds(int repeats, const std::function<void()>& product) {
+  for (int i = 0; i < 3; ++i)
+    product();
+  double best = 1e30;
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = Clock::now();
+    product();
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  return best;
+}
+
+// Calls body(start, height) for one block of `rows` rows per thread of the product pool, in
+// parallel.
+template <typename Body>
+void for_pool_rows(int rows, Body&& body) {
+  ThreadPool& pool = product_pool();
+  const int chunks = pool.threads();
+  const int step = (rows + chunks - 1) / chunks;
+  pool.parallel_for(chunks, [&](int chunk) {
+    const int start = chunk * step;
+    body(start, std::min(step, rows - start));
+  });
+}
+
 // best rate (GFLOP/s) of out = lhs * rhs at rows x inner x columns, by row chunks on the product
 // pool as the networks' products run
 double gemm_rate(int rows, int inner, int columns, int repeats) {
@@ -61,24 +87,11 @@ double gemm_rate(int rows, int inner, int columns, int repeats) {
   Matrix lhs(rows, inner), rhs(inner, columns), out(rows, columns);
   rng.fill_normal(lhs);
   rng.fill_normal(rhs);
-  ThreadPool& pool = product_pool();
-  const int chunks = pool.threads();
-  const int step = (rows + chunks - 1) / chunks;
-  const auto multiply = [&] {
-    pool.parallel_for(chunks, [&](int chunk) {
-      const int start = chunk * step;
-      const int height = std::min(step, rows - start);
+  const double best = best_seconds(repeats, [&] {
+    for_pool_rows(rows, [&](int start, int height) {
       out.middleRows(start, height).noalias() = lhs.middleRows(start, height) * rhs;
     });
-  };
-  for (int i = 0; i < 3; ++i)
-    multiply();
-  double best = 1e30;
-  for (int i = 0; i < repeats; ++i) {
-    const auto start = Clock::now();
-    multiply();
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
-  }
+  });
   return 2.0 * rows * inner * columns / best / 1e9;
 }
 
@@ -121,20 +134,6 @@ void compare_blas(int hidden, int columns, int threads) {
   rng.fill_normal(weight);
   rng.fill_normal(input);
   rng.fill_normal(delta);
-  ThreadPool& pool = product_pool();
-  const int chunks = pool.threads();
-  const int step = (hidden + chunks - 1) / chunks;
-  const auto best_of = [](int repeats, const std::function<void()>& product) {
-    for (int i = 0; i < 3; ++i)
-      product();
-    double best = 1e30;
-    for (int i = 0; i < repeats; ++i) {
-      const auto start = Clock::now();
-      product();
-      best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
-    }
-    return best;
-  };
   const double flop = 2.0 * hidden * hidden * columns;
   // CblasColMajor 102, CblasNoTrans 111, CblasTrans 112
   struct Shape {
@@ -144,8 +143,7 @@ void compare_blas(int hidden, int columns, int threads) {
   const Shape shapes[] = {
       {"W*x",
        [&] {
-         pool.parallel_for(chunks, [&](int c) {
-           const int start = c * step, height = std::min(step, hidden - start);
+         for_pool_rows(hidden, [&](int start, int height) {
            out.middleRows(start, height).noalias() = weight.middleRows(start, height) * input;
          });
        },
@@ -155,8 +153,7 @@ void compare_blas(int hidden, int columns, int threads) {
        }},
       {"delta*x^T",
        [&] {
-         pool.parallel_for(chunks, [&](int c) {
-           const int start = c * step, height = std::min(step, hidden - start);
+         for_pool_rows(hidden, [&](int start, int height) {
            grad.middleRows(start, height).noalias() =
                delta.middleRows(start, height) * input.transpose();
          });
@@ -167,8 +164,7 @@ void compare_blas(int hidden, int columns, int threads) {
        }},
       {"W^T*delta",
        [&] {
-         pool.parallel_for(chunks, [&](int c) {
-           const int start = c * step, height = std::min(step, hidden - start);
+         for_pool_rows(hidden, [&](int start, int height) {
            out.middleRows(start, height).noalias() =
                weight.middleCols(start, height).transpose() * delta;
          });
@@ -180,8 +176,8 @@ void compare_blas(int hidden, int columns, int threads) {
   };
   const int repeats = columns >= 2048 ? 10 : 30;
   for (const Shape& shape : shapes) {
-    const double eigen = flop / best_of(repeats, shape.eigen) / 1e9;
-    const double openblas = flop / best_of(repeats, shape.openblas) / 1e9;
+    const double eigen = flop / best_seconds(repeats, shape.eigen) / 1e9;
+    const double openblas = flop / best_seconds(repeats, shape.openblas) / 1e9;
     std::printf("blas_gemm_gflops: %-9s %dx%dx%d  eigen %.1f  openblas %.1f  (%s, %d threads)\n",
                 shape.name, hidden, hidden, columns, eigen, openblas, blas.library.c_str(),
                 threads);

@@ -12,14 +12,12 @@
 //       nodelets       SimNodelet and PolicyServerNodelet in this process;
 //       in-process     adr_evaluate's loop (Environment + PolicyRuntime, no ROS): the bound.
 //   nodelet_benchmark [--observations N (5000)] [--seconds S (4)]
-#include <adr_imitation/Action.h>
 #include <adr_imitation/Observation.h>
 #include <nodelet/loader.h>
 #include <ros/ros.h>
 
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
@@ -30,7 +28,6 @@
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/trainer.h"
 #include "adr_imitation/eval/experiment.h"
-#include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/environment.h"
 #include "private_master.h"

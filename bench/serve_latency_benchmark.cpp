@@ -15,16 +15,12 @@
 // from /proc/<pid>/task/*/schedstat).
 //   serve_latency_benchmark [--observations N] [--no-load] [--server-arg _name:=value ...]
 // (--server-arg: extra parameters for the "defaults" server, for experiments)
-#include <adr_imitation/Action.h>
-#include <adr_imitation/Observation.h>
 #include <ros/ros.h>
 
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <cstring>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>

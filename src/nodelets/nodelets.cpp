@@ -81,8 +81,9 @@ class EvaluatorNodelet : public LoopNodelet<ros_eval::EvaluatorNode> {
     start_loop([this] {
       const bool done = node_->run();
       // a nodelet has no exit code for roslaunch to see: with ~end_launch a failed evaluation
-      // ends the launch too (its error is in the log)
-      if (!done && node_->end_launch())
+      // (a timeout, an unwritable CSV) ends the launch too, its error in the log; not an
+      // unload or a shutdown, which also make run() return false
+      if (!done && node_->end_launch() && !node_->stopped() && ros::ok())
         node_->end_parent_launch();
     });
   }

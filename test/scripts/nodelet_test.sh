@@ -38,14 +38,8 @@ make_tiny_model "$work" || fail "building the model: $(tail -3 "$work/tools.log"
 start_private_master "$work/roscore.log"
 trap cleanup EXIT
 for mode in false true; do
-  (cd "$work" && timeout 300 roslaunch --wait adr_imitation evaluate.launch \
-    model:="$work/model.adr" task:=pendulum episodes:=3 seed:=4200 \
-    output:="$work/scores_$mode.csv" use_nodelets:=$mode > "$work/evaluate_$mode.log" 2>&1) ||
-    fail "evaluate.launch use_nodelets:=$mode: $(tail -20 "$work/evaluate_$mode.log")"
-  [[ $(wc -l < "$work/scores_$mode.csv") -eq 4 ]] ||
-    fail "use_nodelets:=$mode wrote: $(cat "$work/scores_$mode.csv")"
-  grep -q "REQUIRED process" "$work/evaluate_$mode.log" &&
-    fail "use_nodelets:=$mode ended with: $(grep -A2 REQUIRED "$work/evaluate_$mode.log")"
+  why=$(cd "$work" && ADR_EVAL_EPISODES=3 check_evaluate_launch "$work" "$mode" seed:=4200 \
+    use_nodelets:=$mode) || fail "$why"
 done
 # same seeds, same returns and lengths (columns 4 seed, 5 return, 7 length)
 paste -d, "$work/scores_false.csv" "$work/scores_true.csv" | awk -F, 'NR > 1 {

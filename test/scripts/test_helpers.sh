@@ -7,10 +7,11 @@
 #   check_executables_help   `rosrun adr_imitation X --help` for every installed executable
 #                         (ADR_EXECUTABLES): exit 0 and a usage text, no find loop; prints the
 #                         first failure and returns 1
-#   check_evaluate_launch DIR LABEL [ARGS...]  evaluate.launch on DIR/model.adr (pendulum, 2
-#                         episodes, ARGS added) with a running master: exit 0, a CSV of 2 rows
-#                         (DIR/scores_LABEL.csv), no "REQUIRED process" banner, no find loop;
-#                         prints the failure and returns 1
+#   check_evaluate_launch DIR LABEL [ARGS...]  evaluate.launch on DIR/model.adr (pendulum,
+#                         ADR_EVAL_EPISODES episodes, default 2; ARGS added) with a running
+#                         master: exit 0, a CSV of one row per episode (DIR/scores_LABEL.csv),
+#                         no "REQUIRED process" banner, no find loop; prints the failure and
+#                         returns 1
 #   offline_rosdep_view DIR  a rosdep view built offline from the repository's rule file only
 #                         (an empty distribution index), in DIR; exports ROSDEP_SOURCE_PATH,
 #                         ROS_HOME and ROSDISTRO_INDEX_URL. What `rosdep init && rosdep update`
@@ -57,10 +58,11 @@ check_evaluate_launch() {
   local dir="$1" label="$2"
   shift 2
   local log="$dir/evaluate_$label.log" csv="$dir/scores_$label.csv"
+  local episodes="${ADR_EVAL_EPISODES:-2}"
   timeout 300 roslaunch --wait adr_imitation evaluate.launch model:="$dir/model.adr" \
-    task:=pendulum episodes:=2 output:="$csv" "$@" > "$log" 2>&1 ||
+    task:=pendulum episodes:="$episodes" output:="$csv" "$@" > "$log" 2>&1 ||
     { echo "evaluate.launch $*: $(tail -20 "$log")"; return 1; }
-  [[ -f "$csv" && $(wc -l < "$csv") -eq 3 ]] ||
+  [[ -f "$csv" && $(wc -l < "$csv") -eq $((episodes + 1)) ]] ||
     { echo "evaluate.launch $* wrote: $(cat "$csv" 2>&1) $(tail -20 "$log")"; return 1; }
   # a successful evaluation ends the launch cleanly, without roslaunch's required-node banner
   if grep -q "REQUIRED process" "$log"; then

@@ -34,6 +34,8 @@ class EvaluatorNode {
   bool run();
   /// Asks run() to return (thread-safe).
   void stop() { stop_ = true; }
+  /// True once stop() was called.
+  bool stopped() const { return stop_; }
   /// With ~end_launch: asks the parent roslaunch to shut the launch down (SIGINT, as Ctrl-C)
   /// and waits up to 30 s for it; nothing when the parent is not roslaunch.
   void end_parent_launch();
