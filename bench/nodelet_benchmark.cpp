@@ -3,20 +3,28 @@
 //     pointer) and waits for its action, one in flight, to
 //       echo       the C++ responder in another process (the TCPROS floor),
 //       process    policy_server_node in another process,
-//       nodelet    PolicyServerNodelet loaded into this process (nodelet::Loader): no
-//                  serialisation, no socket;
+//       queued     PolicyServerNodelet loaded into this process (nodelet::Loader): no
+//                  serialisation, no socket; the observation waits in the nodelet's queue
+//                  for a worker thread, the answer in this process's queue for a spinner;
+//       inline     the same with ~inline_callbacks on both sides: the server acts inside
+//                  the observation's publish() and the answer is handled inside the
+//                  action's, i.e. the round trip of the simulator nodelet, as function calls;
 //     interleaved in blocks; the server with ~ood_enabled false (the monitor runs after the
-//     action anyway) and a model of the default network sizes.
+//     action anyway) and a model of the default network sizes; the echo and process clients
+//     handle their answers inline too (on the network thread).
 //  2. lockstep control steps per second on the pendulum (/use_sim_time false):
 //       two processes  sim_node and policy_server_node, each its own process;
-//       nodelets       SimNodelet and PolicyServerNodelet in this process;
+//       queued         SimNodelet and PolicyServerNodelet in this process, ordinary queues;
+//       inline         the same with ~inline_callbacks;
 //       in-process     adr_evaluate's loop (Environment + PolicyRuntime, no ROS): the bound.
 //   nodelet_benchmark [--observations N (5000)] [--seconds S (4)]
 #include <adr_imitation/Observation.h>
 #include <nodelet/loader.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -28,6 +36,7 @@
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/trainer.h"
 #include "adr_imitation/eval/experiment.h"
+#include "adr_imitation/ros/inline_callback_queue.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/environment.h"
 #include "private_master.h"
@@ -45,25 +54,23 @@ using bench::spawn;
 using bench::stop_group;
 using bench::wait_connected;
 
-// Counts observations on one topic: the lockstep's control steps.
+// Counts observations on one topic: the lockstep's control steps (inline, in the delivering
+// thread, so that counting wakes no thread of this process).
 class StepCounter {
  public:
   explicit StepCounter(const std::string& topic) {
-    sub_ = ros::NodeHandle().subscribe(topic, 100, &StepCounter::on_observation, this);
+    ros::NodeHandle node;
+    node.setCallbackQueue(&queue_);
+    sub_ = node.subscribe(topic, 100, &StepCounter::on_observation, this);
   }
-  long count() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return count_;
-  }
+  long count() const { return count_.load(); }
 
  private:
-  void on_observation(const adr_imitation::Observation::ConstPtr&) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++count_;
-  }
+  void on_observation(const adr_imitation::Observation::ConstPtr&) { ++count_; }
+  std::recursive_mutex serial_;
+  ros_common::InlineCallbackQueue queue_{serial_, ros::getGlobalCallbackQueue()};
   ros::Subscriber sub_;
-  mutable std::mutex mutex_;
-  long count_ = 0;
+  std::atomic<long> count_{0};
 };
 
 double steps_per_second(const std::string& topic, double seconds) {
@@ -75,7 +82,8 @@ double steps_per_second(const std::string& topic, double seconds) {
   return (counter.count() - before) / (now_seconds() - start);
 }
 
-void set_sim_params(const std::string& ns) {
+void set_sim_params(const std::string& ns, bool inline_callbacks = false) {
+  ros::param::set(ns + "/adr_sim/inline_callbacks", inline_callbacks);
   ros::param::set(ns + "/adr_sim/task", std::string("pendulum"));
   ros::param::set(ns + "/adr_sim/mode", std::string("lockstep"));
   ros::param::set(ns + "/adr_sim/tf_every", 0);
@@ -83,7 +91,9 @@ void set_sim_params(const std::string& ns) {
   ros::param::set(ns + "/adr_sim/lockstep_timeout", 0.2);
 }
 
-void set_server_params(const std::string& ns, const std::string& model_path) {
+void set_server_params(const std::string& ns, const std::string& model_path,
+                       bool inline_callbacks = false) {
+  ros::param::set(ns + "/policy_server/inline_callbacks", inline_callbacks);
   ros::param::set(ns + "/policy_server/model_path", model_path);
   ros::param::set(ns + "/policy_server/ood_enabled", false);
   ros::param::set(ns + "/policy_server/publish_command", false);
@@ -135,19 +145,21 @@ int main(int argc, char** argv) {
 
   // 1. round trips
   set_server_params("/process", model_path);
-  set_server_params("/nodelet", model_path);
+  set_server_params("/queued", model_path);
+  set_server_params("/inline", model_path, true);
   const pid_t echo = spawn(
       {RESPONDER_BIN, "__ns:=echo", "__name:=echo", "_action_dim:=" + std::to_string(action_dim)});
   const pid_t server = spawn({POLICY_SERVER_BIN, "__ns:=process", "__name:=policy_server"});
-  loader.load("/nodelet/policy_server", "adr_imitation/PolicyServerNodelet", no_remappings,
-              no_args);
+  for (const char* ns : {"/queued", "/inline"})
+    loader.load(std::string(ns) + "/policy_server", "adr_imitation/PolicyServerNodelet",
+                no_remappings, no_args);
   std::printf("pendulum (%d -> %d), policy %d-%d, VAEs %d-%d, OOD off; %u hardware threads\n",
               state_dim, action_dim, defaults.policy_hidden[0], defaults.policy_hidden[1],
               defaults.vae_hidden[0], defaults.vae_hidden[1], std::thread::hardware_concurrency());
   {
-    RoundTripClient e_echo("echo", state_dim), e_process("process", state_dim),
-        e_nodelet("nodelet", state_dim);
-    std::vector<RoundTripClient*> endpoints = {&e_echo, &e_process, &e_nodelet};
+    RoundTripClient e_echo("echo", state_dim, 0, true), e_process("process", state_dim, 0, true),
+        e_queued("queued", state_dim), e_inline("inline", state_dim, 0, true);
+    std::vector<RoundTripClient*> endpoints = {&e_echo, &e_process, &e_queued, &e_inline};
     if (!wait_connected(endpoints)) {
       std::printf("an answerer did not connect\n");
     } else {
@@ -168,13 +180,14 @@ int main(int argc, char** argv) {
                     percentile(rt, 0.99),
                     rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()), e->missed());
       }
-      const auto& in = e_nodelet.round_trips();
-      std::printf("  nodelet: p50 %.1f us (target <= 10: %s), p99 %.1f us (target <= 30: %s)\n",
+      const auto& in = e_inline.round_trips();
+      std::printf("  inline: p50 %.1f us (target <= 10: %s), p99 %.1f us (target <= 30: %s)\n",
                   percentile(in, 0.5), percentile(in, 0.5) <= 10 ? "met" : "MISSED",
                   percentile(in, 0.99), percentile(in, 0.99) <= 30 ? "met" : "MISSED");
     }
   }
-  loader.unload("/nodelet/policy_server");
+  loader.unload("/queued/policy_server");
+  loader.unload("/inline/policy_server");
   stop_group(server);
   stop_group(echo);
 
@@ -188,14 +201,18 @@ int main(int argc, char** argv) {
   const double two_processes = steps_per_second("/two_processes/adr/observation", seconds);
   stop_group(sim_server);
   stop_group(sim);
-  set_sim_params("/nodelets");
-  set_server_params("/nodelets", model_path);
-  loader.load("/nodelets/policy_server", "adr_imitation/PolicyServerNodelet", no_remappings,
-              no_args);
-  loader.load("/nodelets/adr_sim", "adr_imitation/SimNodelet", no_remappings, no_args);
-  const double nodelets = steps_per_second("/nodelets/adr/observation", seconds);
-  loader.unload("/nodelets/adr_sim");
-  loader.unload("/nodelets/policy_server");
+  double nodelets[2];
+  for (const bool inline_callbacks : {false, true}) {
+    const std::string ns = inline_callbacks ? "/inline_nodelets" : "/queued_nodelets";
+    set_sim_params(ns, inline_callbacks);
+    set_server_params(ns, model_path, inline_callbacks);
+    loader.load(ns + "/policy_server", "adr_imitation/PolicyServerNodelet", no_remappings,
+                no_args);
+    loader.load(ns + "/adr_sim", "adr_imitation/SimNodelet", no_remappings, no_args);
+    nodelets[inline_callbacks] = steps_per_second(ns + "/adr/observation", seconds);
+    loader.unload(ns + "/adr_sim");
+    loader.unload(ns + "/policy_server");
+  }
   // the bound: adr_evaluate's loop on the same model
   const int episodes = 20;
   const double start = now_seconds();
@@ -205,8 +222,10 @@ int main(int argc, char** argv) {
     steps += episode.length;
   const double in_process = steps / (now_seconds() - start);
   std::printf("  two processes  %9.0f /s\n", two_processes);
-  std::printf("  nodelets       %9.0f /s  (%.1fx two processes; target >= 25000: %s)\n", nodelets,
-              nodelets / two_processes, nodelets >= 25000 ? "met" : "MISSED");
+  std::printf("  queued         %9.0f /s  (%.1fx two processes)\n", nodelets[0],
+              nodelets[0] / two_processes);
+  std::printf("  inline         %9.0f /s  (%.1fx two processes; target >= 25000: %s)\n",
+              nodelets[1], nodelets[1] / two_processes, nodelets[1] >= 25000 ? "met" : "MISSED");
   std::printf("  in-process     %9.0f /s  (adr_evaluate's loop, no ROS: the bound)\n", in_process);
 
   spinner.stop();

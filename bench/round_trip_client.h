@@ -2,12 +2,16 @@
 // shared pointer from a pool, so an answerer in the same process gets them without
 // serialisation), waits for each answer (one in flight) and records the round trips. With the
 // answerer's pid it also measures the CPU time the answerer spends per observation (all its
-// threads, /proc/<pid>/task/*/schedstat).
+// threads, /proc/<pid>/task/*/schedstat). With `inline_answers` the answer is handled in the
+// thread that delivers it (ros_common::InlineCallbackQueue): from an answerer in this process
+// inside the observation's publish() call, as the simulator nodelet does with
+// ~inline_callbacks; from another process on roscpp's network thread.
 #pragma once
 
 #include <adr_imitation/Action.h>
 #include <adr_imitation/Observation.h>
 #include <dirent.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <Eigen/Core>
@@ -21,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "adr_imitation/ros/inline_callback_queue.h"
 #include "adr_imitation/ros/message_pool.h"
 #include "timing.h"
 
@@ -48,11 +53,15 @@ inline double cpu_seconds(pid_t pid) {
 class RoundTripClient {
  public:
   /// Talks to adr/observation and adr/action under /`name`; `pid` 0: no CPU measurement.
-  RoundTripClient(const std::string& name, int state_dim, pid_t pid = 0)
+  RoundTripClient(const std::string& name, int state_dim, pid_t pid = 0,
+                  bool inline_answers = false)
       : name_(name), pid_(pid), state_dim_(state_dim), node_("/" + name) {
     pub_ = node_.advertise<adr_imitation::Observation>("adr/observation", 10);
-    sub_ = node_.subscribe("adr/action", 10, &RoundTripClient::on_action, this,
-                           ros::TransportHints().tcpNoDelay());
+    ros::NodeHandle answers(node_);
+    if (inline_answers)
+      answers.setCallbackQueue(&inline_queue_);
+    sub_ = answers.subscribe("adr/action", 10, &RoundTripClient::on_action, this,
+                             ros::TransportHints().tcpNoDelay());
   }
   bool connected() const { return pub_.getNumSubscribers() > 0 && sub_.getNumPublishers() > 0; }
   const std::string& name() const { return name_; }
@@ -107,6 +116,8 @@ class RoundTripClient {
     cv_.notify_one();
   }
 
+  std::recursive_mutex serial_;
+  ros_common::InlineCallbackQueue inline_queue_{serial_, ros::getGlobalCallbackQueue()};
   std::string name_;
   pid_t pid_;
   int state_dim_;

@@ -2,7 +2,7 @@
 # Everything a robot needs without the source tree: libraries, nodes and tools (found by
 # rosrun in lib/adr_imitation), headers, launch files, configs, the built-in tasks and the rviz
 # config. Messages, services, the action and the dynamic_reconfigure config install themselves.
-install(TARGETS adr_core adr_sim adr_sim_ros adr_ingest adr_trainer_ros adr_serve adr_serve_ros
+install(TARGETS adr_core adr_sim adr_ros_common adr_sim_ros adr_ingest adr_trainer_ros adr_serve adr_serve_ros
                 adr_eval adr_eval_ros adr_nodelets
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -32,7 +32,7 @@ endif()
 # the nodelets against separate processes (prints figures; bench/nodelet_benchmark.cpp)
 add_executable(nodelet_benchmark bench/nodelet_benchmark.cpp)
 target_include_directories(nodelet_benchmark PRIVATE include)
-target_link_libraries(nodelet_benchmark adr_eval adr_core ${catkin_LIBRARIES})
+target_link_libraries(nodelet_benchmark adr_eval adr_core adr_ros_common ${catkin_LIBRARIES})
 target_compile_options(nodelet_benchmark PRIVATE -O3)
 target_compile_definitions(nodelet_benchmark PRIVATE
                            POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>"

@@ -25,7 +25,7 @@ endif()
 add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp
             src/ros/policy_server_params.cpp src/ros/parameter_reader.cpp)
 target_include_directories(adr_serve_ros PUBLIC include)
-target_link_libraries(adr_serve_ros adr_serve adr_ingest ${catkin_LIBRARIES})
+target_link_libraries(adr_serve_ros adr_serve adr_ingest adr_ros_common ${catkin_LIBRARIES})
 add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 add_executable(policy_server_node src/nodes/policy_server_node.cpp)
@@ -57,11 +57,14 @@ if(CATKIN_ENABLE_TESTING)
           failed_start reconfigure)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_field_rostest)
   endforeach()
-  # the message pool of the zero-copy publications
+  # the message pool of the zero-copy publications and the inline callback queue
   catkin_add_gtest(message_pool_test test/serve/test_message_pool.cpp)
   target_include_directories(message_pool_test PRIVATE include)
   target_link_libraries(message_pool_test ${catkin_LIBRARIES} GTest::gtest_main)
   add_dependencies(message_pool_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  catkin_add_gtest(inline_callback_queue_test test/serve/test_inline_callback_queue.cpp)
+  target_link_libraries(inline_callback_queue_test adr_ros_common GTest::gtest_main
+                        Threads::Threads)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
@@ -87,7 +90,7 @@ add_dependencies(serve_benchmark policy_server_node ${${PROJECT_NAME}_EXPORTED_T
 # benchmark: the server against the C++ echo floor, quiet and under a CPU load on every core
 add_executable(serve_latency_benchmark bench/serve_latency_benchmark.cpp)
 target_include_directories(serve_latency_benchmark PRIVATE include)
-target_link_libraries(serve_latency_benchmark adr_core ${catkin_LIBRARIES})
+target_link_libraries(serve_latency_benchmark adr_core adr_ros_common ${catkin_LIBRARIES})
 target_compile_options(serve_latency_benchmark PRIVATE -O3)
 target_compile_definitions(serve_latency_benchmark
                            PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>"

@@ -32,11 +32,16 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(sim_tasks_test adr_sim GTest::gtest_main)
 endif()
 
+# --- ROS plumbing shared by the runtime nodes: the inline callback queue ---
+add_library(adr_ros_common src/ros/inline_callback_queue.cpp)
+target_include_directories(adr_ros_common PUBLIC include)
+target_link_libraries(adr_ros_common ${catkin_LIBRARIES})
+
 # --- ROS side: message helpers and the SimNode adapter (needs the generated messages) ---
 add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp src/ros/sim_bag_writer.cpp)
 target_include_directories(adr_sim_ros PUBLIC include)
 target_include_directories(adr_sim_ros SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(adr_sim_ros adr_sim ${catkin_LIBRARIES})
+target_link_libraries(adr_sim_ros adr_sim adr_ros_common ${catkin_LIBRARIES})
 add_dependencies(adr_sim_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # the simulator node (thin main)

@@ -77,6 +77,11 @@ data_spec_file: ""
 trigger_topic: ""
 # Subscriber and publisher queue sizes. Subscribers use TCP_NODELAY.
 queue_size: 10
+# Handle an observation in the thread that delivers it whenever the control path is free, else
+# queue it for the control thread. In a nodelet manager with the simulator or a driver this
+# makes the round trip a function call inside their publish() (the launch files set it with
+# use_nodelets:=true); from another process the act path then runs on roscpp's network thread.
+inline_callbacks: false
 
 # --- acting ---
 

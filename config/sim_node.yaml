@@ -41,6 +41,10 @@ markers_every: 10
 
 # Written into EpisodeResult.behaviour.
 behaviour_label: policy
+# Handle an action in the thread that delivers it whenever the simulator can take it at once
+# (in a nodelet manager with the policy server: inside the observation's publish(), no thread
+# wake-up); the launch files set it with use_nodelets:=true.
+inline_callbacks: false
 
 # Not a private parameter: set /use_sim_time true (launch/sim.launch does) to have the node
 # publish /clock in simulated time, monotonic across resets, and stamp everything with it.

@@ -82,6 +82,7 @@
     <arg name="manager" value="$(arg manager_name)"/>
     <arg name="output" value="screen"/>
     <arg name="required" value="true"/>
+    <arg name="inline_callbacks" value="false"/>
   </include>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find adr_imitation)/config/sim.rviz"/>

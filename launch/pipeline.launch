@@ -80,6 +80,7 @@
     <arg name="manager" value="adr_nodelet_manager"/>
     <arg name="output" value="screen"/>
     <arg name="required" value="true"/>
+    <arg name="inline_callbacks" value="false"/>
   </include>
   <node pkg="adr_imitation" type="pipeline_node" name="adr_pipeline" output="screen"
         required="true">

@@ -141,9 +141,16 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
   loader_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &loader_queue_);
   loader_spinner_->start();
 
-  // observations, timers, diagnostics (all on the control queue)
+  // observations, timers, diagnostics (all on the control queue, each under control_mutex_;
+  // inline, observations run in the delivering thread whenever the control path is free)
+  ros::NodeHandle input_node(node_);
+  if (params_.inline_callbacks) {
+    inline_queue_ =
+        std::make_unique<ros_common::InlineCallbackQueue>(control_mutex_, node_.getCallbackQueue());
+    input_node.setCallbackQueue(inline_queue_.get());
+  }
   input_->start(
-      node_, ros::TransportHints().tcpNoDelay(),
+      input_node, ros::TransportHints().tcpNoDelay(),
       [this](const ObservationSample& sample) { on_sample(sample); },
       [this](const ros::Time& now) { check_clock(now); });
   if (params_.mode == ServeMode::kFixedRate) {
@@ -154,21 +161,25 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
     watchdog_timer_ = node_.createSteadyTimer(ros::WallDuration(1.0 / params_.watchdog_rate),
                                               &PolicyServerNode::on_watchdog, this);
   }
-  clock_timer_ = node_.createSteadyTimer(
-      ros::WallDuration(0.05),
-      [this](const ros::SteadyTimerEvent&) { check_clock(ros::Time::now()); });
+  clock_timer_ = node_.createSteadyTimer(ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) {
+    std::lock_guard<std::recursive_mutex> control(control_mutex_);
+    check_clock(ros::Time::now());
+  });
   updater_.setHardwareID("adr_policy_server");
   updater_.add("policy server", this, &PolicyServerNode::diagnose);
   if (params_.diagnostic_period > 0.0) {
-    diagnostic_timer_ =
-        node_.createSteadyTimer(ros::WallDuration(params_.diagnostic_period),
-                                [this](const ros::SteadyTimerEvent&) { updater_.force_update(); });
+    diagnostic_timer_ = node_.createSteadyTimer(
+        ros::WallDuration(params_.diagnostic_period), [this](const ros::SteadyTimerEvent&) {
+          std::lock_guard<std::recursive_mutex> control(control_mutex_);
+          updater_.force_update();
+        });
   }
-  ROS_INFO("adr policy server: %s, observations: %s, actions: %s%s%s",
+  ROS_INFO("adr policy server: %s, observations: %s, actions: %s%s%s%s",
            params_.mode == ServeMode::kFixedRate ? "fixed rate" : "every observation",
            input_->describe().c_str(), params_.publish_action ? action_pub_.getTopic().c_str() : "",
            params_.publish_action && params_.publish_command ? " and " : "",
-           params_.publish_command ? command_pub_.getTopic().c_str() : "");
+           params_.publish_command ? command_pub_.getTopic().c_str() : "",
+           params_.inline_callbacks ? " (observations handled inline)" : "");
 }
 
 bool PolicyServerNode::make_input() {
@@ -227,6 +238,9 @@ void PolicyServerNode::start_reconfigure_server() {
 }
 
 PolicyServerNode::~PolicyServerNode() {
+  // first: no observation may arrive (inline, from a publisher's thread) while members go
+  if (input_)
+    input_->stop();
   ood_worker_.reset();  // joins the OOD thread before the publishers it uses go
   if (loader_spinner_)
     loader_spinner_->stop();
@@ -423,6 +437,7 @@ void PolicyServerNode::on_sample(const ObservationSample& sample) {
 }
 
 void PolicyServerNode::on_rate_tick(const ros::SteadyTimerEvent&) {
+  std::lock_guard<std::recursive_mutex> control(control_mutex_);
   const double start = steady_seconds();
   const serve::StepResult& result = core_.on_tick(start);
   publish(result, newest_stamp_);
@@ -433,6 +448,7 @@ void PolicyServerNode::on_rate_tick(const ros::SteadyTimerEvent&) {
 }
 
 void PolicyServerNode::on_watchdog(const ros::SteadyTimerEvent&) {
+  std::lock_guard<std::recursive_mutex> control(control_mutex_);
   const serve::StepResult& result = core_.on_watchdog(steady_seconds());
   publish(result, newest_stamp_);
   report(result, newest_stamp_, nullptr);
@@ -600,6 +616,10 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
     status.add("reconfigurations", reconfigurations_);
     status.add("limits", last_reconfigure_message_.empty() ? describe_limits(params_.safety)
                                                            : last_reconfigure_message_);
+  }
+  if (inline_queue_) {
+    status.add("observations handled inline", inline_queue_->inline_calls());
+    status.add("observations queued (control path busy)", inline_queue_->queued_calls());
   }
   status.add("unknown parameters", unknown_params_.size());
   for (std::size_t i = 0; i < unknown_params_.size(); ++i)

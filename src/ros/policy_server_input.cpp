@@ -62,6 +62,7 @@ class ObservationMessageInput : public ObservationInput {
   }
 
   void reset() override {}  // nothing stored
+  void stop() override { subscriber_.shutdown(); }
 
  private:
   void on_message(const adr_imitation::Observation::ConstPtr& msg) {
@@ -120,6 +121,10 @@ class DataSpecInput : public ObservationInput {
   }
 
   void reset() override { composer_.clear(); }
+  void stop() override {
+    for (ros::Subscriber& subscriber : subscribers_)
+      subscriber.shutdown();
+  }
 
   std::string check_model(const core::Model& model) const override {
     if (model.data_spec.empty())

@@ -43,6 +43,7 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
   p.get("follow_model_updates", &out.follow_model_updates);
   p.get("queue_size", &out.queue_size);
   p.require_at_least("queue_size", out.queue_size, 1);
+  p.get("inline_callbacks", &out.inline_callbacks);
   p.get("publish_ood", &out.publish_ood);
   p.get("diagnostic_period", &out.diagnostic_period);
   p.require_at_least("diagnostic_period", out.diagnostic_period, 0.0, false,

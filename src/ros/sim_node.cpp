@@ -45,6 +45,7 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   private_node_.param<std::string>("behaviour_label", behaviour_label_, behaviour_label_);
   bool start_paused = false;
   private_node_.param("start_paused", start_paused, start_paused);
+  private_node_.param("inline_callbacks", inline_callbacks_, inline_callbacks_);
   ros::param::param("/use_sim_time", use_sim_time_, false);
 
   if (mode == "lockstep") {
@@ -109,27 +110,34 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   }
   tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   const auto hints = ros::TransportHints().tcpNoDelay();
-  action_sub_ = node_.subscribe(topics::kAction, 10, &SimNode::on_action, this, hints);
-  command_sub_ = node_.subscribe(topics::kCommand, 10, &SimNode::on_command, this, hints);
+  // inline: an answer from a policy in the same manager is handled inside the observation's
+  // publication (the loop thread holds mutex_ there), no spinner thread to wake
+  ros::NodeHandle answers(node_);
+  if (inline_callbacks_)
+    answers.setCallbackQueue(&inline_queue_);
+  action_sub_ = answers.subscribe(topics::kAction, 10, &SimNode::on_action, this, hints);
+  command_sub_ = answers.subscribe(topics::kCommand, 10, &SimNode::on_command, this, hints);
   reset_srv_ = private_node_.advertiseService("reset", &SimNode::on_reset, this);
   pause_srv_ = private_node_.advertiseService("pause", &SimNode::on_pause, this);
   unpause_srv_ = private_node_.advertiseService("unpause", &SimNode::on_unpause, this);
   step_srv_ = private_node_.advertiseService("step", &SimNode::on_step, this);
-  ROS_INFO("adr sim: task '%s' (%d observations, %d actions, %.4f s control period), %s mode%s",
-           env_->task_name().c_str(), env_->observation_dim(), env_->action_dim(),
-           env_->control_period(), mode.c_str(), use_sim_time_ ? ", publishing /clock" : "");
+  ROS_INFO(
+      "adr sim: task '%s' (%d observations, %d actions, %.4f s control period), %s mode%s%s",
+      env_->task_name().c_str(), env_->observation_dim(), env_->action_dim(),
+      env_->control_period(), mode.c_str(), use_sim_time_ ? ", publishing /clock" : "",
+      inline_callbacks_ ? ", actions handled inline" : "");
 }
 
 SimNode::~SimNode() = default;
 
 void SimNode::stop() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   stop_ = true;
   wake_.notify_all();
 }
 
 long SimNode::control_steps() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   return control_steps_;
 }
 
@@ -139,7 +147,7 @@ void SimNode::run() {
   ros::AsyncSpinner spinner(2, &callback_queue_);
   spinner.start();
   {
-    std::unique_lock<std::mutex> lock(mutex_);
+    std::unique_lock<std::recursive_mutex> lock(mutex_);
     start_episode_locked(first_seed_);
     if (mode_ == Mode::kLockstep) {
       run_lockstep(lock);
@@ -162,7 +170,7 @@ ros::Time SimNode::stamp_locked() const {
 }
 
 // Lockstep: publish an observation, wait for the action answering it, step; repeat.
-void SimNode::run_lockstep(std::unique_lock<std::mutex>& lock) {
+void SimNode::run_lockstep(std::unique_lock<std::recursive_mutex>& lock) {
   const auto timeout = std::chrono::duration<double>(lockstep_timeout_);
   while (!stop_ && ros::ok() && !limits_reached_locked()) {
     if (paused_ || waiting_reset_) {
@@ -205,7 +213,7 @@ void SimNode::run_lockstep(std::unique_lock<std::mutex>& lock) {
 
 // Real time: fixed rate (control period / real-time factor), zero-order hold of the latest
 // action; the measured real-time factor is published once per wall second.
-void SimNode::run_realtime(std::unique_lock<std::mutex>& lock) {
+void SimNode::run_realtime(std::unique_lock<std::recursive_mutex>& lock) {
   const ros::WallDuration period(env_->control_period() / real_time_factor_);
   ros::WallTime next = ros::WallTime::now();
   ros::WallTime window_wall = next;
@@ -329,7 +337,7 @@ void SimNode::publish_state_locked(bool force) {
 }
 
 void SimNode::on_action(const adr_imitation::Action::ConstPtr& msg) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (mode_ == Mode::kLockstep &&
       (!awaiting_answer_ || msg->observation_stamp != last_observation_stamp_)) {
     return;  // answers an older observation
@@ -341,7 +349,7 @@ void SimNode::on_action(const adr_imitation::Action::ConstPtr& msg) {
 }
 
 void SimNode::on_command(const std_msgs::Float64MultiArray::ConstPtr& msg) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (mode_ == Mode::kLockstep && !awaiting_answer_)
     return;
   answer_ = Eigen::Map<const Eigen::VectorXd>(msg->data.data(), msg->data.size());
@@ -352,7 +360,7 @@ void SimNode::on_command(const std_msgs::Float64MultiArray::ConstPtr& msg) {
 
 bool SimNode::on_reset(adr_imitation::Reset::Request& request,
                        adr_imitation::Reset::Response& response) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (env_->episode_step() > 0 && !waiting_reset_)
     finish_episode_locked("reset");
   const std::uint64_t seed =
@@ -367,7 +375,7 @@ bool SimNode::on_reset(adr_imitation::Reset::Request& request,
 }
 
 bool SimNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   response.success = true;
   response.message = paused_ ? "already paused" : "paused";
   paused_ = true;
@@ -376,7 +384,7 @@ bool SimNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&
 }
 
 bool SimNode::on_unpause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
   response.success = true;
   response.message = paused_ ? "unpaused" : "was not paused";
   paused_ = false;
@@ -389,7 +397,7 @@ bool SimNode::on_unpause(std_srvs::Trigger::Request&, std_srvs::Trigger::Respons
 
 bool SimNode::on_step(adr_imitation::Step::Request& request,
                       adr_imitation::Step::Response& response) {
-  std::unique_lock<std::mutex> lock(mutex_);
+  std::unique_lock<std::recursive_mutex> lock(mutex_);
   if (!paused_) {
     response.success = false;
     response.message = "~step works only while paused (call ~pause first)";

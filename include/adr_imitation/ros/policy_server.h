@@ -5,7 +5,11 @@
 // /diagnostics.
 //
 // Threads: the control thread (the node's global callback queue, spun by spin()) runs the
-// observation callbacks, the fixed-rate, watchdog and clock timers and diagnostics. The action
+// observation callbacks, the fixed-rate, watchdog and clock timers and diagnostics, each under
+// the control mutex. With ~inline_callbacks an observation is handled in the thread that
+// delivers it whenever the control path is free (in a nodelet manager: inside the publisher's
+// publish() call; from another process: roscpp's network thread), and queued for the control
+// thread otherwise (ros_common::InlineCallbackQueue). The action
 // is computed on it with no thread team (Eigen's products are limited to the calling thread).
 // The OOD score is computed by a worker thread at nice 19 (serve::OodWorker), handed the newest
 // step without blocking; only with ~ood_safe_action, whose verdict decides the action, is it
@@ -35,6 +39,7 @@
 #include <mutex>
 #include <string>
 
+#include "adr_imitation/ros/inline_callback_queue.h"
 #include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/ros/policy_server_input.h"
 #include "adr_imitation/ros/policy_server_params.h"
@@ -92,7 +97,9 @@ class PolicyServerNode {
   std::vector<std::string> unknown_params_;  // before params_: filled by its initialiser
   PolicyServerParams params_;
   ros::WallTime start_time_;  // announcements of older files do not replace ~model_path
-  std::unique_ptr<ObservationInput> input_;
+  std::recursive_mutex control_mutex_;  // held by every control-path callback
+  std::unique_ptr<ros_common::InlineCallbackQueue> inline_queue_;  // ~inline_callbacks
+  std::unique_ptr<ObservationInput> input_;  // after the queue its subscriptions use
   serve::ServingCore core_;
 
   // loader side
@@ -115,7 +122,7 @@ class PolicyServerNode {
   std::uint64_t loads_ok_ = 0, loads_failed_ = 0, reconfigurations_ = 0;
   std::uint64_t ignored_announcements_ = 0;
 
-  // control side
+  // control side: every callback under control_mutex_ (one at a time)
   ros::Publisher action_pub_, command_pub_, ood_pub_;
   ros::SteadyTimer rate_timer_, watchdog_timer_, diagnostic_timer_, clock_timer_;
   serve::TimeJumpDetector time_jumps_;

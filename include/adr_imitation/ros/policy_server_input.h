@@ -51,6 +51,9 @@ class ObservationInput {
                      ClockCheck clock_check) = 0;
   /// Forgets every stored message (ROS time jumped; control thread).
   virtual void reset() = 0;
+  /// Unsubscribes; returns once no handler call runs any more (a call inline in a
+  /// publisher's thread included).
+  virtual void stop() = 0;
   /// Empty when `model`'s data spec can be composed from this source's subscriptions;
   /// otherwise why not. Called from the loader thread.
   virtual std::string check_model(const core::Model& model) const = 0;

@@ -36,6 +36,9 @@ struct PolicyServerParams {
   /// the server started are ignored either way (the start-up model wins).
   bool follow_model_updates = true;
   int queue_size = 10;
+  /// Handle an observation in the thread that delivers it when the control path is free
+  /// (a function call inside the publisher's publish() in a nodelet manager), else queue it.
+  bool inline_callbacks = false;
   bool publish_ood = true;
   double diagnostic_period = 1.0;  ///< seconds (wall)
   /// ROS time moving forward by more than this between two checks (20 Hz, and every

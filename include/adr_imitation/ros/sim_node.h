@@ -16,6 +16,10 @@
 //   ~tf_every             publish tf every N control steps (default 1; 0 = never)
 //   ~markers_every        publish the geom markers every N control steps (default 10; 0 = never)
 //   ~behaviour_label      EpisodeResult.behaviour (default "policy")
+//   ~inline_callbacks     handle an action in the thread that delivers it when the simulator
+//                         is free to take it (default false; launch files set it with
+//                         use_nodelets): in a nodelet manager the policy's answer then arrives
+//                         as a function call inside the observation's publication
 //   /use_sim_time         when true, /clock is published (simulated time, monotonic across
 //                         resets) and every stamp is simulated time; otherwise stamps are wall
 //                         time
@@ -53,6 +57,7 @@
 #include <string>
 #include <vector>
 
+#include "adr_imitation/ros/inline_callback_queue.h"
 #include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/sim/environment.h"
 
@@ -81,8 +86,8 @@ class SimNode {
  private:
   enum class Mode { kLockstep, kRealtime };
 
-  void run_lockstep(std::unique_lock<std::mutex>& lock);
-  void run_realtime(std::unique_lock<std::mutex>& lock);
+  void run_lockstep(std::unique_lock<std::recursive_mutex>& lock);
+  void run_realtime(std::unique_lock<std::recursive_mutex>& lock);
   // steps with `action`, publishes, handles the episode end; lock held
   void step_locked(const Eigen::VectorXd& action);
   void start_episode_locked(std::uint64_t seed);
@@ -99,7 +104,12 @@ class SimNode {
   bool on_unpause(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   bool on_step(adr_imitation::Step::Request& request, adr_imitation::Step::Response& response);
 
-  ros::CallbackQueue callback_queue_;  // declared before the handles and subscriptions using it
+  // declared before the handles and subscriptions using them
+  ros::CallbackQueue callback_queue_;
+  // state, guarded by mutex_ (recursive: an action handled inline arrives in the thread that
+  // holds it to publish the observation); every callback of the node takes it
+  mutable std::recursive_mutex mutex_;
+  ros_common::InlineCallbackQueue inline_queue_{mutex_, &callback_queue_};
   ros::NodeHandle node_, private_node_;
   std::unique_ptr<sim::Environment> env_;
   std::string error_;
@@ -113,9 +123,10 @@ class SimNode {
   int tf_every_ = 1, markers_every_ = 10;
   std::string behaviour_label_ = "policy";
 
+  bool inline_callbacks_ = false;
+
   // state, guarded by mutex_
-  mutable std::mutex mutex_;
-  std::condition_variable wake_;
+  std::condition_variable_any wake_;
   bool stop_ = false, paused_ = false;
   bool waiting_reset_ = false;    // episode ended without auto reset
   bool answer_ready_ = false;     // answer_ holds an action to step with
