@@ -206,8 +206,7 @@ int main(int argc, char** argv) {
     const std::string ns = inline_callbacks ? "/inline_nodelets" : "/queued_nodelets";
     set_sim_params(ns, inline_callbacks);
     set_server_params(ns, model_path, inline_callbacks);
-    loader.load(ns + "/policy_server", "adr_imitation/PolicyServerNodelet", no_remappings,
-                no_args);
+    loader.load(ns + "/policy_server", "adr_imitation/PolicyServerNodelet", no_remappings, no_args);
     loader.load(ns + "/adr_sim", "adr_imitation/SimNodelet", no_remappings, no_args);
     nodelets[inline_callbacks] = steps_per_second(ns + "/adr/observation", seconds);
     loader.unload(ns + "/adr_sim");

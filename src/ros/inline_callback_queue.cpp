@@ -42,6 +42,8 @@ void InlineCallbackQueue::addCallback(const ros::CallbackInterfacePtr& callback,
   ordinary_->addCallback(boost::make_shared<SerialCallback>(callback, serial_), owner_id);
 }
 
-void InlineCallbackQueue::removeByID(std::uint64_t owner_id) { ordinary_->removeByID(owner_id); }
+void InlineCallbackQueue::removeByID(std::uint64_t owner_id) {
+  ordinary_->removeByID(owner_id);
+}
 
 }  // namespace adr_imitation::ros_common

@@ -161,10 +161,11 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
     watchdog_timer_ = node_.createSteadyTimer(ros::WallDuration(1.0 / params_.watchdog_rate),
                                               &PolicyServerNode::on_watchdog, this);
   }
-  clock_timer_ = node_.createSteadyTimer(ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) {
-    std::lock_guard<std::recursive_mutex> control(control_mutex_);
-    check_clock(ros::Time::now());
-  });
+  clock_timer_ =
+      node_.createSteadyTimer(ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) {
+        std::lock_guard<std::recursive_mutex> control(control_mutex_);
+        check_clock(ros::Time::now());
+      });
   updater_.setHardwareID("adr_policy_server");
   updater_.add("policy server", this, &PolicyServerNode::diagnose);
   if (params_.diagnostic_period > 0.0) {

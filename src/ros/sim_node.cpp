@@ -121,11 +121,10 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   pause_srv_ = private_node_.advertiseService("pause", &SimNode::on_pause, this);
   unpause_srv_ = private_node_.advertiseService("unpause", &SimNode::on_unpause, this);
   step_srv_ = private_node_.advertiseService("step", &SimNode::on_step, this);
-  ROS_INFO(
-      "adr sim: task '%s' (%d observations, %d actions, %.4f s control period), %s mode%s%s",
-      env_->task_name().c_str(), env_->observation_dim(), env_->action_dim(),
-      env_->control_period(), mode.c_str(), use_sim_time_ ? ", publishing /clock" : "",
-      inline_callbacks_ ? ", actions handled inline" : "");
+  ROS_INFO("adr sim: task '%s' (%d observations, %d actions, %.4f s control period), %s mode%s%s",
+           env_->task_name().c_str(), env_->observation_dim(), env_->action_dim(),
+           env_->control_period(), mode.c_str(), use_sim_time_ ? ", publishing /clock" : "",
+           inline_callbacks_ ? ", actions handled inline" : "");
 }
 
 SimNode::~SimNode() = default;

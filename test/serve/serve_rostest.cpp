@@ -27,6 +27,21 @@ TEST(Serve, NanObservationGetsTheSafeAction) {
   expect_near(client.ask(good), infer(models().a, good));
   client.wait_for_diagnostic("rejected observations: non_finite", "2");
   client.wait_for_diagnostic("safe actions: non_finite_observation", "2");
+  // with ~inline_callbacks (the nodelet-mode run sets it) each of the 4 observations was
+  // handled in the delivering thread or, when the control path was busy, queued
+  bool inline_callbacks = false;
+  ros::param::get("/policy_server/inline_callbacks", inline_callbacks);
+  if (inline_callbacks) {
+    auto count = [&](const std::string& key) {
+      const std::string value = client.diagnostic(key);
+      return value.empty() ? -1L : std::stol(value);
+    };
+    const std::string handled = "observations handled inline";
+    const std::string queued = "observations queued (control path busy)";
+    EXPECT_TRUE(wait_for([&] { return count(handled) + count(queued) == 4; }, 5.0))
+        << handled << " " << count(handled) << ", " << queued << " " << count(queued);
+    EXPECT_GT(count(handled), 0);
+  }
 }
 
 // launch: safe_action fixed [0.1, -0.2], clamp off

@@ -96,7 +96,7 @@ class PolicyServerNode {
   std::string error_;
   std::vector<std::string> unknown_params_;  // before params_: filled by its initialiser
   PolicyServerParams params_;
-  ros::WallTime start_time_;  // announcements of older files do not replace ~model_path
+  ros::WallTime start_time_;            // announcements of older files do not replace ~model_path
   std::recursive_mutex control_mutex_;  // held by every control-path callback
   std::unique_ptr<ros_common::InlineCallbackQueue> inline_queue_;  // ~inline_callbacks
   std::unique_ptr<ObservationInput> input_;  // after the queue its subscriptions use
