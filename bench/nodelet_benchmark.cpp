@@ -11,7 +11,8 @@
 //                  action's, i.e. the round trip of the simulator nodelet, as function calls;
 //     interleaved in blocks; the server with ~ood_enabled false (the monitor runs after the
 //     action anyway) and a model of the default network sizes; the echo and process clients
-//     handle their answers inline too (on the network thread).
+//     handle their answers inline too (on the network thread); next to them the policy alone
+//     (PolicyRuntime::act, no ROS), timed the same way: the floor of the machine.
 //  2. lockstep control steps per second on the pendulum (/use_sim_time false):
 //       two processes  sim_node and policy_server_node, each its own process;
 //       queued         SimNodelet and PolicyServerNodelet in this process, ordinary queues;
@@ -34,6 +35,7 @@
 #include <vector>
 
 #include "adr_imitation/core/model_file.h"
+#include "adr_imitation/core/policy_runtime.h"
 #include "adr_imitation/core/trainer.h"
 #include "adr_imitation/eval/experiment.h"
 #include "adr_imitation/ros/inline_callback_queue.h"
@@ -168,9 +170,22 @@ int main(int argc, char** argv) {
         e->run_block(200, state);  // warm-up
         e->reset();
       }
-      for (int done = 0; done < observations; done += 250)
+      // the floor of this machine: the policy alone, as a function call (no ROS), timed the
+      // same way in the same blocks; its tail is the VM's (interrupts, preemption)
+      const core::PolicyRuntime policy(model);
+      Eigen::VectorXd observation(state_dim), action(action_dim);
+      std::vector<double> alone_us;
+      for (int done = 0; done < observations; done += 250) {
         for (RoundTripClient* e : endpoints)
           e->run_block(std::min(250, observations - done), state);
+        for (int i = 0; i < std::min(250, observations - done); ++i) {
+          const double start = now_seconds();
+          for (int k = 0; k < state_dim; ++k)
+            observation(k) = state(k) + 1e-4 * ((done + i) % 100);
+          policy.act(observation, action);
+          alone_us.push_back((now_seconds() - start) * 1e6);
+        }
+      }
       std::printf("\nround trip observation -> action (%d each, one in flight, blocks of 250):\n",
                   observations);
       std::printf("  %-8s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "max us", "missed");
@@ -180,6 +195,9 @@ int main(int argc, char** argv) {
                     percentile(rt, 0.99),
                     rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()), e->missed());
       }
+      std::printf("  %-8s %9.1f %9.1f %9.1f %8s  (the policy as a function call, no ROS)\n",
+                  "alone", percentile(alone_us, 0.5), percentile(alone_us, 0.99),
+                  *std::max_element(alone_us.begin(), alone_us.end()), "-");
       const auto& in = e_inline.round_trips();
       std::printf("  inline: p50 %.1f us (target <= 10: %s), p99 %.1f us (target <= 30: %s)\n",
                   percentile(in, 0.5), percentile(in, 0.5) <= 10 ? "met" : "MISSED",

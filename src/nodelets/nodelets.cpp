@@ -10,6 +10,9 @@
 //   PolicyServerNodelet  the control path (observation callbacks, timers) on the nodelet's
 //                        single-threaded queue, served by the manager's worker threads one
 //                        callback at a time; the loader and OOD threads as in the node
+// With ~inline_callbacks (set by the launch files with use_nodelets) the simulator's actions
+// and the server's observations are handled in the thread that delivers them whenever the node
+// is free: the round trip becomes nested function calls (ros_common::InlineCallbackQueue).
 //   EvaluatorNodelet     its result queue served by a thread of its own
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
