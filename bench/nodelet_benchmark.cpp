@@ -84,6 +84,17 @@ double steps_per_second(const std::string& topic, double seconds) {
   return (counter.count() - before) / (now_seconds() - start);
 }
 
+// The round trips of each block of 250 without its first 10: after another answerer's block
+// the policy's weights and roscpp's state are out of the caches, which a control loop, where
+// the same server answers every step, does not see.
+std::vector<double> warm(const std::vector<double>& round_trips) {
+  std::vector<double> kept;
+  for (std::size_t i = 0; i < round_trips.size(); ++i)
+    if (i % 250 >= 10)
+      kept.push_back(round_trips[i]);
+  return kept;
+}
+
 void set_sim_params(const std::string& ns, bool inline_callbacks = false) {
   ros::param::set(ns + "/adr_sim/inline_callbacks", inline_callbacks);
   ros::param::set(ns + "/adr_sim/task", std::string("pendulum"));
@@ -188,16 +199,19 @@ int main(int argc, char** argv) {
       }
       std::printf("\nround trip observation -> action (%d each, one in flight, blocks of 250):\n",
                   observations);
-      std::printf("  %-8s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "max us", "missed");
+      std::printf("  %-8s %9s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "p99 warm",
+                  "max us", "missed");
       for (const RoundTripClient* e : endpoints) {
         const auto& rt = e->round_trips();
-        std::printf("  %-8s %9.1f %9.1f %9.1f %8d\n", e->name().c_str(), percentile(rt, 0.5),
-                    percentile(rt, 0.99),
+        std::printf("  %-8s %9.1f %9.1f %9.1f %9.1f %8d\n", e->name().c_str(),
+                    percentile(rt, 0.5), percentile(rt, 0.99), percentile(warm(rt), 0.99),
                     rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()), e->missed());
       }
-      std::printf("  %-8s %9.1f %9.1f %9.1f %8s  (the policy as a function call, no ROS)\n",
+      std::printf("  %-8s %9.1f %9.1f %9.1f %9.1f %8s  (the policy as a function call, no ROS)\n",
                   "alone", percentile(alone_us, 0.5), percentile(alone_us, 0.99),
+                  percentile(warm(alone_us), 0.99),
                   *std::max_element(alone_us.begin(), alone_us.end()), "-");
+      std::printf("  (p99 warm: without the first 10 round trips of each block of 250)\n");
       const auto& in = e_inline.round_trips();
       std::printf("  inline: p50 %.1f us (target <= 10: %s), p99 %.1f us (target <= 30: %s)\n",
                   percentile(in, 0.5), percentile(in, 0.5) <= 10 ? "met" : "MISSED",
