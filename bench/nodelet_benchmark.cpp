@@ -203,8 +203,8 @@ int main(int argc, char** argv) {
                   "max us", "missed");
       for (const RoundTripClient* e : endpoints) {
         const auto& rt = e->round_trips();
-        std::printf("  %-8s %9.1f %9.1f %9.1f %9.1f %8d\n", e->name().c_str(),
-                    percentile(rt, 0.5), percentile(rt, 0.99), percentile(warm(rt), 0.99),
+        std::printf("  %-8s %9.1f %9.1f %9.1f %9.1f %8d\n", e->name().c_str(), percentile(rt, 0.5),
+                    percentile(rt, 0.99), percentile(warm(rt), 0.99),
                     rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()), e->missed());
       }
       std::printf("  %-8s %9.1f %9.1f %9.1f %9.1f %8s  (the policy as a function call, no ROS)\n",
