@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The benchmark table: every built-in task x data regime (medium, replay, medium_expert) x
+# The benchmark table: every built-in task x data regime (medium, replay, medium_expert, and
+# each with imperfect demonstrations) x
 # LfD(1)/LfD(5), every algorithm (ADR in each weight mode, ADR without ADE, BC-demo, BC-all,
 # BC-top) for several training seeds, evaluated in closed loop in-process (adr_benchmark: the
 # same environment code as sim_node). Writes OUT/results.csv, OUT/results.md, OUT/metrics.csv

@@ -13,7 +13,9 @@
 namespace adr_imitation::eval {
 
 const std::vector<std::string>& regime_names() {
-  static const std::vector<std::string> names = {"medium", "replay", "medium_expert"};
+  static const std::vector<std::string> names = {
+      "medium",           "replay",           "medium_expert",
+      "imperfect_medium", "imperfect_replay", "imperfect_medium_expert"};
   return names;
 }
 
@@ -60,7 +62,17 @@ bool make_task_dataset(sim::Environment& env, const std::string& regime, int dem
     std::unique_ptr<sim::Behaviour> made = sim::make_behaviour(name, env, error);
     return made;
   };
-  auto demonstrator = behaviour("noisy_expert");
+  // "imperfect_<regime>": the same auxiliary data, demonstrations from the imperfect expert
+  const std::string prefix = "imperfect_";
+  const bool imperfect = regime.compare(0, prefix.size(), prefix) == 0;
+  const std::string auxiliary = imperfect ? regime.substr(prefix.size()) : regime;
+  if (auxiliary != "medium" && auxiliary != "replay" && auxiliary != "medium_expert") {
+    error = "unknown data regime '" + regime +
+            "' (medium, replay, medium_expert, imperfect_medium, imperfect_replay, "
+            "imperfect_medium_expert)";
+    return false;
+  }
+  auto demonstrator = behaviour(imperfect ? "imperfect_expert" : "noisy_expert");
   if (!demonstrator)
     return false;
   dataset = core::Dataset{};
@@ -68,17 +80,17 @@ bool make_task_dataset(sim::Environment& env, const std::string& regime, int dem
   const std::uint64_t base = seed * 100000;
   append_rollouts(env, *demonstrator, demo_episodes, base, core::Source::kDemonstration, dataset);
   const std::uint64_t aux = base + 50000;
-  if (regime == "medium") {
+  if (auxiliary == "medium") {
     auto degraded = behaviour("degraded");
     if (!degraded)
       return false;
     append_rollouts(env, *degraded, suboptimal_episodes, aux, core::Source::kSuboptimal, dataset);
-  } else if (regime == "replay") {
+  } else if (auxiliary == "replay") {
     auto mixture = behaviour("mixture");
     if (!mixture)
       return false;
     append_rollouts(env, *mixture, suboptimal_episodes, aux, core::Source::kSuboptimal, dataset);
-  } else if (regime == "medium_expert") {
+  } else {  // medium_expert
     auto degraded = behaviour("degraded");
     auto expert = behaviour("noisy_expert");
     if (!degraded || !expert)
@@ -87,9 +99,6 @@ bool make_task_dataset(sim::Environment& env, const std::string& regime, int dem
     append_rollouts(env, *degraded, suboptimal_episodes - half, aux, core::Source::kSuboptimal,
                     dataset);
     append_rollouts(env, *expert, half, aux + 20000, core::Source::kSuboptimal, dataset);
-  } else {
-    error = "unknown data regime '" + regime + "' (medium, replay, medium_expert)";
-    return false;
   }
   return true;
 }

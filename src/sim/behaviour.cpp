@@ -459,8 +459,8 @@ std::unique_ptr<Expert> make_expert(const Environment& env, std::string& error) 
 }
 
 const std::vector<std::string>& behaviour_names() {
-  static const std::vector<std::string> names = {"expert", "noisy_expert", "degraded", "random",
-                                                 "mixture"};
+  static const std::vector<std::string> names = {"expert",   "noisy_expert", "imperfect_expert",
+                                                 "degraded", "random",       "mixture"};
   return names;
 }
 
@@ -472,7 +472,8 @@ std::unique_ptr<Behaviour> make_behaviour(const std::string& name, const Environ
   if (std::find(behaviour_names().begin(), behaviour_names().end(), name) ==
       behaviour_names().end()) {
     error =
-        "unknown behaviour '" + name + "' (known: expert, noisy_expert, degraded, random, mixture)";
+        "unknown behaviour '" + name +
+        "' (known: expert, noisy_expert, imperfect_expert, degraded, random, mixture)";
     return nullptr;
   }
   auto expert = make_expert(env, error);
@@ -484,6 +485,10 @@ std::unique_ptr<Behaviour> make_behaviour(const std::string& name, const Environ
   demo.noise_std = 0.05;
   if (name == "noisy_expert") {
     return std::make_unique<PerturbedExpert>(std::move(expert), env, "noisy_expert", demo, 10);
+  }
+  if (name == "imperfect_expert") {
+    return std::make_unique<PerturbedExpert>(std::move(expert), env, "imperfect_expert",
+                                             env.spec().imperfect, 30);
   }
   if (name == "degraded") {
     return std::make_unique<PerturbedExpert>(std::move(expert), env, "degraded",

@@ -341,11 +341,30 @@ std::vector<std::pair<std::string, double>> read_joint_values(const YAML::Node& 
   return values;
 }
 
+// A perturbed expert's parameters (degraded:, imperfect:); keys absent keep their values.
+void read_perturbation(const YAML::Node& node, const std::string& key, DegradedSpec& spec) {
+  check_keys(node, key, {"noise_std", "gain_scale", "delay_steps", "random_prob"});
+  if (node["noise_std"])
+    spec.noise_std = read_double(node["noise_std"], key + ".noise_std");
+  if (node["gain_scale"])
+    spec.gain_scale = read_double(node["gain_scale"], key + ".gain_scale");
+  if (node["delay_steps"]) {
+    spec.delay_steps = read<int>(node["delay_steps"], key + ".delay_steps", "an integer");
+    if (spec.delay_steps < 0)
+      fail(key + ".delay_steps", "must be >= 0");
+  }
+  if (node["random_prob"]) {
+    spec.random_prob = read_double(node["random_prob"], key + ".random_prob");
+    if (spec.random_prob < 0 || spec.random_prob > 1)
+      fail(key + ".random_prob", "must be in [0, 1]");
+  }
+}
+
 void parse_into(const YAML::Node& root, TaskSpec& spec, const std::string& base_dir) {
   const std::string top = "task";
   check_keys(root, top,
              {"name", "model", "frame_skip", "max_episode_steps", "observation", "action", "reward",
-              "termination", "reset", "expert", "degraded", "reference_returns"});
+              "termination", "reset", "expert", "degraded", "imperfect", "reference_returns"});
   spec.name = read_string(require(root, "name", top), "name");
   std::filesystem::path model = read_string(require(root, "model", top), "model");
   if (model.is_relative() && !base_dir.empty()) {
@@ -450,26 +469,10 @@ void parse_into(const YAML::Node& root, TaskSpec& spec, const std::string& base_
 
   if (root["expert"])
     spec.expert = read_string(root["expert"], "expert");
-  if (root["degraded"]) {
-    const YAML::Node degraded = root["degraded"];
-    check_keys(degraded, "degraded", {"noise_std", "gain_scale", "delay_steps", "random_prob"});
-    auto& d = spec.degraded;
-    if (degraded["noise_std"])
-      d.noise_std = read_double(degraded["noise_std"], "degraded.noise_std");
-    if (degraded["gain_scale"]) {
-      d.gain_scale = read_double(degraded["gain_scale"], "degraded.gain_scale");
-    }
-    if (degraded["delay_steps"]) {
-      d.delay_steps = read<int>(degraded["delay_steps"], "degraded.delay_steps", "an integer");
-      if (d.delay_steps < 0)
-        fail("degraded.delay_steps", "must be >= 0");
-    }
-    if (degraded["random_prob"]) {
-      d.random_prob = read_double(degraded["random_prob"], "degraded.random_prob");
-      if (d.random_prob < 0 || d.random_prob > 1)
-        fail("degraded.random_prob", "must be in [0, 1]");
-    }
-  }
+  if (root["degraded"])
+    read_perturbation(root["degraded"], "degraded", spec.degraded);
+  if (root["imperfect"])
+    read_perturbation(root["imperfect"], "imperfect", spec.imperfect);
   if (root["reference_returns"]) {
     const YAML::Node refs = root["reference_returns"];
     check_keys(refs, "reference_returns", {"expert", "random"});

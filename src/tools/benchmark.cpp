@@ -2,7 +2,7 @@
 // every algorithm for several seeds and evaluates the final policy in closed loop (same
 // environment code as the simulator node, no ROS). Writes results.csv (one row per training),
 // results.md (the table) and metrics.csv (every training's loss history, long format).
-//   adr_benchmark [--tasks pendulum,cartpole,reacher] [--regimes medium,replay,medium_expert]
+//   adr_benchmark [--tasks pendulum,cartpole,reacher] [--regimes medium,replay,...]
 //                 [--demos 1,5] [--seeds 3] [--suboptimal-episodes 40] [--eval-episodes 10]
 //                 [--algorithms adr:stable_clipped,...] [--preset default] [--set key=value]...
 //                 [--save-first-model PATH] [--output DIR]
@@ -59,7 +59,9 @@ const char* const kUsage =
     "seeds, evaluates each final policy in closed loop in-process, and writes results.csv,\n"
     "results.md and metrics.csv into the output directory.\n"
     "  --tasks A,B               built-in tasks (default pendulum,cartpole,reacher)\n"
-    "  --regimes A,B             medium, replay, medium_expert (default all three)\n"
+    "  --regimes A,B             medium, replay, medium_expert and the same with imperfect\n"
+    "                            demonstrations: imperfect_medium, imperfect_replay,\n"
+    "                            imperfect_medium_expert (default all six)\n"
     "  --demos 1,5               demonstration episodes per cell (default 1,5)\n"
     "  --seeds N                 training seeds per cell (default 3)\n"
     "  --suboptimal-episodes N   auxiliary episodes (default 40)\n"

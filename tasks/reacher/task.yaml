@@ -22,5 +22,8 @@ reset:
     - {mocap_body: target, low: [-0.55, 0, 0.05], high: [0.55, 0, 0.55], norm_range: [0.25, 0.55]}
 expert: reacher_jacobian_pd
 degraded: {noise_std: 0.5, gain_scale: 0.3, delay_steps: 3, random_prob: 0.3}
+# the imperfect demonstrator (imperfect_* regimes): 78.9 normalised over 30 episodes
+# (sim_reference_returns reacher 30), 10-30 % below the expert
+imperfect: {noise_std: 0.6, random_prob: 0.25}
 # measured with: sim_reference_returns reacher 50 1000 (mean over seeds 1000..1049)
 reference_returns: {expert: -14.4555, random: -151.6064}

@@ -39,12 +39,35 @@ TEST(TaskDataset, DemonstrationsAndAuxiliaryEpisodesAreTaggedAndComplete) {
   EXPECT_NE(dataset.observations, other.observations);
 }
 
+TEST(TaskDataset, ImperfectRegimesChangeTheDemonstrationsOnly) {
+  auto env = pendulum();
+  core::Dataset noisy, imperfect;
+  std::string error;
+  ASSERT_TRUE(make_task_dataset(*env, "replay", 2, 3, 1, noisy, error)) << error;
+  ASSERT_TRUE(make_task_dataset(*env, "imperfect_replay", 2, 3, 1, imperfect, error)) << error;
+  ASSERT_EQ(noisy.size(), imperfect.size());
+  const auto demo = noisy.indices_of(core::Source::kDemonstration);
+  const auto aux = noisy.indices_of(core::Source::kSuboptimal);
+  EXPECT_EQ(imperfect.indices_of(core::Source::kDemonstration), demo);
+  // the same auxiliary episodes, other demonstrations (same initial states, other actions)
+  for (const std::int64_t i : aux)
+    ASSERT_EQ(noisy.actions.col(i), imperfect.actions.col(i)) << "auxiliary sample " << i;
+  EXPECT_EQ(noisy.observations.col(demo.front()), imperfect.observations.col(demo.front()));
+  double differing = 0;
+  for (const std::int64_t i : demo)
+    differing += (noisy.actions.col(i) - imperfect.actions.col(i)).norm() > 1e-9;
+  EXPECT_GT(differing / demo.size(), 0.9);
+}
+
 TEST(TaskDataset, UnknownRegimeIsNamed) {
   auto env = pendulum();
   core::Dataset dataset;
   std::string error;
   EXPECT_FALSE(make_task_dataset(*env, "expert_only", 1, 1, 1, dataset, error));
-  EXPECT_EQ(error, "unknown data regime 'expert_only' (medium, replay, medium_expert)");
+  EXPECT_EQ(error,
+            "unknown data regime 'expert_only' (medium, replay, medium_expert, imperfect_medium, "
+            "imperfect_replay, imperfect_medium_expert)");
+  EXPECT_FALSE(make_task_dataset(*env, "imperfect_", 1, 1, 1, dataset, error));
 }
 
 TEST(Evaluation, BehaviourCloningOfTheNoisyExpertBeatsRandomInClosedLoop) {

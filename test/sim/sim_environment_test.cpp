@@ -440,8 +440,13 @@ TEST(SimEnvironment, EveryYamlErrorIsNamed) {
       {"frame_skip: 2", "frame_skip: two", "task.yaml: frame_skip: expected an integer"},
       {"max_episode_steps: 3", "max_episode_step: 3",
        "task.yaml: task: unknown key 'max_episode_step' (allowed: action, degraded, expert, "
-       "frame_skip, max_episode_steps, model, name, observation, reference_returns, reset, "
-       "reward, termination)"},
+       "frame_skip, imperfect, max_episode_steps, model, name, observation, reference_returns, "
+       "reset, reward, termination)"},
+      {"name: terms", "name: terms\nimperfect: {random_prob: 1.5}",
+       "task.yaml: imperfect.random_prob: must be in [0, 1]"},
+      {"name: terms", "name: terms\nimperfect: {noise: 0.1}",
+       "task.yaml: imperfect: unknown key 'noise' (allowed: delay_steps, gain_scale, noise_std, "
+       "random_prob)"},
       {"model: model.xml\n", "", "task.yaml: task: missing key 'model'"},
       {"name: terms", "name: terms\nreference_returns: {expert: 1, random: 2}",
        "task.yaml: reference_returns: expert must be greater than random"},

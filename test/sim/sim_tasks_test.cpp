@@ -67,6 +67,14 @@ TEST_P(BuiltinTask, DegradedLandsInTheMediumBand) {
   EXPECT_LE(summary.mean_score, 65.0) << format_summary(summary, GetParam(), "degraded");
 }
 
+TEST_P(BuiltinTask, ImperfectExpertLosesTenToThirtyPercent) {
+  auto env = load(GetParam());
+  ASSERT_TRUE(env);
+  const auto summary = run(*env, "imperfect_expert", 10);
+  EXPECT_GE(summary.mean_score, 70.0) << format_summary(summary, GetParam(), "imperfect_expert");
+  EXPECT_LE(summary.mean_score, 90.0) << format_summary(summary, GetParam(), "imperfect_expert");
+}
+
 TEST_P(BuiltinTask, SameSeedSameTrajectoryBitForBit) {
   auto env = load(GetParam());
   ASSERT_TRUE(env);
@@ -147,7 +155,8 @@ TEST(SimBehaviour, ErrorsAreNamed) {
   std::string error;
   EXPECT_FALSE(make_behaviour("clever", *env, error));
   EXPECT_EQ(error,
-            "unknown behaviour 'clever' (known: expert, noisy_expert, degraded, random, mixture)");
+            "unknown behaviour 'clever' (known: expert, noisy_expert, imperfect_expert, degraded, "
+            "random, mixture)");
   TaskSpec spec = env->spec();
   spec.expert = "";
   auto no_expert = Environment::create(spec);

@@ -18,6 +18,9 @@ namespace adr_imitation::eval {
 ///   "medium"         degraded expert episodes only
 ///   "replay"         the simulator's replay-like mixture (noisy expert, degraded, random)
 ///   "medium_expert"  half degraded, half noisy expert
+/// each with demonstrations from the noisy expert, and "imperfect_<regime>" with the same
+/// auxiliary data and demonstrations from the imperfect expert (sim/behaviour.h), where
+/// cloning the demonstrations copies their mistakes.
 const std::vector<std::string>& regime_names();
 
 /// Rolls out `episodes` episodes of `behaviour` (seeds first_seed, first_seed + 1, ...) and
@@ -25,7 +28,7 @@ const std::vector<std::string>& regime_names();
 void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
                      std::uint64_t first_seed, core::Source source, core::Dataset& dataset);
 
-/// Demonstrations (noisy expert) plus the auxiliary data of `regime`. Returns false with
+/// Demonstrations (noisy or imperfect expert) plus the auxiliary data of `regime`. Returns false with
 /// `error` set for an unknown regime or a task without an expert.
 bool make_task_dataset(sim::Environment& env, const std::string& regime, int demo_episodes,
                        int suboptimal_episodes, std::uint64_t seed, core::Dataset& dataset,

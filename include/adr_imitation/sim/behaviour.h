@@ -43,6 +43,9 @@ std::unique_ptr<Expert> make_expert(const Environment& env, std::string& error);
 // Dataset behaviours by name:
 //   "expert"        the scripted expert, no noise
 //   "noisy_expert"  expert + Gaussian action noise (std 0.05 of the half range): demonstrations
+//   "imperfect_expert"  the expert with the task's `imperfect:` parameters (more action noise,
+//                   occasional uniform-random actions): a human-like demonstrator that loses
+//                   10-30 % of the expert's normalised score
 //   "degraded"      expert with the task's `degraded:` parameters (action noise, gain scale,
 //                   delay in control steps, probability of a uniform-random action); tuned per
 //                   task to land roughly 30-60 normalised

@@ -24,6 +24,7 @@
 //     targets: [{mocap_body: target, low: [-.2, 0, .1], high: [.2, 0, .3]}]
 //   expert: pendulum_swingup      # scripted expert for built-in tasks (optional)
 //   degraded: {noise_std: 0.5, gain_scale: 1.0, delay_steps: 0, random_prob: 0.0}
+//   imperfect: {noise_std: 0.2, random_prob: 0.05}   # the imperfect demonstrator (same keys)
 //   reference_returns: {expert: 150.0, random: -180.0}
 //
 // parse_task_spec() checks the YAML's structure (types, required and unknown keys); names of
@@ -107,13 +108,22 @@ struct TargetSpec {
   std::vector<double> center;  // same size as low; zeros by default
 };
 
-// Parameters of the "degraded" behaviour (see behaviour.h).
+// Parameters of a perturbed expert: the "degraded" and "imperfect_expert" behaviours (see
+// behaviour.h). The defaults are the degraded behaviour's.
 struct DegradedSpec {
   double noise_std = 0.5;
   double gain_scale = 1.0;
   int delay_steps = 0;
   double random_prob = 0.0;
 };
+
+// The "imperfect_expert" behaviour's defaults: action noise and occasional random actions.
+inline DegradedSpec default_imperfect_spec() {
+  DegradedSpec spec;
+  spec.noise_std = 0.2;
+  spec.random_prob = 0.05;
+  return spec;
+}
 
 struct TaskSpec {
   std::string name;
@@ -139,6 +149,7 @@ struct TaskSpec {
 
   std::string expert;  // name of a scripted expert, "" if none
   DegradedSpec degraded;
+  DegradedSpec imperfect = default_imperfect_spec();
   std::optional<double> reference_expert, reference_random;
 };
 
