@@ -13,9 +13,9 @@
 namespace adr_imitation::eval {
 
 const std::vector<std::string>& regime_names() {
-  static const std::vector<std::string> names = {
-      "medium",           "replay",           "medium_expert",
-      "imperfect_medium", "imperfect_replay", "imperfect_medium_expert"};
+  static const std::vector<std::string> names = {"medium",           "replay",
+                                                 "medium_expert",    "imperfect_medium",
+                                                 "imperfect_replay", "imperfect_medium_expert"};
   return names;
 }
 

@@ -471,9 +471,8 @@ std::unique_ptr<Behaviour> make_behaviour(const std::string& name, const Environ
     return std::make_unique<RandomBehaviour>(env);
   if (std::find(behaviour_names().begin(), behaviour_names().end(), name) ==
       behaviour_names().end()) {
-    error =
-        "unknown behaviour '" + name +
-        "' (known: expert, noisy_expert, imperfect_expert, degraded, random, mixture)";
+    error = "unknown behaviour '" + name +
+            "' (known: expert, noisy_expert, imperfect_expert, degraded, random, mixture)";
     return nullptr;
   }
   auto expert = make_expert(env, error);

@@ -14,13 +14,14 @@
 namespace {
 
 void usage(const char* program) {
-  std::fprintf(stderr,
-               "usage: %s --task <name|task.yaml> --output <file.bag> [--behaviour <name>]\n"
-               "          [--episodes N] [--seed S] [--max-episode-steps N] [--no-tf]\n"
-               "  behaviours: expert, noisy_expert, imperfect_expert, degraded, random, mixture (default\n"
-               "  expert)\n"
-               "  built-in tasks: pendulum, cartpole, reacher\n",
-               program);
+  std::fprintf(
+      stderr,
+      "usage: %s --task <name|task.yaml> --output <file.bag> [--behaviour <name>]\n"
+      "          [--episodes N] [--seed S] [--max-episode-steps N] [--no-tf]\n"
+      "  behaviours: expert, noisy_expert, imperfect_expert, degraded, random, mixture (default\n"
+      "  expert)\n"
+      "  built-in tasks: pendulum, cartpole, reacher\n",
+      program);
 }
 
 bool parse_number(const std::string& text, long long& value) {

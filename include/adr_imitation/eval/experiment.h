@@ -28,8 +28,8 @@ const std::vector<std::string>& regime_names();
 void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
                      std::uint64_t first_seed, core::Source source, core::Dataset& dataset);
 
-/// Demonstrations (noisy or imperfect expert) plus the auxiliary data of `regime`. Returns false with
-/// `error` set for an unknown regime or a task without an expert.
+/// Demonstrations (noisy or imperfect expert) plus the auxiliary data of `regime`. Returns false
+/// with `error` set for an unknown regime or a task without an expert.
 bool make_task_dataset(sim::Environment& env, const std::string& regime, int demo_episodes,
                        int suboptimal_episodes, std::uint64_t seed, core::Dataset& dataset,
                        std::string& error);
