@@ -32,6 +32,9 @@ preset: default
                           # bc_all      - behaviour cloning on demonstrations and suboptimal data
                           # bc_top      - behaviour cloning on the top `top_fraction` of episodes
                           #               by return (needs rewards: see the data spec's reward)
+                          # dwbc        - discriminator-weighted BC (Xu et al. 2022), a
+                          #               reward-free peer: a positive-unlabelled discriminator
+                          #               weights the regression (docs/algorithm.md)
 # weight_mode: stable_exponential   # how density ratios become regression weights (adr variants):
                           # stable_clipped       w = clip(log P* - log P^, 0, weight_clip),
                           #                      computed once, normalised to mean 1
@@ -109,6 +112,10 @@ preset: default
 
 # --- baselines --------------------------------------------------------------------------------
 # top_fraction: 0.2       # share of episodes (by return) kept by bc_top
+# dwbc_alpha: 7.5         # dwbc: weight of the demonstrations' regression (> 1 + dwbc_eta / 0.09)
+# dwbc_eta: 0.1           # dwbc: class prior, the share of the data taken for expert-like
+# dwbc_hidden: [256, 256] # dwbc: the discriminator's hidden layers
+# dwbc_learning_rate: 0.001
 
 # --- normalisation ----------------------------------------------------------------------------
 # action_margin: 0.05     # the data's action range is widened by this share before it is mapped

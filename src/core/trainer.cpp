@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "adr_imitation/core/adam.h"
+#include "adr_imitation/core/dwbc.h"
 #include "adr_imitation/core/policy.h"
 #include "adr_imitation/core/sampling.h"
 #include "adr_imitation/core/thread_pool.h"
@@ -590,6 +591,8 @@ class Pipeline {
     AdamConfig adam{config_.policy_learning_rate};
     adam.weight_decay = config_.policy_weight_decay;
     Adam<float> optimizer(policy_.parameters().size(), adam);
+    if (config_.algorithm == Algorithm::kDwbc)
+      return train_dwbc_policy(optimizer);
     BatchSampler sampler(policy_pool_, config_.policy_batch_size, stream_seed(config_.seed, 10));
     Rng noise_rng(stream_seed(config_.seed, 11));
     const bool density = uses_density_models(config_.algorithm);
@@ -645,6 +648,62 @@ class Pipeline {
       Metrics losses = {{"loss", loss}};
       if (reference)
         losses.emplace_back("batch_weight", mean_weight);
+      if (!runner.record(step, losses))
+        return false;
+    }
+    runner.finish();
+    return true;
+  }
+
+  // DWBC (core/dwbc.h): per step a demonstration batch and a dataset batch; the discriminator
+  // sees the policy's current fit of each sample, takes one step, and its logits weight the
+  // policy's regression of both batches (same network, optimiser and schedule as the others)
+  bool train_dwbc_policy(Adam<float>& optimizer) {
+    const int batch_size = config_.policy_batch_size;
+    const int state_dim = dataset_.observation_dim(), action_dim = dataset_.action_dim();
+    BatchSampler demo_sampler(demo_, batch_size, stream_seed(config_.seed, 20));
+    BatchSampler all_sampler(policy_pool_, batch_size, stream_seed(config_.seed, 21));
+    Rng init(stream_seed(config_.seed, 22));
+    DwbcDiscriminator discriminator(state_dim, action_dim, config_.dwbc_hidden,
+                                    config_.dwbc_learning_rate, init);
+    const std::int64_t both = 2 * static_cast<std::int64_t>(batch_size);
+    std::vector<std::int64_t> batch(both);
+    Eigen::MatrixXf states, actions, inputs(state_dim + action_dim + 1, both);
+    Eigen::VectorXf demo_logits, all_logits, demo_weights, all_weights, weights(both);
+    PhaseRunner runner(kPhasePolicy, config_.policy_steps, config_, progress_, cancel_, result_,
+                       start_);
+    for (std::int64_t step = 1; step <= config_.policy_steps; ++step) {
+      const auto& demo_batch = demo_sampler.next();
+      std::copy(demo_batch.begin(), demo_batch.end(), batch.begin());
+      const auto& all_batch = all_sampler.next();
+      std::copy(all_batch.begin(), all_batch.end(), batch.begin() + batch_size);
+      gather(states_, batch, states);
+      gather(actions_, batch, actions);
+      // the discriminator's inputs: (s, a, the policy's fit of a at s)
+      const Eigen::MatrixXf& predicted = policy_.forward(states);
+      inputs.topRows(state_dim) = states;
+      inputs.middleRows(state_dim, action_dim) = actions;
+      for (Eigen::Index k = 0; k < both; ++k) {
+        const float error = (predicted.col(k) - actions.col(k)).squaredNorm() / action_dim;
+        inputs(state_dim + action_dim, k) = dwbc_fit_feature(error);
+      }
+      const double risk =
+          discriminator.step(inputs, batch_size, config_.dwbc_eta, &demo_logits, &all_logits);
+      dwbc_policy_weights(demo_logits, all_logits, config_.dwbc_alpha, config_.dwbc_eta,
+                          &demo_weights, &all_weights);
+      weights << demo_weights, all_weights;
+      if (config_.policy_cosine_decay) {
+        optimizer.set_learning_rate(
+            cosine_learning_rate(config_.policy_learning_rate, step, config_.policy_steps));
+      }
+      // mean over each batch of its weighted error: the factor 2 undoes the mean over both
+      policy_.zero_gradients();
+      const double loss = policy_.weighted_squared_error(states, actions, &weights, 2.0, true);
+      optimizer.step(policy_.parameters(), policy_.gradients());
+      const Metrics losses = {{"loss", loss},
+                              {"discriminator_risk", risk},
+                              {"demo_weight", demo_weights.mean()},
+                              {"dataset_weight", all_weights.mean()}};
       if (!runner.record(step, losses))
         return false;
     }

@@ -20,13 +20,15 @@ const char* algorithm_name(Algorithm algorithm) {
       return "bc_all";
     case Algorithm::kBcTop:
       return "bc_top";
+    case Algorithm::kDwbc:
+      return "dwbc";
   }
   return "unknown";
 }
 
 bool parse_algorithm(const std::string& name, Algorithm* algorithm) {
   for (Algorithm candidate : {Algorithm::kAdr, Algorithm::kAdrNoAde, Algorithm::kBcDemo,
-                              Algorithm::kBcAll, Algorithm::kBcTop}) {
+                              Algorithm::kBcAll, Algorithm::kBcTop, Algorithm::kDwbc}) {
     if (name == algorithm_name(candidate)) {
       *algorithm = candidate;
       return true;
@@ -240,6 +242,10 @@ const std::vector<Field>& fields() {
       real_field("policy_weight_decay", &TrainerConfig::policy_weight_decay),
       bool_field("policy_cosine_decay", &TrainerConfig::policy_cosine_decay),
       real_field("top_fraction", &TrainerConfig::top_fraction),
+      real_field("dwbc_alpha", &TrainerConfig::dwbc_alpha),
+      real_field("dwbc_eta", &TrainerConfig::dwbc_eta),
+      sizes_field("dwbc_hidden", &TrainerConfig::dwbc_hidden),
+      real_field("dwbc_learning_rate", &TrainerConfig::dwbc_learning_rate),
       real_field("action_margin", &TrainerConfig::action_margin),
       integer_field("progress_interval", &TrainerConfig::progress_interval),
   };
@@ -315,6 +321,15 @@ std::string TrainerConfig::validate() const {
   if (error.tellp() == 0 && !(vae_log_std_min < vae_log_std_max)) {
     error << "vae_log_std_min must be below vae_log_std_max";
   }
+  if (error.tellp() == 0 && !(dwbc_eta > 0.0 && dwbc_eta < 1.0))
+    error << "dwbc_eta must be in (0, 1) (the demonstrations' share of the data; got " << dwbc_eta
+          << ")";
+  // the demonstrations' weight alpha - 1 - eta / (d (1 - d)) must stay positive for d in
+  // [0.1, 0.9]
+  if (error.tellp() == 0 && !(dwbc_alpha > 1.0 + dwbc_eta / 0.09))
+    error << "dwbc_alpha must be > 1 + dwbc_eta / 0.09 = " << 1.0 + dwbc_eta / 0.09 << " (got "
+          << dwbc_alpha << ")";
+  positive("dwbc_learning_rate", dwbc_learning_rate);
   if (error.tellp() == 0 && adversarial_weight < 0.0)
     error << "adversarial_weight must be >= 0";
   if (error.tellp() == 0 && !(top_fraction > 0.0 && top_fraction <= 1.0)) {

@@ -68,7 +68,7 @@ const char* const kUsage =
     "  --eval-episodes N         closed-loop evaluation episodes per seed (default 10)\n"
     "  --algorithms A,B          algorithm[:weight_mode] list, e.g. adr_no_ade:stable_exponential\n"
     "                            (default: ADR with ADE in every weight mode, ADR without ADE\n"
-    "                            in both stable modes, bc_demo, bc_all, bc_top)\n"
+    "                            in both stable modes, bc_demo, bc_all, bc_top, dwbc)\n"
     "  --preset NAME             default, quick or reference (default: default)\n"
     "  --set key=value           any training parameter (repeatable)\n"
     "  --save-first-model PATH   write the model of the first successful training (first task,\n"
@@ -96,7 +96,8 @@ int main(int argc, char** argv) {
                                          "adr_no_ade:stable_clipped",
                                          "bc_demo",
                                          "bc_all",
-                                         "bc_top"};
+                                         "bc_top",
+                                         "dwbc"};
   int seeds = 3, suboptimal_episodes = 40, eval_episodes = 10;
   std::string output = "benchmark_results";
   std::string first_model_path;

@@ -18,9 +18,10 @@ enum class Algorithm {
   kBcDemo,    ///< behaviour cloning on the demonstrations only
   kBcAll,     ///< behaviour cloning on demonstrations and auxiliary data
   kBcTop,     ///< behaviour cloning on the top fraction of episodes by return
+  kDwbc,      ///< discriminator-weighted BC (core/dwbc.h), a reward-free peer of ADR
 };
 
-/// "adr", "adr_no_ade", "bc_demo", "bc_all", "bc_top".
+/// "adr", "adr_no_ade", "bc_demo", "bc_all", "bc_top", "dwbc".
 const char* algorithm_name(Algorithm algorithm);
 bool parse_algorithm(const std::string& name, Algorithm* algorithm);
 /// True for the algorithms that train density models.
@@ -121,6 +122,15 @@ struct TrainerConfig {
 
   // baselines
   double top_fraction = 0.2;  ///< share of episodes kept by kBcTop
+  /// kDwbc (core/dwbc.h): alpha, the weight of the demonstrations' regression (the paper's
+  /// 7.5), and eta, the class prior of the positive-unlabelled discriminator: the share of the
+  /// data it takes for expert-like. The paper's 0.5 made it take half of the auxiliary data
+  /// for expert data (synthetic problem: expert-action MSE 0.24 against 0.021-0.028 at 0.1
+  /// over 3 seeds; BC-all 0.34).
+  double dwbc_alpha = 7.5;
+  double dwbc_eta = 0.1;
+  std::vector<int> dwbc_hidden = {256, 256};  ///< the discriminator's hidden layers
+  double dwbc_learning_rate = 1e-3;           ///< the discriminator's Adam rate
 
   // normalisation
   double action_margin = 0.05;  ///< the data's action range is widened by this before [-1, 1]

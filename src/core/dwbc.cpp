@@ -1,0 +1,107 @@
+#include "adr_imitation/core/dwbc.h"
+
+#include <cmath>
+
+namespace adr_imitation::core {
+
+namespace {
+// log(1 + exp(x)) without overflow
+double softplus(double x) {
+  return x > 0 ? x + std::log1p(std::exp(-x)) : std::log1p(std::exp(x));
+}
+double sigmoid(double x) {
+  return 1.0 / (1.0 + std::exp(-x));
+}
+}  // namespace
+
+double dwbc_discriminator_risk(const Eigen::VectorXf& demo_logits,
+                               const Eigen::VectorXf& all_logits, double eta,
+                               Eigen::VectorXf* demo_gradient, Eigen::VectorXf* all_gradient) {
+  const double demos = static_cast<double>(demo_logits.size());
+  const double all = static_cast<double>(all_logits.size());
+  double positive = 0.0, demo_negative = 0.0, all_negative = 0.0;
+  for (Eigen::Index i = 0; i < demo_logits.size(); ++i) {
+    positive += softplus(-demo_logits(i)) / demos;
+    demo_negative += softplus(demo_logits(i)) / demos;
+  }
+  for (Eigen::Index i = 0; i < all_logits.size(); ++i)
+    all_negative += softplus(all_logits(i)) / all;
+  const double negative = all_negative - eta * demo_negative;
+  const bool use_negative = negative >= 0.0;
+  if (demo_gradient != nullptr && all_gradient != nullptr) {
+    demo_gradient->resize(demo_logits.size());
+    all_gradient->resize(all_logits.size());
+    // below zero the unlabelled part has overfitted: the step then raises it back instead
+    // (Kiryo et al.: gradient ascent on that part alone)
+    const double sign = use_negative ? 1.0 : -1.0;
+    for (Eigen::Index i = 0; i < demo_logits.size(); ++i) {
+      const double d = sigmoid(demo_logits(i));
+      // d softplus(-z)/dz = d - 1; d softplus(z)/dz = d
+      const double positive_part = use_negative ? (d - 1.0) / demos : 0.0;
+      (*demo_gradient)(i) = static_cast<float>(positive_part - sign * d / demos);
+    }
+    for (Eigen::Index i = 0; i < all_logits.size(); ++i)
+      (*all_gradient)(i) = static_cast<float>(sign * sigmoid(all_logits(i)) / (eta * all));
+  }
+  return positive + std::max(0.0, negative) / eta;
+}
+
+void dwbc_policy_weights(const Eigen::VectorXf& demo_logits, const Eigen::VectorXf& all_logits,
+                         double alpha, double eta, Eigen::VectorXf* demo_weights,
+                         Eigen::VectorXf* all_weights) {
+  const auto clipped = [](float logit) {
+    return std::clamp(static_cast<float>(sigmoid(logit)), kDwbcMinD, kDwbcMaxD);
+  };
+  demo_weights->resize(demo_logits.size());
+  all_weights->resize(all_logits.size());
+  for (Eigen::Index i = 0; i < demo_logits.size(); ++i) {
+    const float d = clipped(demo_logits(i));
+    (*demo_weights)(i) = static_cast<float>(alpha - 1.0 - eta / (d * (1.0f - d)));
+  }
+  for (Eigen::Index i = 0; i < all_logits.size(); ++i) {
+    const float d = clipped(all_logits(i));
+    (*all_weights)(i) = d >= 0.5f ? d / (1.0f - d) : 0.0f;
+  }
+}
+
+DwbcDiscriminator::DwbcDiscriminator(int state_dim, int action_dim, const std::vector<int>& hidden,
+                                     double learning_rate, Rng& rng) {
+  MlpShape shape;
+  shape.sizes.push_back(state_dim + action_dim + 1);
+  shape.sizes.insert(shape.sizes.end(), hidden.begin(), hidden.end());
+  shape.sizes.push_back(1);
+  shape.hidden = Activation::kRelu;
+  shape.output = Activation::kIdentity;
+  network_ = Mlp<float>(shape);
+  parameters_.setZero(shape.parameter_count());
+  gradients_.setZero(shape.parameter_count());
+  network_.bind(parameters_.data(), gradients_.data());
+  network_.initialize(rng);
+  optimizer_ = Adam<float>(parameters_.size(), AdamConfig{learning_rate});
+}
+
+double DwbcDiscriminator::step(const Eigen::MatrixXf& inputs, Eigen::Index demo_count, double eta,
+                               Eigen::VectorXf* demo_logits, Eigen::VectorXf* all_logits) {
+  const double risk = risk_gradient(inputs, demo_count, eta, demo_logits, all_logits);
+  optimizer_.step(parameters_, gradients_);
+  return risk;
+}
+
+double DwbcDiscriminator::risk_gradient(const Eigen::MatrixXf& inputs, Eigen::Index demo_count,
+                                        double eta, Eigen::VectorXf* demo_logits,
+                                        Eigen::VectorXf* all_logits) {
+  const Eigen::MatrixXf& logits = network_.forward(inputs);
+  const Eigen::Index all_count = inputs.cols() - demo_count;
+  *demo_logits = logits.row(0).head(demo_count).transpose();
+  *all_logits = logits.row(0).tail(all_count).transpose();
+  const double risk = dwbc_discriminator_risk(*demo_logits, *all_logits, eta, &demo_logit_gradient_,
+                                              &all_logit_gradient_);
+  output_gradient_.resize(1, inputs.cols());
+  output_gradient_.row(0).head(demo_count) = demo_logit_gradient_.transpose();
+  output_gradient_.row(0).tail(all_count) = all_logit_gradient_.transpose();
+  gradients_.setZero();
+  network_.backward(output_gradient_, nullptr);
+  return risk;
+}
+
+}  // namespace adr_imitation::core
