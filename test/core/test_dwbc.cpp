@@ -11,9 +11,12 @@
 #include "adr_imitation/core/synthetic.h"
 #include "adr_imitation/core/trainer.h"
 #include "gradient_check.h"
+#include "synthetic_error.h"
 
 namespace adr_imitation::core {
 namespace {
+
+using testing::policy_error;
 
 double sigmoid(double x) {
   return 1.0 / (1.0 + std::exp(-x));
@@ -123,15 +126,6 @@ TEST(Dwbc, DiscriminatorLearnsToTellTheDemonstrationsApart) {
     (k % 2 == 0 ? demo_like : other) += sigmoid(all_logits(k - 32)) / 16;
   EXPECT_GT(demo_like, other + 0.3)
       << "d of demonstration-like samples " << demo_like << ", of the others " << other;
-}
-
-double policy_error(const SyntheticProblem& problem, const TrainerConfig& config) {
-  const TrainingResult result = train(problem.dataset, config);
-  EXPECT_TRUE(result.ok()) << result.message;
-  if (!result.ok())
-    return 1e9;
-  const PolicyRuntime runtime(result.model);
-  return expert_action_error(problem, [&](const double* s, double* a) { runtime.act(s, a); });
 }
 
 TEST(Dwbc, BeatsBehaviourCloningOnAllDataOnTheSyntheticProblem) {

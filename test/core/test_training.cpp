@@ -10,9 +10,12 @@
 #include "adr_imitation/core/policy_runtime.h"
 #include "adr_imitation/core/synthetic.h"
 #include "adr_imitation/core/trainer.h"
+#include "synthetic_error.h"
 
 namespace adr_imitation::core {
 namespace {
+
+using testing::policy_error;
 
 TEST(Adam, MatchesHandComputedSteps) {
   // p = 1, g = 0.5 then g = -0.25, lr 0.1, torch defaults otherwise
@@ -147,15 +150,6 @@ SyntheticProblem small_problem(std::uint64_t seed) {
   SyntheticProblemConfig config;
   config.seed = seed;
   return make_synthetic_problem(config);
-}
-
-double policy_error(const SyntheticProblem& problem, const TrainerConfig& config) {
-  const TrainingResult result = train(problem.dataset, config);
-  EXPECT_TRUE(result.ok()) << result.message;
-  if (!result.ok())
-    return 1e9;
-  const PolicyRuntime runtime(result.model);
-  return expert_action_error(problem, [&](const double* s, double* a) { runtime.act(s, a); });
 }
 
 TEST(OfflineImitation, StableAdrBeatsBehaviourCloningOnTheSyntheticProblem) {

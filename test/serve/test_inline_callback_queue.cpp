@@ -38,6 +38,30 @@ class RecordingCallback : public ros::CallbackInterface {
   CallResult result_;
 };
 
+// Holds `serial` on a thread of its own from construction until release().
+class HeldElsewhere {
+ public:
+  explicit HeldElsewhere(std::recursive_mutex& serial)
+      : owner_([this, &serial] {
+          std::lock_guard<std::recursive_mutex> held(serial);  // e.g. a timer callback running
+          locked_.set_value();
+          release_.get_future().wait();
+        }) {
+    locked_.get_future().wait();
+  }
+  ~HeldElsewhere() { release(); }
+  void release() {
+    if (owner_.joinable()) {
+      release_.set_value();
+      owner_.join();
+    }
+  }
+
+ private:
+  std::promise<void> locked_, release_;
+  std::thread owner_;
+};
+
 TEST(InlineCallbackQueue, RunsInTheDeliveringThreadWhenTheOwnerIsIdle) {
   std::recursive_mutex serial;
   ros::CallbackQueue ordinary;
@@ -68,19 +92,12 @@ TEST(InlineCallbackQueue, QueuesWhenAnotherThreadHoldsTheMutexAndTakesItWhenRun)
   ros::CallbackQueue ordinary;
   InlineCallbackQueue queue(serial, &ordinary);
   auto callback = boost::make_shared<RecordingCallback>(serial);
-  std::promise<void> locked, release;
-  std::thread owner([&] {
-    std::lock_guard<std::recursive_mutex> held(serial);  // e.g. a timer callback running
-    locked.set_value();
-    release.get_future().wait();
-  });
-  locked.get_future().wait();
+  HeldElsewhere owner(serial);
   queue.addCallback(callback, 1);  // must not wait for the owner
   EXPECT_EQ(callback->calls, 0);
   EXPECT_FALSE(ordinary.empty());
   EXPECT_EQ(queue.queued_calls(), 1u);
-  release.set_value();
-  owner.join();
+  owner.release();
   ordinary.callAvailable();
   EXPECT_EQ(callback->calls, 1);
   EXPECT_TRUE(callback->serial_held);  // the queued call took the owner's mutex
@@ -104,18 +121,11 @@ TEST(InlineCallbackQueue, RemovesQueuedCallbacksByOwner) {
   InlineCallbackQueue queue(serial, &ordinary);
   auto mine = boost::make_shared<RecordingCallback>(serial);
   auto other = boost::make_shared<RecordingCallback>(serial);
-  std::promise<void> locked, release;
-  std::thread owner([&] {
-    std::lock_guard<std::recursive_mutex> held(serial);
-    locked.set_value();
-    release.get_future().wait();
-  });
-  locked.get_future().wait();
+  HeldElsewhere owner(serial);
   queue.addCallback(mine, 7);
   queue.addCallback(other, 8);
   queue.removeByID(7);
-  release.set_value();
-  owner.join();
+  owner.release();
   ordinary.callAvailable();
   EXPECT_EQ(mine->calls, 0);
   EXPECT_EQ(other->calls, 1);
