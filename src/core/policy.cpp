@@ -47,8 +47,15 @@ template <typename Scalar>
 double Policy<Scalar>::weighted_squared_error(const Matrix& states, const Matrix& actions,
                                               const Vector* weights, double factor,
                                               bool accumulate_gradient) {
-  const Matrix& predicted = network_.forward(states);
-  residual_ = predicted - actions;
+  network_.forward(states);
+  return weighted_squared_error_of_forward(actions, weights, factor, accumulate_gradient);
+}
+
+template <typename Scalar>
+double Policy<Scalar>::weighted_squared_error_of_forward(const Matrix& actions,
+                                                         const Vector* weights, double factor,
+                                                         bool accumulate_gradient) {
+  residual_ = network_.output() - actions;
   const double normaliser = factor / static_cast<double>(residual_.size());
   double loss = 0.0;
   if (weights == nullptr) {

@@ -696,9 +696,10 @@ class Pipeline {
         optimizer.set_learning_rate(
             cosine_learning_rate(config_.policy_learning_rate, step, config_.policy_steps));
       }
-      // mean over each batch of its weighted error: the factor 2 undoes the mean over both
+      // mean over each batch of its weighted error (the factor 2 undoes the mean over both), on
+      // the forward pass the discriminator's inputs came from
       policy_.zero_gradients();
-      const double loss = policy_.weighted_squared_error(states, actions, &weights, 2.0, true);
+      const double loss = policy_.weighted_squared_error_of_forward(actions, &weights, 2.0, true);
       optimizer.step(policy_.parameters(), policy_.gradients());
       const Metrics losses = {{"loss", loss},
                               {"discriminator_risk", risk},

@@ -40,6 +40,10 @@ class Policy {
   /// gradient to gradients().
   double weighted_squared_error(const Matrix& states, const Matrix& actions, const Vector* weights,
                                 double factor, bool accumulate_gradient);
+  /// The same for the states of the last forward(), without running the network again (for a
+  /// caller that needs the actions before it knows the weights).
+  double weighted_squared_error_of_forward(const Matrix& actions, const Vector* weights,
+                                           double factor, bool accumulate_gradient);
 
   /// Single-sample action, no heap allocation (buffers were sized at construction).
   void act(const Scalar* state, Scalar* action) const {
