@@ -12,6 +12,16 @@
 
 namespace adr_imitation::eval {
 
+namespace {
+// "a, b, c"
+std::string comma_list(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& name : names)
+    list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+}  // namespace
+
 const std::vector<std::string>& regime_names() {
   static const std::vector<std::string> names = {"medium",           "replay",
                                                  "medium_expert",    "imperfect_medium",
@@ -66,10 +76,9 @@ bool make_task_dataset(sim::Environment& env, const std::string& regime, int dem
   const std::string prefix = "imperfect_";
   const bool imperfect = regime.compare(0, prefix.size(), prefix) == 0;
   const std::string auxiliary = imperfect ? regime.substr(prefix.size()) : regime;
-  if (auxiliary != "medium" && auxiliary != "replay" && auxiliary != "medium_expert") {
-    error = "unknown data regime '" + regime +
-            "' (medium, replay, medium_expert, imperfect_medium, imperfect_replay, "
-            "imperfect_medium_expert)";
+  const std::vector<std::string>& names = regime_names();
+  if (std::find(names.begin(), names.end(), regime) == names.end()) {
+    error = "unknown data regime '" + regime + "' (" + comma_list(names) + ")";
     return false;
   }
   auto demonstrator = behaviour(imperfect ? "imperfect_expert" : "noisy_expert");
