@@ -90,7 +90,7 @@ double steps_per_second(const std::string& topic, double seconds) {
 std::vector<double> warm(const std::vector<double>& round_trips) {
   std::vector<double> kept;
   for (std::size_t i = 0; i < round_trips.size(); ++i)
-    if (i % 250 >= 10)
+    if (i % bench::kBlockSize >= 10)
       kept.push_back(round_trips[i]);
   return kept;
 }
@@ -177,26 +177,20 @@ int main(int argc, char** argv) {
       std::printf("an answerer did not connect\n");
     } else {
       const Eigen::VectorXd state = model.normalizer.state_mean;
-      for (RoundTripClient* e : endpoints) {
-        e->run_block(200, state);  // warm-up
-        e->reset();
-      }
       // the floor of this machine: the policy alone, as a function call (no ROS), timed the
       // same way in the same blocks; its tail is the VM's (interrupts, preemption)
       const core::PolicyRuntime policy(model);
       Eigen::VectorXd observation(state_dim), action(action_dim);
       std::vector<double> alone_us;
-      for (int done = 0; done < observations; done += 250) {
-        for (RoundTripClient* e : endpoints)
-          e->run_block(std::min(250, observations - done), state);
-        for (int i = 0; i < std::min(250, observations - done); ++i) {
+      bench::run_interleaved(endpoints, observations, state, [&](int done, int count) {
+        for (int i = 0; i < count; ++i) {
           const double start = now_seconds();
           for (int k = 0; k < state_dim; ++k)
             observation(k) = state(k) + 1e-4 * ((done + i) % 100);
           policy.act(observation, action);
           alone_us.push_back((now_seconds() - start) * 1e6);
         }
-      }
+      });
       std::printf("\nround trip observation -> action (%d each, one in flight, blocks of 250):\n",
                   observations);
       std::printf("  %-8s %9s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "p99 warm",

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -134,6 +135,29 @@ class RoundTripClient {
   double cpu_ = 0.0;
   int observations_ = 0;
 };
+
+/// Round trips per block of the interleaved measurement.
+inline constexpr int kBlockSize = 250;
+
+/// Warms every client up (200 round trips, then reset()), then runs `observations` round
+/// trips with each, interleaved in blocks of kBlockSize so that a drift of the machine hits
+/// all of them alike. `after_blocks(done, count)`, when given, runs after each round of blocks
+/// (`done` round trips before it, `count` in it): another measurement in the same blocks.
+inline void run_interleaved(const std::vector<RoundTripClient*>& clients, int observations,
+                            const Eigen::VectorXd& state,
+                            const std::function<void(int done, int count)>& after_blocks = {}) {
+  for (RoundTripClient* c : clients) {
+    c->run_block(200, state);
+    c->reset();
+  }
+  for (int done = 0; done < observations; done += kBlockSize) {
+    const int count = std::min(kBlockSize, observations - done);
+    for (RoundTripClient* c : clients)
+      c->run_block(count, state);
+    if (after_blocks)
+      after_blocks(done, count);
+  }
+}
 
 /// True once every client is connected (up to 15 s).
 inline bool wait_connected(const std::vector<RoundTripClient*>& clients) {

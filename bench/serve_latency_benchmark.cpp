@@ -58,15 +58,7 @@ struct PhaseResult {
 
 PhaseResult run_phase(const char* phase, std::vector<RoundTripClient*>& endpoints, int observations,
                       const Eigen::VectorXd& state) {
-  for (RoundTripClient* e : endpoints) {
-    e->run_block(200, state);  // warm-up, not counted
-    e->reset();
-  }
-  const int block = 250;
-  for (int done = 0; done < observations; done += block) {
-    for (RoundTripClient* e : endpoints)
-      e->run_block(std::min(block, observations - done), state);
-  }
+  bench::run_interleaved(endpoints, observations, state);
   PhaseResult out;
   out.phase = phase;
   for (RoundTripClient* e : endpoints) {
