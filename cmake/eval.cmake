@@ -1,7 +1,7 @@
 # Layer 2b and 4: in-process experiments (core + sim, ROS-free), the evaluation tools and
 # node, and the end-to-end pipeline test.
 
-add_library(adr_eval src/eval/experiment.cpp)
+add_library(adr_eval src/eval/experiment.cpp src/eval/sweep.cpp)
 target_include_directories(adr_eval PUBLIC include)
 target_link_libraries(adr_eval adr_core adr_sim)
 
@@ -24,6 +24,8 @@ target_link_libraries(adr_evaluate adr_eval)
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(eval_experiment_test test/eval/test_experiment.cpp)
   target_link_libraries(eval_experiment_test adr_eval GTest::gtest_main)
+  catkin_add_gtest(eval_sweep_test test/eval/test_sweep.cpp)
+  target_link_libraries(eval_sweep_test adr_eval GTest::gtest_main)
   # the CI guard of the default algorithm's closed-loop quality (about 2 minutes on 2 cores)
   catkin_add_gtest(default_algorithm_test test/eval/test_default_algorithm.cpp TIMEOUT 900)
   target_link_libraries(default_algorithm_test adr_eval GTest::gtest_main)
@@ -36,6 +38,10 @@ if(CATKIN_ENABLE_TESTING)
   # the benchmark command (table, metrics, bar and learning-curve charts) on a tiny config
   add_test(NAME benchmark_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/benchmark_test.sh)
   set_tests_properties(benchmark_test PROPERTIES TIMEOUT 300)
+  # the same sweep as a Slurm job array on a single-node Slurm of the test's own (slurm-wlm and
+  # munge from Debian): a killed cell, the resume, and rows equal to the local run's
+  add_test(NAME slurm_sweep_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/slurm_sweep_test.sh)
+  set_tests_properties(slurm_sweep_test PROPERTIES TIMEOUT 600)
 endif()
 
 # the pipeline node: drives collect -> train -> serve -> evaluate in one roslaunch

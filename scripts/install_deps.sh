@@ -3,6 +3,9 @@
 # ones that are missing. Fast (a few dpkg queries) when everything is already there.
 #   scripts/install_deps.sh            build, run and test dependencies
 #   scripts/install_deps.sh --bench    also the PyTorch reference used by the benchmark
+#   scripts/install_deps.sh --test     also what only the test suite needs: Slurm and munge,
+#                                      for the cluster-sweep test's private single-node Slurm
+#                                      (on a systemd machine Debian enables munge's service)
 set -euo pipefail
 
 packages=(
@@ -20,9 +23,12 @@ packages=(
   clang-format gnuplot-nox clang-14 libclang-rt-14-dev catkin-lint catkin-tools
   python3-rosdep2 iproute2
 )
-if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(python3-torch libopenblas0-openmp stress-ng)
-fi
+for option in "$@"; do
+  case "$option" in
+    --bench) packages+=(python3-torch libopenblas0-openmp stress-ng) ;;
+    --test) packages+=(slurmctld slurmd slurm-client munge) ;;
+  esac
+done
 
 missing=()
 for package in "${packages[@]}"; do

@@ -4,6 +4,7 @@
 # `catkin_make run_tests`, whose exit code ignores failures).
 set -eo pipefail
 repo="$(cd -P "$(dirname "$0")/.." && pwd)"
+"$repo/scripts/install_deps.sh" --test
 source "$repo/scripts/setup.sh"
 set -u
 cd "$ADR_WS"
