@@ -2,7 +2,7 @@
 # The benchmark table: every built-in task x data regime (medium, replay, medium_expert, and
 # each with imperfect demonstrations) x
 # LfD(1)/LfD(5), every algorithm (ADR in each weight mode, ADR without ADE, BC-demo, BC-all,
-# BC-top) for several training seeds, evaluated in closed loop in-process (adr_benchmark: the
+# BC-top, DWBC) for several training seeds, evaluated in closed loop in-process (adr_benchmark: the
 # same environment code as sim_node). Writes OUT/results.csv, OUT/results.md, OUT/metrics.csv
 # (loss histories), per task a PNG bar chart with error bars (OUT/<task>.png) and learning
 # curves (OUT/<task>_learning_curves.png). Arguments are passed to adr_benchmark, e.g.
@@ -16,14 +16,26 @@
 # command again runs only the cells without one (adr_benchmark --help).
 #   scripts/run_benchmark.sh --slurm [--partition P] [--time T] [--cpus-per-task N] ...
 # runs the same cells as a Slurm job array instead (scripts/slurm_benchmark.sh, docs/cluster.md).
+# --portable uses the portable build (.ws) instead of the native one (.ws_native).
 set -eo pipefail
 repo="$(cd -P "$(dirname "$0")/.." && pwd)"
 for arg in "$@"; do
   [[ "$arg" == --slurm ]] && exec "$repo/scripts/slurm_benchmark.sh" "$@"
 done
-# measured builds: their own workspace, compiled for this machine's CPU (-march=native)
-export ADR_WS="${ADR_WS:-$repo/.ws_native}"
-export ADR_CATKIN_ARGS="${ADR_CATKIN_ARGS:-} -Dadr_imitation_NATIVE_ARCH=ON"
+# measured builds: their own workspace, compiled for this machine's CPU (-march=native);
+# --portable: the default build (.ws), as a Slurm sweep uses, for rows identical to its rows
+portable=0
+args=()
+for arg in "$@"; do
+  if [[ "$arg" == --portable ]]; then portable=1; else args+=("$arg"); fi
+done
+set -- "${args[@]}"
+if ((portable)); then
+  export ADR_WS="${ADR_WS:-$repo/.ws}"
+else
+  export ADR_WS="${ADR_WS:-$repo/.ws_native}"
+  export ADR_CATKIN_ARGS="${ADR_CATKIN_ARGS:-} -Dadr_imitation_NATIVE_ARCH=ON"
+fi
 source "$repo/scripts/setup.sh"
 source "$repo/scripts/ros_evaluation.sh"
 set -u

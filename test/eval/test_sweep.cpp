@@ -206,20 +206,26 @@ TEST(SweepMerge, MissingCellsAreReportedWithTheirLogs) {
   const SweepSpec spec = tiny_spec();
   const std::vector<SweepCell> cells = enumerate_cells(spec);
   ASSERT_EQ(cells.size(), 4u);
-  // cells 0, 1 and 3 finished; cell 2 died and left only its log
+  // cells 0, 1 and 3 finished (3 with a failed training); cell 2 died and left only its log
   for (int index : {0, 1, 3}) {
     CellRecord record = example_record();
     record.cell = cells[index];
     record.configuration = configuration_digest(spec);
     record.build = build_digest();
     record.normalized_score = 10.0 * (index + 1);
+    if (index == 3) {
+      record.trained = false;
+      record.message = "policy loss is not finite at step 12";
+    }
     ASSERT_EQ(write_record(output, record), "");
   }
   ASSERT_EQ(::mkdir((output + "/logs").c_str(), 0755), 0);
   std::ofstream(log_path(output, cells[2])) << "killed\n";
+  std::ofstream(log_path(output, cells[3])) << "failed\n";
   const MergeSummary summary = merge_sweep(output, spec);
   EXPECT_EQ(summary.error, "");
   EXPECT_EQ(summary.complete, 3);
+  EXPECT_EQ(summary.training_failed, 1);
   ASSERT_EQ(summary.incomplete.size(), 1u);
   EXPECT_EQ(summary.incomplete[0],
             "pendulum.medium.LfD2.bc_all.seed1: missing (log: " + log_path(output, cells[2]) + ")");
@@ -231,9 +237,21 @@ TEST(SweepMerge, MissingCellsAreReportedWithTheirLogs) {
   EXPECT_NE(csv.find("\npendulum,medium,2,bc_all,0,-123.457,10,nan,0.333333,ok,\n"),
             std::string::npos)
       << csv;
+  // a failed training is a result: its row says so and names its log
+  EXPECT_NE(csv.find("\npendulum,medium,2,adr:stable_clipped,1,-123.457,40,nan,0.333333,"
+                     "training_failed," +
+                     log_path(output, cells[3]) + "\n"),
+            std::string::npos)
+      << csv;
   const std::string table = read_text(output + "/results.md");
-  // bc_all has one of two seeds; ADR both (scores 20 and 40)
-  EXPECT_NE(table.find("| pendulum | medium | LfD(2) | 10.0 ± 0.0 (1 of 2 seeds) | 30.0 ± 10.0 |"),
+  // one of two seeds of each algorithm has a score: bc_all 10, ADR 20
+  EXPECT_NE(table.find("| pendulum | medium | LfD(2) | 10.0 ± 0.0 (1 of 2 seeds) | 20.0 ± 0.0 (1 "
+                       "of 2 seeds) |"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| pendulum.medium.LfD2.adr-stable_clipped.seed1 | training_failed | "
+                       "policy loss is not finite at step 12 | " +
+                       log_path(output, cells[3]) + " |"),
             std::string::npos)
       << table;
   EXPECT_NE(table.find("| pendulum.medium.LfD2.bc_all.seed1 | missing |  | " +

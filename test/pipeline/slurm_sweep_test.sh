@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The benchmark sweep through a real Slurm: brings up a single-node cluster of its own
-# (test/scripts/private_slurm.sh), runs a tiny sweep (2 cells x 2 seeds) locally and through
-# `run_benchmark.sh --slurm`, kills one array task in the middle of its training, and checks:
+# (test/scripts/private_slurm.sh) whose job arrays hold at most 3 tasks, runs a tiny sweep
+# (2 cells x 2 seeds) locally and through `run_benchmark.sh --slurm` (so: two arrays, 3 + 1
+# tasks, and a merge job depending on both), kills one array task in the middle of its
+# training, and checks:
 #   - the killed cell leaves no record, the merge job (afterok) never starts, and a merge by
 #     hand lists the cell as missing with its log;
 #   - running the same command again submits only that cell, cancels the stale merge job, and
@@ -32,7 +34,7 @@ sweep=(--tasks pendulum --regimes medium --demos 5 --algorithms adr:stable_expon
   --suboptimal-episodes 6)
 killed_cell="pendulum.medium.LfD5.adr-stable_exponential.seed1"  # cell 2, array task 2
 
-start_private_slurm "$work/cluster" || fail "the private Slurm did not start"
+start_private_slurm "$work/cluster" 3 || fail "the private Slurm did not start"
 
 "$repo/scripts/run_benchmark.sh" "${sweep[@]}" --output "$work/local" > "$work/local.txt" ||
   fail "the local sweep failed"
@@ -50,7 +52,8 @@ slurm_run=("$repo/scripts/run_benchmark.sh" --slurm --partition adrtest --time 1
 grep -q "4 cells, 0 with a result, 4 submitted" "$work/first.txt" ||
   fail "first submission: $(cat "$work/first.txt")"
 read -r -a jobs < "$work/slurm/slurm/jobs"
-array="${jobs[0]}" merge="${jobs[1]}"
+((${#jobs[@]} == 3)) || fail "expected two arrays and a merge job, got: ${jobs[*]}"
+array="${jobs[0]}" merge="${jobs[2]}"
 
 # kill array task 2 while it trains: it has started (its log has the header) and has no record
 log="$work/slurm/logs/$killed_cell.log"
@@ -62,11 +65,12 @@ done
 sleep 1
 [[ -f "$work/slurm/cells/$killed_cell.record" ]] && fail "cell 2 finished before the kill"
 scancel --signal=KILL "${array}_2"
+cells_queued() { squeue -h -r -j "${jobs[0]},${jobs[1]}" 2> /dev/null || true; }
 for ((i = 0; i < 1200; ++i)); do
-  [[ -z "$(squeue -h -r -j "$array" 2> /dev/null)" ]] && break
+  [[ -z "$(cells_queued)" ]] && break
   sleep 0.1
 done
-[[ -z "$(squeue -h -r -j "$array" 2> /dev/null)" ]] || fail "the array did not end"
+[[ -z "$(cells_queued)" ]] || fail "the arrays did not end"
 [[ -f "$work/slurm/cells/$killed_cell.record" ]] && fail "the killed cell left a record"
 records=$(ls "$work/slurm/cells" | grep -c '\.record$' || true)
 ((records == 3)) || fail "$records records after the kill, expected 3"

@@ -3,7 +3,7 @@
 # its own munge key and socket, a generated slurm.conf on localhost with free ports, state and
 # logs in one directory. Nothing of the machine's /etc/slurm or /etc/munge is used or changed.
 #   source test/scripts/private_slurm.sh
-#   start_private_slurm DIR     # exports SLURM_CONF; partition "adrtest"
+#   start_private_slurm DIR [MAX_ARRAY_SIZE]   # exports SLURM_CONF; partition "adrtest"
 #   stop_private_slurm          # also from an EXIT trap
 # Runs as root (slurmd starts the jobs as their submitting user).
 
@@ -20,7 +20,7 @@ private_slurm_free_port() {
 }
 
 start_private_slurm() {
-  local dir="$1" ctld_port slurmd_port node_line
+  local dir="$1" max_array_size="${2:-1001}" ctld_port slurmd_port node_line
   private_slurm_dir="$dir"
   mkdir -p "$dir/state" "$dir/spool" "$dir/log"
   # munge: a key of our own (root-owned, 0600, as munged requires) and a private socket
@@ -58,6 +58,7 @@ JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 MpiDefault=none
 ReturnToService=2
+MaxArraySize=$max_array_size
 $node_line State=UNKNOWN
 PartitionName=adrtest Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 CONF
