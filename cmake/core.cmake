@@ -14,7 +14,8 @@ add_library(adr_core
   src/core/trainer_config.cpp
   src/core/vae.cpp
   src/core/weighting.cpp
-  src/core/dwbc.cpp)
+  src/core/dwbc.cpp
+  src/core/demodice.cpp)
 target_include_directories(adr_core PUBLIC include)
 target_include_directories(adr_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(adr_core PUBLIC Threads::Threads)
@@ -28,7 +29,7 @@ if(CATKIN_ENABLE_TESTING)
   # gtest is a configure error instead of a silently skipped test
   set(ADR_TEST_EXTRA_allocation test/common/allocation_counter.cpp)
   foreach(name gradients density training dataset model_file allocation sampling thread_pool
-               dwbc)
+               dwbc demodice)
     catkin_add_gtest(core_${name}_test test/core/test_${name}.cpp ${ADR_TEST_EXTRA_${name}})
     target_link_libraries(core_${name}_test adr_core GTest::gtest_main)
   endforeach()

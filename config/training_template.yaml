@@ -35,6 +35,9 @@ preset: default
                           # dwbc        - discriminator-weighted BC (Xu et al. 2022), a
                           #               reward-free peer: a positive-unlabelled discriminator
                           #               weights the regression (docs/algorithm.md)
+                          # demodice    - DemoDICE (Kim et al. 2022), a reward-free peer from
+                          #               the DICE family: a discriminator's log ratio as the
+                          #               reward, a value network, exponential weights
 # weight_mode: stable_exponential   # how density ratios become regression weights (adr variants):
                           # stable_clipped       w = clip(log P* - log P^, 0, weight_clip),
                           #                      computed once, normalised to mean 1
@@ -116,6 +119,11 @@ preset: default
 # dwbc_eta: 0.1           # dwbc: class prior, the share of the data taken for expert-like
 # dwbc_hidden: [256, 256] # dwbc: the discriminator's hidden layers
 # dwbc_learning_rate: 0.001
+# demodice_alpha: 0.05    # demodice: KL penalty towards the dataset's distribution (>= 0)
+# demodice_gamma: 0.99    # demodice: discount, in (0, 1)
+# demodice_steps: 5000    # demodice: steps of its discriminator and value networks
+# demodice_hidden: [256, 256]  # demodice: hidden layers of both networks
+# demodice_learning_rate: 0.0003
 
 # --- normalisation ----------------------------------------------------------------------------
 # action_margin: 0.05     # the data's action range is widened by this share before it is mapped

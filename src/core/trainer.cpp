@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "adr_imitation/core/adam.h"
+#include "adr_imitation/core/demodice.h"
 #include "adr_imitation/core/dwbc.h"
 #include "adr_imitation/core/policy.h"
 #include "adr_imitation/core/sampling.h"
@@ -193,6 +194,8 @@ class Pipeline {
         return std::move(result_);
       }
     }
+    if (config_.algorithm == Algorithm::kDemoDice && !train_demodice())
+      return std::move(result_);
     if (!train_policy())
       return std::move(result_);
     assemble_model();
@@ -596,10 +599,14 @@ class Pipeline {
     BatchSampler sampler(policy_pool_, config_.policy_batch_size, stream_seed(config_.seed, 10));
     Rng noise_rng(stream_seed(config_.seed, 11));
     const bool density = uses_density_models(config_.algorithm);
-    const bool stable = density && is_stable(config_.weight_mode);
-    const bool reference = density && !stable;
+    // per-sample weights computed before the policy: ADR's stable modes and DemoDICE's
+    const bool stable =
+        (density && is_stable(config_.weight_mode)) || config_.algorithm == Algorithm::kDemoDice;
+    const bool reference = density && !is_stable(config_.weight_mode);
     // stable weights: batches drawn in proportion to them, then regressed unweighted
-    const bool weighted_sampling = stable && config_.weighted_sampling;
+    // (DemoDICE regresses uniform batches with its weights in the loss, as its paper does)
+    const bool weighted_sampling =
+        stable && config_.weighted_sampling && config_.algorithm != Algorithm::kDemoDice;
     std::unique_ptr<WeightedBatchSampler> weighted_sampler;
     if (weighted_sampling) {
       weighted_sampler = std::make_unique<WeightedBatchSampler>(
@@ -651,6 +658,86 @@ class Pipeline {
       if (!runner.record(step, losses))
         return false;
     }
+    runner.finish();
+    return true;
+  }
+
+  // DemoDICE (core/demodice.h): per step one discriminator step on a demonstration batch and a
+  // dataset batch, then one value step on a batch of transitions and of initial states, with
+  // the rewards of the discriminator before its step; then the weights of every sample
+  bool train_demodice() {
+    const int batch_size = config_.policy_batch_size;
+    const int state_dim = dataset_.observation_dim(), action_dim = dataset_.action_dim();
+    const Transitions transitions = transitions_of(dataset_.episode_ids);
+    Rng init(stream_seed(config_.seed, 30));
+    ScalarNetwork discriminator(state_dim + action_dim, config_.demodice_hidden,
+                                config_.demodice_learning_rate, init);
+    ScalarNetwork value(state_dim, config_.demodice_hidden, config_.demodice_learning_rate, init);
+    BatchSampler demo_sampler(demo_, batch_size, stream_seed(config_.seed, 31));
+    BatchSampler all_sampler(policy_pool_, batch_size, stream_seed(config_.seed, 32));
+    BatchSampler initial_sampler(transitions.initial, batch_size, stream_seed(config_.seed, 33));
+    const Eigen::Index batch = batch_size;
+    Eigen::MatrixXf pairs(state_dim + action_dim, 2 * batch), value_inputs(state_dim, 3 * batch);
+    Eigen::VectorXf logits, expert_gradient, union_gradient, logit_gradient(2 * batch);
+    Eigen::VectorXf rewards(batch), values, initial_gradient, value_gradient, next_gradient;
+    Eigen::VectorXf output_gradient(3 * batch);
+    const double gamma = config_.demodice_gamma, alpha = config_.demodice_alpha;
+    PhaseRunner runner(kPhaseDemoDice, config_.demodice_steps, config_, progress_, cancel_, result_,
+                       start_);
+    for (std::int64_t step = 1; step <= config_.demodice_steps; ++step) {
+      const auto& demo_batch = demo_sampler.next();
+      const auto& all_batch = all_sampler.next();
+      for (Eigen::Index k = 0; k < batch; ++k) {
+        pairs.col(k) << states_.col(demo_batch[k]), actions_.col(demo_batch[k]);
+        pairs.col(batch + k) << states_.col(all_batch[k]), actions_.col(all_batch[k]);
+      }
+      logits = discriminator.forward(pairs).row(0).transpose();
+      const double discriminator_loss = demodice_discriminator_loss(
+          logits.head(batch), logits.tail(batch), &expert_gradient, &union_gradient);
+      logit_gradient << expert_gradient, union_gradient;
+      discriminator.backward(logit_gradient);
+      discriminator.step();
+      // the value step on the same dataset batch: r = z, clipped
+      rewards = logits.tail(batch).cwiseMax(-kDemoDiceMaxReward).cwiseMin(kDemoDiceMaxReward);
+      const auto& initial_batch = initial_sampler.next();
+      for (Eigen::Index k = 0; k < batch; ++k) {
+        value_inputs.col(k) = states_.col(initial_batch[k]);
+        value_inputs.col(batch + k) = states_.col(all_batch[k]);
+        value_inputs.col(2 * batch + k) = states_.col(transitions.next[all_batch[k]]);
+      }
+      values = value.forward(value_inputs).row(0).transpose();
+      const double value_loss = demodice_value_loss(
+          values.head(batch), values.segment(batch, batch), values.tail(batch), rewards, gamma,
+          alpha, &initial_gradient, &value_gradient, &next_gradient);
+      output_gradient << initial_gradient, value_gradient, next_gradient;
+      value.backward(output_gradient);
+      value.step();
+      if (!runner.record(step,
+                         {{"discriminator_loss", discriminator_loss}, {"value_loss", value_loss}}))
+        return false;
+    }
+    // the weights of every sample from the final networks
+    Eigen::MatrixXf all_pairs(state_dim + action_dim, dataset_.size());
+    all_pairs << states_, actions_;
+    const Eigen::VectorXd reward = discriminator.evaluate(all_pairs)
+                                       .cwiseMax(-kDemoDiceMaxReward)
+                                       .cwiseMin(kDemoDiceMaxReward);
+    const Eigen::VectorXd state_value = value.evaluate(states_);
+    Eigen::VectorXd advantage(dataset_.size());
+    for (std::int64_t i = 0; i < dataset_.size(); ++i)
+      advantage(i) = reward(i) + gamma * state_value(transitions.next[i]) - state_value(i);
+    const Eigen::VectorXd weights = demodice_weights(advantage, alpha);
+    if (!weights.allFinite()) {
+      return fail(TrainingStatus::kDiverged,
+                  "training diverged: non-finite DemoDICE weights; no model was written");
+    }
+    result_.has_weight_statistics = true;
+    result_.weights =
+        weight_statistics(weights, dataset_.sources, -std::numeric_limits<double>::infinity(),
+                          std::numeric_limits<double>::infinity());
+    result_.weights.separation_auc = separation_auc(advantage, dataset_.sources);
+    sample_weights_ = weights.cast<float>();
+    result_.sample_weights = sample_weights_;
     runner.finish();
     return true;
   }
@@ -747,6 +834,8 @@ class Pipeline {
                             {"weights/demonstration_mean", w.demonstration_mean},
                             {"weights/suboptimal_mean", w.suboptimal_mean},
                             {"weights/separation_auc", w.separation_auc}});
+    }
+    if (model.has_density_models) {
       // calibration of the out-of-distribution monitor, on the quantity it watches:
       // log P*(pi(s)|s) of the final policy at the demonstration states (16 IS samples)
       Eigen::MatrixXf demo_states;

@@ -22,13 +22,16 @@ const char* algorithm_name(Algorithm algorithm) {
       return "bc_top";
     case Algorithm::kDwbc:
       return "dwbc";
+    case Algorithm::kDemoDice:
+      return "demodice";
   }
   return "unknown";
 }
 
 bool parse_algorithm(const std::string& name, Algorithm* algorithm) {
-  for (Algorithm candidate : {Algorithm::kAdr, Algorithm::kAdrNoAde, Algorithm::kBcDemo,
-                              Algorithm::kBcAll, Algorithm::kBcTop, Algorithm::kDwbc}) {
+  for (Algorithm candidate :
+       {Algorithm::kAdr, Algorithm::kAdrNoAde, Algorithm::kBcDemo, Algorithm::kBcAll,
+        Algorithm::kBcTop, Algorithm::kDwbc, Algorithm::kDemoDice}) {
     if (name == algorithm_name(candidate)) {
       *algorithm = candidate;
       return true;
@@ -246,6 +249,11 @@ const std::vector<Field>& fields() {
       real_field("dwbc_eta", &TrainerConfig::dwbc_eta),
       sizes_field("dwbc_hidden", &TrainerConfig::dwbc_hidden),
       real_field("dwbc_learning_rate", &TrainerConfig::dwbc_learning_rate),
+      real_field("demodice_alpha", &TrainerConfig::demodice_alpha),
+      real_field("demodice_gamma", &TrainerConfig::demodice_gamma),
+      integer_field("demodice_steps", &TrainerConfig::demodice_steps),
+      sizes_field("demodice_hidden", &TrainerConfig::demodice_hidden),
+      real_field("demodice_learning_rate", &TrainerConfig::demodice_learning_rate),
       real_field("action_margin", &TrainerConfig::action_margin),
       integer_field("progress_interval", &TrainerConfig::progress_interval),
   };
@@ -330,6 +338,13 @@ std::string TrainerConfig::validate() const {
     error << "dwbc_alpha must be > 1 + dwbc_eta / 0.09 = " << 1.0 + dwbc_eta / 0.09 << " (got "
           << dwbc_alpha << ")";
   positive("dwbc_learning_rate", dwbc_learning_rate);
+  if (error.tellp() == 0 && !(demodice_alpha >= 0.0))
+    error << "demodice_alpha must be >= 0 (got " << demodice_alpha << ")";
+  if (error.tellp() == 0 && !(demodice_gamma > 0.0 && demodice_gamma < 1.0))
+    error << "demodice_gamma must be in (0, 1) (got " << demodice_gamma << ")";
+  positive("demodice_learning_rate", demodice_learning_rate);
+  if (error.tellp() == 0 && algorithm == Algorithm::kDemoDice)
+    positive("demodice_steps", static_cast<double>(demodice_steps));
   if (error.tellp() == 0 && adversarial_weight < 0.0)
     error << "adversarial_weight must be >= 0";
   if (error.tellp() == 0 && !(top_fraction > 0.0 && top_fraction <= 1.0)) {

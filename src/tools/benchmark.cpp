@@ -61,7 +61,8 @@ const char* const kUsage =
     "  --eval-episodes N         closed-loop evaluation episodes per seed (default 10)\n"
     "  --algorithms A,B          algorithm[:weight_mode] list, e.g. adr_no_ade:stable_exponential\n"
     "                            (default: ADR with ADE in every weight mode, ADR without ADE\n"
-    "                            in both stable modes, bc_demo, bc_all, bc_top, dwbc)\n"
+    "                            in both stable modes, bc_demo, bc_all, bc_top, dwbc,\n"
+    "                            demodice)\n"
     "  --preset NAME             default, quick or reference (default: default)\n"
     "  --set key=value           any training parameter (repeatable)\n"
     "  --output DIR              (default benchmark_results)\n"
@@ -104,7 +105,8 @@ int parse_arguments(int argc, char** argv, Options& options) {
                      "bc_demo",
                      "bc_all",
                      "bc_top",
-                     "dwbc"};
+                     "dwbc",
+                     "demodice"};
   core::KeyValues overrides;
   int modes = 0;
   for (int i = 1; i < argc; ++i) {

@@ -45,7 +45,7 @@ void usage(std::FILE* out) {
       "  --config FILE             training config YAML (config/training_template.yaml):\n"
       "                            `preset:` plus any hyperparameter key\n"
       "  --preset NAME             default | reference | quick (applied before --config keys)\n"
-      "  --algorithm NAME          adr | adr_no_ade | bc_demo | bc_all | bc_top | dwbc\n"
+      "  --algorithm NAME          adr | adr_no_ade | bc_demo | bc_all | bc_top | dwbc | demodice\n"
       "                            (default adr_no_ade: ADR without ADE)\n"
       "  --weight-mode NAME        stable_clipped | stable_exponential | reference_batch_mean |\n"
       "                            reference_per_sample\n"

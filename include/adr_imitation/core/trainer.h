@@ -20,6 +20,8 @@ inline constexpr const char* kPhaseSuboptimalVae = "vae_suboptimal";
 inline constexpr const char* kPhaseExpertVae = "vae_expert";
 inline constexpr const char* kPhaseWeights = "weights";
 inline constexpr const char* kPhasePolicy = "policy";
+/// DemoDICE's discriminator and value networks (algorithm demodice only), before the policy.
+inline constexpr const char* kPhaseDemoDice = "demodice";
 
 /// A progress report: phase, step of total, the latest losses and the wall time so far.
 struct Progress {

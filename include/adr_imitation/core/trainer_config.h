@@ -19,9 +19,10 @@ enum class Algorithm {
   kBcAll,     ///< behaviour cloning on demonstrations and auxiliary data
   kBcTop,     ///< behaviour cloning on the top fraction of episodes by return
   kDwbc,      ///< discriminator-weighted BC (core/dwbc.h), a reward-free peer of ADR
+  kDemoDice,  ///< DemoDICE (core/demodice.h), a reward-free peer of ADR from the DICE family
 };
 
-/// "adr", "adr_no_ade", "bc_demo", "bc_all", "bc_top", "dwbc".
+/// "adr", "adr_no_ade", "bc_demo", "bc_all", "bc_top", "dwbc", "demodice".
 const char* algorithm_name(Algorithm algorithm);
 bool parse_algorithm(const std::string& name, Algorithm* algorithm);
 /// True for the algorithms that train density models.
@@ -131,6 +132,14 @@ struct TrainerConfig {
   double dwbc_eta = 0.1;
   std::vector<int> dwbc_hidden = {256, 256};  ///< the discriminator's hidden layers
   double dwbc_learning_rate = 1e-3;           ///< the discriminator's Adam rate
+  /// kDemoDice (core/demodice.h): alpha, the KL penalty towards the dataset's distribution
+  /// (the paper's 0.05), the discount gamma, the steps of the discriminator and value
+  /// networks (one of each per step), their hidden layers and Adam rate.
+  double demodice_alpha = 0.05;
+  double demodice_gamma = 0.99;
+  std::int64_t demodice_steps = 5000;
+  std::vector<int> demodice_hidden = {256, 256};
+  double demodice_learning_rate = 3e-4;
 
   // normalisation
   double action_margin = 0.05;  ///< the data's action range is widened by this before [-1, 1]
