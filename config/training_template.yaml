@@ -121,6 +121,7 @@ preset: default
 # dwbc_learning_rate: 0.001
 # demodice_alpha: 0.05    # demodice: KL penalty towards the dataset's distribution (>= 0)
 # demodice_gamma: 0.99    # demodice: discount, in (0, 1)
+# demodice_gradient_penalty: 10  # demodice: the discriminator's gradient penalty (0 = none)
 # demodice_steps: 5000    # demodice: steps of its discriminator and value networks
 # demodice_hidden: [256, 256]  # demodice: hidden layers of both networks
 # demodice_learning_rate: 0.0003

@@ -676,8 +676,10 @@ class Pipeline {
     BatchSampler demo_sampler(demo_, batch_size, stream_seed(config_.seed, 31));
     BatchSampler all_sampler(policy_pool_, batch_size, stream_seed(config_.seed, 32));
     BatchSampler initial_sampler(transitions.initial, batch_size, stream_seed(config_.seed, 33));
+    Rng penalty_rng(stream_seed(config_.seed, 34));
     const Eigen::Index batch = batch_size;
     Eigen::MatrixXf pairs(state_dim + action_dim, 2 * batch), value_inputs(state_dim, 3 * batch);
+    Eigen::MatrixXf interpolates(state_dim + action_dim, 2 * batch);
     Eigen::VectorXf logits, expert_gradient, union_gradient, logit_gradient(2 * batch);
     Eigen::VectorXf rewards(batch), values, initial_gradient, value_gradient, next_gradient;
     Eigen::VectorXf output_gradient(3 * batch);
@@ -696,6 +698,18 @@ class Pipeline {
           logits.head(batch), logits.tail(batch), &expert_gradient, &union_gradient);
       logit_gradient << expert_gradient, union_gradient;
       discriminator.backward(logit_gradient);
+      if (config_.demodice_gradient_penalty > 0.0) {
+        // at points between a demonstration and a dataset sample, and between two dataset
+        // samples (the paper's interpolates)
+        for (Eigen::Index k = 0; k < batch; ++k) {
+          const float share = static_cast<float>(penalty_rng.uniform());
+          const Eigen::Index other = batch + static_cast<Eigen::Index>(penalty_rng.index(batch));
+          interpolates.col(k) = share * pairs.col(k) + (1.0f - share) * pairs.col(batch + k);
+          interpolates.col(batch + k) =
+              share * pairs.col(other) + (1.0f - share) * pairs.col(batch + k);
+        }
+        discriminator.add_gradient_penalty(interpolates, config_.demodice_gradient_penalty);
+      }
       discriminator.step();
       // the value step on the same dataset batch: r = z, clipped
       rewards = logits.tail(batch).cwiseMax(-kDemoDiceMaxReward).cwiseMin(kDemoDiceMaxReward);

@@ -251,6 +251,7 @@ const std::vector<Field>& fields() {
       real_field("dwbc_learning_rate", &TrainerConfig::dwbc_learning_rate),
       real_field("demodice_alpha", &TrainerConfig::demodice_alpha),
       real_field("demodice_gamma", &TrainerConfig::demodice_gamma),
+      real_field("demodice_gradient_penalty", &TrainerConfig::demodice_gradient_penalty),
       integer_field("demodice_steps", &TrainerConfig::demodice_steps),
       sizes_field("demodice_hidden", &TrainerConfig::demodice_hidden),
       real_field("demodice_learning_rate", &TrainerConfig::demodice_learning_rate),
@@ -343,6 +344,8 @@ std::string TrainerConfig::validate() const {
   if (error.tellp() == 0 && !(demodice_gamma > 0.0 && demodice_gamma < 1.0))
     error << "demodice_gamma must be in (0, 1) (got " << demodice_gamma << ")";
   positive("demodice_learning_rate", demodice_learning_rate);
+  if (error.tellp() == 0 && !(demodice_gradient_penalty >= 0.0))
+    error << "demodice_gradient_penalty must be >= 0 (got " << demodice_gradient_penalty << ")";
   if (error.tellp() == 0 && algorithm == Algorithm::kDemoDice)
     positive("demodice_steps", static_cast<double>(demodice_steps));
   if (error.tellp() == 0 && adversarial_weight < 0.0)

@@ -185,16 +185,21 @@ std::string configuration_digest(const SweepSpec& spec) {
 }
 
 std::string build_digest() {
-  std::vector<std::string> objects = {"/proc/self/exe"};
-  dl_iterate_phdr(collect_object, &objects);
-  std::string digests;
-  for (const std::string& path : objects) {
-    std::string bytes;
-    if (!read_file(path, bytes))
-      bytes = "unreadable " + path;
-    digests += hex32(core::crc32(bytes.data(), bytes.size()));
-  }
-  return hex32(core::crc32(digests.data(), digests.size()));
+  // once per process, at its first call: a rebuild while the process runs must not change
+  // the digest of the code it runs
+  static const std::string digest = [] {
+    std::vector<std::string> objects = {"/proc/self/exe"};
+    dl_iterate_phdr(collect_object, &objects);
+    std::string digests;
+    for (const std::string& path : objects) {
+      std::string bytes;
+      if (!read_file(path, bytes))
+        bytes = "unreadable " + path;
+      digests += hex32(core::crc32(bytes.data(), bytes.size()));
+    }
+    return hex32(core::crc32(digests.data(), digests.size()));
+  }();
+  return digest;
 }
 
 CellRecord run_cell(const SweepSpec& spec, const SweepCell& cell, sim::Environment& env,

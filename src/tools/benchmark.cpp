@@ -353,6 +353,7 @@ int merge(const Options& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  eval::build_digest();  // of the files this process loaded, before anything can rebuild them
   Options options;
   const int parsed = parse_arguments(argc, argv, options);
   if (parsed != 0)

@@ -146,6 +146,44 @@ TEST(DemoDice, ValueNetworkParameterGradientMatchesFiniteDifferences) {
   EXPECT_LT((chunked - whole.cast<double>()).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+TEST(DemoDice, GradientPenaltyAndItsParameterGradientMatchFiniteDifferences) {
+  Rng rng(8);
+  ScalarNetwork network(3, {7, 6}, 1e-3, rng);
+  Eigen::MatrixXf points(3, 5);
+  for (Eigen::Index i = 0; i < points.size(); ++i)
+    points(i) = static_cast<float>(rng.uniform() * 2.0 - 1.0);
+  // the penalty itself: the input gradient by central differences of the network's output
+  const auto output_at = [&](const Eigen::MatrixXf& inputs) {
+    return Eigen::VectorXf(network.forward(inputs).row(0).transpose());
+  };
+  double by_differences = 0.0;
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    Eigen::VectorXd gradient(3);
+    for (int d = 0; d < 3; ++d) {
+      Eigen::MatrixXf up = points.col(k), down = points.col(k);
+      up(d) += 1e-3f;
+      down(d) -= 1e-3f;
+      gradient(d) = (output_at(up)(0) - output_at(down)(0)) / 2e-3;
+    }
+    by_differences += std::pow(gradient.norm() - 1.0, 2) / points.cols();
+  }
+  const double coefficient = 10.0;
+  Eigen::VectorXf accumulated = Eigen::VectorXf::Constant(network.parameters().size(), 0.5f);
+  const double penalty = relu_input_gradient_penalty(network.shape(), network.parameters().data(),
+                                                     points, coefficient, accumulated.data());
+  EXPECT_NEAR(penalty, by_differences, 1e-3);
+  // its parameter gradient, added to what was there
+  const Eigen::VectorXd analytic = accumulated.cast<double>().array() - 0.5;
+  Eigen::VectorXd point = network.parameters().cast<double>();
+  const auto of_point = [&] {
+    const Eigen::VectorXf parameters = point.cast<float>();
+    return coefficient * relu_input_gradient_penalty(network.shape(), parameters.data(), points,
+                                                     coefficient, nullptr);
+  };
+  EXPECT_LT(testing::max_gradient_error(point, analytic, of_point, 1e-3), 5e-3);
+  EXPECT_GT(analytic.cwiseAbs().maxCoeff(), 1e-2);  // not trivially zero
+}
+
 TEST(DemoDice, TransitionsFollowTheEpisodes) {
   const Transitions transitions = transitions_of({4, 4, 4, 9, 9, 2});
   EXPECT_EQ(transitions.next, (std::vector<std::int64_t>{1, 2, 2, 4, 4, 5}));
@@ -160,9 +198,10 @@ TEST(DemoDice, BeatsBehaviourCloningOnAllDataOnTheSyntheticProblem) {
   config.seed = 3;
   // the default step count: with fewer the discriminator still gives a share of the weight
   // to auxiliary samples near the demonstrations' states whatever their actions (1500 steps:
-  // MSE 0.13)
+  // MSE 0.13); and no gradient penalty, which does the same here (below)
   config.demodice_steps = 5000;
   config.demodice_hidden = {64, 64};
+  config.demodice_gradient_penalty = 0.0;
   TrainerConfig demodice = config;
   demodice.algorithm = Algorithm::kDemoDice;
   const TrainingResult result = train(problem.dataset, demodice);
@@ -194,6 +233,18 @@ TEST(DemoDice, BeatsBehaviourCloningOnAllDataOnTheSyntheticProblem) {
   for (const LossRecord& record : result.history)
     recorded = recorded || record.phase == kPhaseDemoDice;
   EXPECT_TRUE(recorded) << "no loss history of the demodice phase";
+  // the paper's gradient penalty keeps the reward smooth, so the weights spread over many
+  // more samples (effective sample size measured: 2536 against 71 of 6100)
+  TrainerConfig penalised = demodice;
+  penalised.demodice_gradient_penalty = 10.0;
+  const TrainingResult smooth = train(problem.dataset, penalised);
+  ASSERT_TRUE(smooth.ok()) << smooth.message;
+  const auto effective_size = [](const Eigen::VectorXf& w) {
+    return static_cast<double>(w.sum() * w.sum() / w.squaredNorm());
+  };
+  std::printf("  effective sample size of the weights: %.0f without the penalty, %.0f with\n",
+              effective_size(result.sample_weights), effective_size(smooth.sample_weights));
+  EXPECT_GT(effective_size(smooth.sample_weights), 5.0 * effective_size(result.sample_weights));
 }
 
 TEST(DemoDice, NeedsDemonstrationsAndValidParameters) {
@@ -213,6 +264,9 @@ TEST(DemoDice, NeedsDemonstrationsAndValidParameters) {
   config.demodice_alpha = 0.05;
   config.demodice_steps = 0;
   EXPECT_EQ(config.validate(), "demodice_steps must be > 0 (got 0)");
+  config.demodice_steps = 10;
+  config.demodice_gradient_penalty = -1.0;
+  EXPECT_EQ(config.validate(), "demodice_gradient_penalty must be >= 0 (got -1)");
   std::string error;
   EXPECT_TRUE(parse_algorithm("demodice", &config.algorithm));
   EXPECT_EQ(config.algorithm, Algorithm::kDemoDice);

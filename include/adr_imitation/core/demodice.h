@@ -48,6 +48,16 @@ double demodice_value_loss(const Eigen::VectorXf& initial_values, const Eigen::V
 /// w = exp(A / (1 + alpha)) normalised to mean 1 (computed relative to the largest A).
 Eigen::VectorXd demodice_weights(const Eigen::VectorXd& advantages, double alpha);
 
+/// The WGAN-GP gradient penalty of a network with ReLU hidden layers and one linear output at
+/// the columns x_k of `points`: P = mean_k (||grad_x f(x_k)|| - 1)^2. When `gradients` is not
+/// null, ADDS coefficient * dP/dparameters to it (in the layout of Mlp; the biases get none:
+/// they change the input gradient only through which units are active). Returns P.
+/// DemoDICE's paper applies it, with coefficient 10, to its discriminator at points between
+/// demonstration and dataset samples, which keeps the reward from saturating.
+double relu_input_gradient_penalty(const MlpShape& shape, const float* parameters,
+                                   const Eigen::MatrixXf& points, double coefficient,
+                                   float* gradients);
+
 /// A network with one output, its parameters, gradients and Adam optimiser: DemoDICE's
 /// discriminator (inputs [state; action]) and its value network (inputs: state).
 class ScalarNetwork {
@@ -68,8 +78,16 @@ class ScalarNetwork {
   /// The outputs of many columns, in chunks (no gradient).
   Eigen::VectorXd evaluate(const Eigen::MatrixXf& inputs, Eigen::Index chunk = 4096);
 
+  /// Adds coefficient * the gradient penalty's parameter gradient at `points` to gradients()
+  /// (relu_input_gradient_penalty); returns the penalty.
+  double add_gradient_penalty(const Eigen::MatrixXf& points, double coefficient) {
+    return relu_input_gradient_penalty(network_.shape(), parameters_.data(), points, coefficient,
+                                       gradients_.data());
+  }
+
   Eigen::VectorXf& parameters() { return parameters_; }
   const Eigen::VectorXf& gradients() const { return gradients_; }
+  const MlpShape& shape() const { return network_.shape(); }
 
  private:
   Mlp<float> network_;

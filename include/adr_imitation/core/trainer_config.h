@@ -134,8 +134,10 @@ struct TrainerConfig {
   double dwbc_learning_rate = 1e-3;           ///< the discriminator's Adam rate
   /// kDemoDice (core/demodice.h): alpha, the KL penalty towards the dataset's distribution
   /// (the paper's 0.05), the discount gamma, the steps of the discriminator and value
-  /// networks (one of each per step), their hidden layers and Adam rate.
+  /// networks (one of each per step), their hidden layers and Adam rate, and the coefficient
+  /// of the discriminator's gradient penalty (the paper's 10; 0 = none).
   double demodice_alpha = 0.05;
+  double demodice_gradient_penalty = 10.0;
   double demodice_gamma = 0.99;
   std::int64_t demodice_steps = 5000;
   std::vector<int> demodice_hidden = {256, 256};

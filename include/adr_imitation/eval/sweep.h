@@ -60,8 +60,8 @@ std::string check_spec(const SweepSpec& spec);
 std::string configuration_digest(const SweepSpec& spec);
 
 /// Hex digest of the running build: the executable and the package's and MuJoCo's shared
-/// libraries loaded by it. Records made by another build are not merged either: the trainer is
-/// deterministic only for one build.
+/// libraries loaded by it, read at the first call (call it early). Records made by another
+/// build are not merged either: the trainer is deterministic only for one build.
 std::string build_digest();
 
 /// A finished cell: what the merge needs.
