@@ -15,7 +15,8 @@ add_library(adr_core
   src/core/vae.cpp
   src/core/weighting.cpp
   src/core/dwbc.cpp
-  src/core/demodice.cpp)
+  src/core/demodice.cpp
+  src/core/scalar_network.cpp)
 target_include_directories(adr_core PUBLIC include)
 target_include_directories(adr_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(adr_core PUBLIC Threads::Threads)

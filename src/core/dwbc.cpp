@@ -4,16 +4,6 @@
 
 namespace adr_imitation::core {
 
-namespace {
-// log(1 + exp(x)) without overflow
-double softplus(double x) {
-  return x > 0 ? x + std::log1p(std::exp(-x)) : std::log1p(std::exp(x));
-}
-double sigmoid(double x) {
-  return 1.0 / (1.0 + std::exp(-x));
-}
-}  // namespace
-
 double dwbc_discriminator_risk(const Eigen::VectorXf& demo_logits,
                                const Eigen::VectorXf& all_logits, double eta,
                                Eigen::VectorXf* demo_gradient, Eigen::VectorXf* all_gradient) {
@@ -65,25 +55,13 @@ void dwbc_policy_weights(const Eigen::VectorXf& demo_logits, const Eigen::Vector
 }
 
 DwbcDiscriminator::DwbcDiscriminator(int state_dim, int action_dim, const std::vector<int>& hidden,
-                                     double learning_rate, Rng& rng) {
-  MlpShape shape;
-  shape.sizes.push_back(state_dim + action_dim + 1);
-  shape.sizes.insert(shape.sizes.end(), hidden.begin(), hidden.end());
-  shape.sizes.push_back(1);
-  shape.hidden = Activation::kRelu;
-  shape.output = Activation::kIdentity;
-  network_ = Mlp<float>(shape);
-  parameters_.setZero(shape.parameter_count());
-  gradients_.setZero(shape.parameter_count());
-  network_.bind(parameters_.data(), gradients_.data());
-  network_.initialize(rng);
-  optimizer_ = Adam<float>(parameters_.size(), AdamConfig{learning_rate});
-}
+                                     double learning_rate, Rng& rng)
+    : network_(state_dim + action_dim + 1, hidden, learning_rate, rng) {}
 
 double DwbcDiscriminator::step(const Eigen::MatrixXf& inputs, Eigen::Index demo_count, double eta,
                                Eigen::VectorXf* demo_logits, Eigen::VectorXf* all_logits) {
   const double risk = risk_gradient(inputs, demo_count, eta, demo_logits, all_logits);
-  optimizer_.step(parameters_, gradients_);
+  network_.step();
   return risk;
 }
 
@@ -96,11 +74,9 @@ double DwbcDiscriminator::risk_gradient(const Eigen::MatrixXf& inputs, Eigen::In
   *all_logits = logits.row(0).tail(all_count).transpose();
   const double risk = dwbc_discriminator_risk(*demo_logits, *all_logits, eta, &demo_logit_gradient_,
                                               &all_logit_gradient_);
-  output_gradient_.resize(1, inputs.cols());
-  output_gradient_.row(0).head(demo_count) = demo_logit_gradient_.transpose();
-  output_gradient_.row(0).tail(all_count) = all_logit_gradient_.transpose();
-  gradients_.setZero();
-  network_.backward(output_gradient_, nullptr);
+  output_gradient_.resize(inputs.cols());
+  output_gradient_ << demo_logit_gradient_, all_logit_gradient_;
+  network_.backward(output_gradient_);
   return risk;
 }
 

@@ -18,10 +18,6 @@ namespace {
 
 using testing::policy_error;
 
-double sigmoid(double x) {
-  return 1.0 / (1.0 + std::exp(-x));
-}
-
 // R of the logits, written out from its definition (softplus(x) = log(1 + e^x))
 double risk_by_definition(const Eigen::VectorXf& demo, const Eigen::VectorXf& all, double eta) {
   const auto softplus = [](double x) { return std::log1p(std::exp(x)); };

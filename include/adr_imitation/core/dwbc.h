@@ -19,9 +19,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "adr_imitation/core/adam.h"
-#include "adr_imitation/core/mlp.h"
-#include "adr_imitation/core/random.h"
+#include "adr_imitation/core/scalar_network.h"
 
 namespace adr_imitation::core {
 
@@ -67,16 +65,13 @@ class DwbcDiscriminator {
   double risk_gradient(const Eigen::MatrixXf& inputs, Eigen::Index demo_count, double eta,
                        Eigen::VectorXf* demo_logits, Eigen::VectorXf* all_logits);
 
-  Eigen::VectorXf& parameters() { return parameters_; }
-  const Eigen::VectorXf& gradients() const { return gradients_; }
-  Mlp<float>& network() { return network_; }
+  Eigen::VectorXf& parameters() { return network_.parameters(); }
+  const Eigen::VectorXf& gradients() const { return network_.gradients(); }
+  ScalarNetwork& network() { return network_; }
 
  private:
-  Mlp<float> network_;
-  Eigen::VectorXf parameters_, gradients_;
-  Adam<float> optimizer_;
-  Eigen::MatrixXf output_gradient_;
-  Eigen::VectorXf demo_logit_gradient_, all_logit_gradient_;
+  ScalarNetwork network_;
+  Eigen::VectorXf output_gradient_, demo_logit_gradient_, all_logit_gradient_;
 };
 
 }  // namespace adr_imitation::core
