@@ -72,11 +72,17 @@ bool file_exists(const std::string& path) {
   return ::stat(path.c_str(), &info) == 0;
 }
 
+// with its missing parents, as mkdir -p
 bool make_directory(const std::string& path, std::string& error) {
-  if (::mkdir(path.c_str(), 0755) == 0 || errno == EEXIST)
-    return true;
-  error = "cannot create '" + path + "': " + std::strerror(errno);
-  return false;
+  for (std::size_t end = path.find('/', 1);; end = path.find('/', end + 1)) {
+    const std::string prefix = path.substr(0, end);
+    if (::mkdir(prefix.c_str(), 0755) != 0 && errno != EEXIST) {
+      error = "cannot create '" + prefix + "': " + std::strerror(errno);
+      return false;
+    }
+    if (end == std::string::npos)
+      return true;
+  }
 }
 
 // the shared objects whose code decides a result: the package's libraries and MuJoCo
@@ -163,6 +169,9 @@ std::string check_spec(const SweepSpec& spec) {
     const std::string error = apply_variant(algorithm, scratch);
     if (!error.empty())
       return error;
+    const std::string invalid = scratch.validate();
+    if (!invalid.empty())
+      return "invalid training config for " + algorithm + ": " + invalid;
   }
   if (spec.seeds < 1)
     return "--seeds must be >= 1, got " + std::to_string(spec.seeds);
@@ -360,7 +369,7 @@ std::string log_path(const std::string& output, const SweepCell& cell) {
 
 std::string write_record(const std::string& output, const CellRecord& record) {
   std::string error;
-  if (!make_directory(output, error) || !make_directory(output + "/cells", error))
+  if (!make_directory(output + "/cells", error))
     return error;
   return core::write_file_atomically(record_path(output, record.cell), encode_record(record));
 }

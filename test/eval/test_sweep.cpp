@@ -109,6 +109,12 @@ TEST(SweepCells, SpecProblemsAreNamed) {
   spec = tiny_spec();
   spec.seeds = 0;
   EXPECT_EQ(check_spec(spec), "--seeds must be >= 1, got 0");
+  spec = tiny_spec();
+  spec.base.dwbc_eta = 2.0;
+  spec.algorithms = {"dwbc"};
+  EXPECT_EQ(check_spec(spec),
+            "invalid training config for dwbc: dwbc_eta must be in (0, 1) (the demonstrations' "
+            "share of the data; got 2)");
 }
 
 TEST(SweepRecord, RoundTripIsExact) {
@@ -172,7 +178,8 @@ TEST(SweepRecord, DigestsFollowTheConfigurationNotTheSeed) {
 }
 
 TEST(SweepRecord, StatesOfAResume) {
-  const std::string output = temporary_directory();
+  const std::string root = temporary_directory();
+  const std::string output = root + "/a/new/folder";  // created by the first write
   const SweepSpec spec = tiny_spec();
   const std::vector<SweepCell> cells = enumerate_cells(spec);
   const std::string configuration = configuration_digest(spec), build = build_digest();
@@ -198,7 +205,7 @@ TEST(SweepRecord, StatesOfAResume) {
       "");
   EXPECT_EQ(read_record(output, cells[1], configuration, build, read, why), RecordState::kCorrupt);
   EXPECT_EQ(why, record_path(output, cells[1]) + ": truncated (no checksum line)");
-  std::system(("rm -rf " + output).c_str());
+  std::system(("rm -rf " + root).c_str());
 }
 
 TEST(SweepMerge, MissingCellsAreReportedWithTheirLogs) {
