@@ -18,11 +18,15 @@ namespace {
 
 using testing::policy_error;
 
-Eigen::VectorXf random_vector(Eigen::Index size, Rng& rng, double scale = 2.0) {
-  Eigen::VectorXf values(size);
-  for (Eigen::Index i = 0; i < size; ++i)
+// entries uniform in [-scale / 2, scale / 2)
+Eigen::MatrixXf random_matrix(Eigen::Index rows, Eigen::Index cols, Rng& rng, double scale = 2.0) {
+  Eigen::MatrixXf values(rows, cols);
+  for (Eigen::Index i = 0; i < values.size(); ++i)
     values(i) = static_cast<float>((rng.uniform() - 0.5) * scale);
   return values;
+}
+Eigen::VectorXf random_vector(Eigen::Index size, Rng& rng, double scale = 2.0) {
+  return random_matrix(size, 1, rng, scale);
 }
 
 TEST(DemoDice, DiscriminatorLossIsLogisticAndItsGradientMatchesFiniteDifferences) {
@@ -113,9 +117,7 @@ TEST(DemoDice, WeightsAreTheNormalisedExponentialOfTheAdvantage) {
 TEST(DemoDice, ValueNetworkParameterGradientMatchesFiniteDifferences) {
   Rng rng(4);
   ScalarNetwork value(3, {6, 5}, 1e-3, rng);
-  Eigen::MatrixXf states(3, 9);
-  for (Eigen::Index i = 0; i < states.size(); ++i)
-    states(i) = static_cast<float>(rng.uniform() * 2.0 - 1.0);
+  const Eigen::MatrixXf states = random_matrix(3, 9, rng);
   const Eigen::VectorXf rewards = random_vector(3, rng, 4.0);
   // columns: 3 initial states, 3 states, their 3 next states
   const auto loss_and_gradient = [&](bool with_gradient) {
@@ -149,9 +151,7 @@ TEST(DemoDice, ValueNetworkParameterGradientMatchesFiniteDifferences) {
 TEST(DemoDice, GradientPenaltyAndItsParameterGradientMatchFiniteDifferences) {
   Rng rng(8);
   ScalarNetwork network(3, {7, 6}, 1e-3, rng);
-  Eigen::MatrixXf points(3, 5);
-  for (Eigen::Index i = 0; i < points.size(); ++i)
-    points(i) = static_cast<float>(rng.uniform() * 2.0 - 1.0);
+  const Eigen::MatrixXf points = random_matrix(3, 5, rng);
   // the penalty itself: the input gradient by central differences of the network's output
   const auto output_at = [&](const Eigen::MatrixXf& inputs) {
     return Eigen::VectorXf(network.forward(inputs).row(0).transpose());
