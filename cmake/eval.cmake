@@ -34,14 +34,18 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   # the whole pipeline (collect -> train -> serve -> evaluate through ROS) on a tiny config
   add_test(NAME pipeline_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/pipeline_test.sh)
-  set_tests_properties(pipeline_test PROPERTIES TIMEOUT 600)
+  set_tests_properties(pipeline_test PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # the benchmark command (table, metrics, bar and learning-curve charts) on a tiny config
   add_test(NAME benchmark_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/benchmark_test.sh)
-  set_tests_properties(benchmark_test PROPERTIES TIMEOUT 300)
+  # the scripts find the binaries of this build's workspace, whatever the caller's ADR_WS
+  set_tests_properties(benchmark_test PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # the same sweep as a Slurm job array on a single-node Slurm of the test's own (slurm-wlm and
   # munge from Debian): a killed cell, the resume, and rows equal to the local run's
   add_test(NAME slurm_sweep_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/slurm_sweep_test.sh)
-  set_tests_properties(slurm_sweep_test PROPERTIES TIMEOUT 600)
+  set_tests_properties(slurm_sweep_test PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
 endif()
 
 # the pipeline node: drives collect -> train -> serve -> evaluate in one roslaunch
