@@ -29,6 +29,13 @@ const std::vector<std::string>& regime_names() {
   return names;
 }
 
+std::string regime_error(const std::string& regime) {
+  const std::vector<std::string>& names = regime_names();
+  if (std::find(names.begin(), names.end(), regime) != names.end())
+    return "";
+  return "unknown data regime '" + regime + "' (" + comma_list(names) + ")";
+}
+
 void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
                      std::uint64_t first_seed, core::Source source, core::Dataset& dataset) {
   std::int64_t episode_id = 0;
@@ -76,11 +83,9 @@ bool make_task_dataset(sim::Environment& env, const std::string& regime, int dem
   const std::string prefix = "imperfect_";
   const bool imperfect = regime.compare(0, prefix.size(), prefix) == 0;
   const std::string auxiliary = imperfect ? regime.substr(prefix.size()) : regime;
-  const std::vector<std::string>& names = regime_names();
-  if (std::find(names.begin(), names.end(), regime) == names.end()) {
-    error = "unknown data regime '" + regime + "' (" + comma_list(names) + ")";
+  error = regime_error(regime);
+  if (!error.empty())
     return false;
-  }
   auto demonstrator = behaviour(imperfect ? "imperfect_expert" : "noisy_expert");
   if (!demonstrator)
     return false;

@@ -1,13 +1,11 @@
 #include "adr_imitation/eval/sweep.h"
 
 #include <link.h>
-#include <sys/stat.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -68,21 +66,8 @@ bool read_file(const std::string& path, std::string& bytes) {
 }
 
 bool file_exists(const std::string& path) {
-  struct stat info;
-  return ::stat(path.c_str(), &info) == 0;
-}
-
-// with its missing parents, as mkdir -p
-bool make_directory(const std::string& path, std::string& error) {
-  for (std::size_t end = path.find('/', 1);; end = path.find('/', end + 1)) {
-    const std::string prefix = path.substr(0, end);
-    if (::mkdir(prefix.c_str(), 0755) != 0 && errno != EEXIST) {
-      error = "cannot create '" + prefix + "': " + std::strerror(errno);
-      return false;
-    }
-    if (end == std::string::npos)
-      return true;
-  }
+  std::error_code error;
+  return std::filesystem::exists(path, error);
 }
 
 // the shared objects whose code decides a result: the package's libraries and MuJoCo
@@ -155,10 +140,10 @@ std::string check_spec(const SweepSpec& spec) {
     if (std::find(known_tasks.begin(), known_tasks.end(), task) == known_tasks.end())
       return "unknown task '" + task + "' (built-in tasks: " + comma_list(known_tasks) + ")";
   }
-  const std::vector<std::string>& known_regimes = regime_names();
   for (const std::string& regime : spec.regimes) {
-    if (std::find(known_regimes.begin(), known_regimes.end(), regime) == known_regimes.end())
-      return "unknown regime '" + regime + "' (known: " + comma_list(known_regimes) + ")";
+    const std::string error = regime_error(regime);
+    if (!error.empty())
+      return error;
   }
   for (int demos : spec.demos) {
     if (demos < 1)
@@ -211,6 +196,16 @@ std::string build_digest() {
   return digest;
 }
 
+bool make_cell_dataset(sim::Environment& env, const SweepSpec& spec, const SweepCell& cell,
+                       core::Dataset& dataset, std::string& error) {
+  return make_task_dataset(env, cell.regime, cell.demos, spec.suboptimal_episodes,
+                           static_cast<std::uint64_t>(cell.seed) + 1, dataset, error);
+}
+
+std::uint64_t evaluation_seed(const SweepCell& cell) {
+  return 900000 + 100 * static_cast<std::uint64_t>(cell.seed);
+}
+
 CellRecord run_cell(const SweepSpec& spec, const SweepCell& cell, sim::Environment& env,
                     const core::Dataset& dataset, core::Model* model_out) {
   CellRecord record;
@@ -238,9 +233,8 @@ CellRecord run_cell(const SweepSpec& spec, const SweepCell& cell, sim::Environme
     record.mean_return = record.normalized_score = std::nan("");
     return record;
   }
-  const std::uint64_t first_eval_seed = 900000 + 100 * static_cast<std::uint64_t>(cell.seed);
   const sim::EvaluationSummary summary =
-      evaluate_model(env, result.model, spec.eval_episodes, first_eval_seed);
+      evaluate_model(env, result.model, spec.eval_episodes, evaluation_seed(cell));
   record.mean_return = summary.mean_return;
   record.normalized_score = summary.mean_score;
   if (model_out)
@@ -368,9 +362,10 @@ std::string log_path(const std::string& output, const SweepCell& cell) {
 }
 
 std::string write_record(const std::string& output, const CellRecord& record) {
-  std::string error;
-  if (!make_directory(output + "/cells", error))
-    return error;
+  std::error_code error;
+  std::filesystem::create_directories(output + "/cells", error);
+  if (error)
+    return "cannot create '" + output + "/cells': " + error.message();
   return core::write_file_atomically(record_path(output, record.cell), encode_record(record));
 }
 
@@ -491,9 +486,10 @@ MergeSummary merge_sweep(const std::string& output, const SweepSpec& spec) {
              "---|\n"
           << failures.str();
   }
+  summary.table = table.str();
   for (const auto& [name, bytes] : {std::pair<std::string, std::string>{"results.csv", csv.str()},
                                     {"metrics.csv", metrics.str()},
-                                    {"results.md", table.str()}}) {
+                                    {"results.md", summary.table}}) {
     const std::string error = core::write_file_atomically(output + "/" + name, bytes);
     if (!error.empty() && summary.error.empty())
       summary.error = error;

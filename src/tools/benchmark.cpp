@@ -11,12 +11,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iterator>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "adr_imitation/core/atomic_file.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/eval/experiment.h"
 #include "adr_imitation/eval/sweep.h"
@@ -215,8 +215,10 @@ class CellRunner {
   CellRunner(const eval::SweepSpec& spec, std::string output)
       : spec_(spec), output_(std::move(output)) {}
 
-  // Runs one cell and writes its record; 0 or an exit code (the message is printed).
-  int run(const eval::SweepCell& cell, core::Model* model_out = nullptr) {
+  // Runs one cell and writes its record (also to `record_out` when not null); 0 or an exit
+  // code (the message is printed).
+  int run(const eval::SweepCell& cell, core::Model* model_out = nullptr,
+          eval::CellRecord* record_out = nullptr) {
     if (cell.task != task_) {
       auto loaded = sim::Environment::load(sim::builtin_task_path(cell.task));
       if (!loaded.ok()) {
@@ -232,8 +234,7 @@ class CellRunner {
     if (key != dataset_key_) {
       dataset_ = core::Dataset();
       std::string error;
-      if (!eval::make_task_dataset(*env_, cell.regime, cell.demos, spec_.suboptimal_episodes,
-                                   static_cast<std::uint64_t>(cell.seed) + 1, dataset_, error)) {
+      if (!eval::make_cell_dataset(*env_, spec_, cell, dataset_, error)) {
         std::fprintf(stderr, "%s\n", error.c_str());
         return 2;
       }
@@ -254,11 +255,10 @@ class CellRunner {
       std::fprintf(stderr, "%s\n", error.c_str());
       return 1;
     }
-    last_score_ = record.trained ? record.normalized_score : std::nan("");
+    if (record_out)
+      *record_out = record;
     return 0;
   }
-
-  double last_score() const { return last_score_; }
 
  private:
   const eval::SweepSpec& spec_;
@@ -267,7 +267,6 @@ class CellRunner {
   std::unique_ptr<sim::Environment> env_;
   std::string dataset_key_;
   core::Dataset dataset_;
-  double last_score_ = std::nan("");
 };
 
 // The cells without a complete record of this sweep. False (message printed) when a record of
@@ -300,14 +299,16 @@ bool pending_cells(const Options& options, const std::vector<eval::SweepCell>& c
   return true;
 }
 
-// Saves the first cell's model and its in-process evaluation for the ROS-loop check.
+// Saves the first cell's model and its in-process evaluation for the ROS-loop check; PATH.txt,
+// written last and atomically, says that both are there.
 int save_first_model(const Options& options, const eval::SweepCell& first, CellRunner& runner) {
   const std::string& path = options.first_model_path;
   core::Model model;
-  const int status = runner.run(first, &model);
+  eval::CellRecord record;
+  const int status = runner.run(first, &model, &record);
   if (status != 0)
     return status;
-  if (std::isnan(runner.last_score())) {
+  if (!record.trained) {
     std::fprintf(stderr, "the first cell's training failed: no model for %s\n", path.c_str());
     return 0;
   }
@@ -316,13 +317,13 @@ int save_first_model(const Options& options, const eval::SweepCell& first, CellR
     std::fprintf(stderr, "%s\n", saved.message.c_str());
     return 1;
   }
-  std::ofstream check(path + ".txt");
+  std::ostringstream check;
   check.precision(12);
   check << "task " << first.task << "\nepisodes " << options.spec.eval_episodes << "\nfirst_seed "
-        << 900000 + 100 * first.seed << "\nnormalized_score " << runner.last_score() << "\n";
-  check.flush();
-  if (!check) {
-    std::fprintf(stderr, "cannot write %s.txt\n", path.c_str());
+        << eval::evaluation_seed(first) << "\nnormalized_score " << record.normalized_score << "\n";
+  const std::string error = core::write_file_atomically(path + ".txt", check.str());
+  if (!error.empty()) {
+    std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
   }
   return 0;
@@ -334,12 +335,10 @@ int merge(const Options& options) {
     std::fprintf(stderr, "%s\n", summary.error.c_str());
     return 1;
   }
-  std::ifstream table(options.output + "/results.md");
   std::printf(
       "\nnormalised score (final policy), mean ± std over %d training seeds, %d "
       "evaluation episodes each:\n\n%s",
-      options.spec.seeds, options.spec.eval_episodes,
-      std::string(std::istreambuf_iterator<char>(table), {}).c_str());
+      options.spec.seeds, options.spec.eval_episodes, summary.table.c_str());
   if (!summary.incomplete.empty()) {
     std::fprintf(stderr, "%zu of %zu cells have no result:\n", summary.incomplete.size(),
                  summary.incomplete.size() + summary.complete);

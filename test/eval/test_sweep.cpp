@@ -2,12 +2,12 @@
 // checksum, truncation), the record states a resume relies on, the merge's report of missing
 // cells, and that a cell's result does not depend on what ran before it in the process.
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -101,7 +101,7 @@ TEST(SweepCells, SpecProblemsAreNamed) {
   spec = tiny_spec();
   spec.regimes = {"expert"};
   EXPECT_EQ(check_spec(spec),
-            "unknown regime 'expert' (known: medium, replay, medium_expert, imperfect_medium, "
+            "unknown data regime 'expert' (medium, replay, medium_expert, imperfect_medium, "
             "imperfect_replay, imperfect_medium_expert)");
   spec = tiny_spec();
   spec.algorithms = {"bc_all", "adr:sharp"};
@@ -205,7 +205,7 @@ TEST(SweepRecord, StatesOfAResume) {
       "");
   EXPECT_EQ(read_record(output, cells[1], configuration, build, read, why), RecordState::kCorrupt);
   EXPECT_EQ(why, record_path(output, cells[1]) + ": truncated (no checksum line)");
-  std::system(("rm -rf " + root).c_str());
+  std::filesystem::remove_all(root);
 }
 
 TEST(SweepMerge, MissingCellsAreReportedWithTheirLogs) {
@@ -226,7 +226,7 @@ TEST(SweepMerge, MissingCellsAreReportedWithTheirLogs) {
     }
     ASSERT_EQ(write_record(output, record), "");
   }
-  ASSERT_EQ(::mkdir((output + "/logs").c_str(), 0755), 0);
+  ASSERT_TRUE(std::filesystem::create_directory(output + "/logs"));
   std::ofstream(log_path(output, cells[2])) << "killed\n";
   std::ofstream(log_path(output, cells[3])) << "failed\n";
   const MergeSummary summary = merge_sweep(output, spec);
@@ -251,6 +251,7 @@ TEST(SweepMerge, MissingCellsAreReportedWithTheirLogs) {
             std::string::npos)
       << csv;
   const std::string table = read_text(output + "/results.md");
+  EXPECT_EQ(summary.table, table);
   // one of two seeds of each algorithm has a score: bc_all 10, ADR 20
   EXPECT_NE(table.find("| pendulum | medium | LfD(2) | 10.0 ± 0.0 (1 of 2 seeds) | 20.0 ± 0.0 (1 "
                        "of 2 seeds) |"),
@@ -265,7 +266,7 @@ TEST(SweepMerge, MissingCellsAreReportedWithTheirLogs) {
                        log_path(output, cells[2]) + " |"),
             std::string::npos)
       << table;
-  std::system(("rm -rf " + output).c_str());
+  std::filesystem::remove_all(output);
 }
 
 TEST(SweepCell, ResultDoesNotDependOnWhatRanBefore) {
@@ -276,9 +277,7 @@ TEST(SweepCell, ResultDoesNotDependOnWhatRanBefore) {
   auto dataset_of = [&](const SweepCell& cell) {
     core::Dataset dataset;
     std::string error;
-    EXPECT_TRUE(make_task_dataset(*loaded.env, cell.regime, cell.demos, spec.suboptimal_episodes,
-                                  cell.seed + 1, dataset, error))
-        << error;
+    EXPECT_TRUE(make_cell_dataset(*loaded.env, spec, cell, dataset, error)) << error;
     return dataset;
   };
   // cell 3 alone, then after cells 0..2 in the same process and environment

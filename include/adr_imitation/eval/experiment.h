@@ -23,6 +23,9 @@ namespace adr_imitation::eval {
 /// cloning the demonstrations copies their mistakes.
 const std::vector<std::string>& regime_names();
 
+/// "" for a name of regime_names(), else "unknown data regime '<name>' (<the names>)".
+std::string regime_error(const std::string& regime);
+
 /// Rolls out `episodes` episodes of `behaviour` (seeds first_seed, first_seed + 1, ...) and
 /// appends every (observation, action, reward) with a fresh episode id and `source`.
 void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,

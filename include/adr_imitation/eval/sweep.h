@@ -83,9 +83,17 @@ struct CellRecord {
   std::vector<Loss> history;
 };
 
-/// Trains and evaluates one cell on `dataset` (make_task_dataset() of the cell's task, regime,
-/// demos and seed + 1). Writes the trained model to `model_out` when it is not null and the
-/// training succeeded.
+/// The cell's dataset: make_task_dataset() of its regime and demos, with the sweep's auxiliary
+/// episodes and the data seed cell.seed + 1, on `env` (the cell's task). False with `error`.
+bool make_cell_dataset(sim::Environment& env, const SweepSpec& spec, const SweepCell& cell,
+                       core::Dataset& dataset, std::string& error);
+
+/// The seed of the cell's first evaluation episode (900000 + 100 * seed; the episodes count
+/// up from it).
+std::uint64_t evaluation_seed(const SweepCell& cell);
+
+/// Trains and evaluates one cell on `dataset` (make_cell_dataset()). Writes the trained model
+/// to `model_out` when it is not null and the training succeeded.
 CellRecord run_cell(const SweepSpec& spec, const SweepCell& cell, sim::Environment& env,
                     const core::Dataset& dataset, core::Model* model_out = nullptr);
 
@@ -124,6 +132,7 @@ struct MergeSummary {
   int training_failed = 0;  ///< of those, trainings that failed (reported, with the message)
   /// Cells without a usable record: "<cell id>: <state> (log: <path>)".
   std::vector<std::string> incomplete;
+  std::string table;  ///< the text of results.md
   std::string error;  ///< a write failure; "" otherwise
   bool all_complete() const { return incomplete.empty() && error.empty(); }
 };
