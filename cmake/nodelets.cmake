@@ -17,7 +17,7 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/serve/serve_${name}.test ARGS use_nodelets:=true
                 DEPENDENCIES serve_rostest adr_nodelets)
   endforeach()
-  foreach(name node realtime command)
+  foreach(name node realtime command late_listener)
     add_rostest(test/sim/sim_${name}.test ARGS use_nodelets:=true
                 DEPENDENCIES sim_${name}_rostest adr_nodelets)
   endforeach()

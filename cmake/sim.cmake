@@ -79,6 +79,17 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
+  # a listener of the episode results that subscribes late misses none (the first episode
+  # waits for it)
+  add_rostest_gtest(sim_late_listener_rostest test/sim/sim_late_listener.test
+                    test/sim/sim_late_listener_rostest.cpp)
+  target_link_libraries(sim_late_listener_rostest ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(sim_late_listener_rostest PRIVATE include)
+  add_dependencies(sim_late_listener_rostest sim_node sim_responder
+                   ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+if(CATKIN_ENABLE_TESTING)
   # the node in real time: rate, measured real-time factor, bad commands
   add_rostest_gtest(sim_realtime_rostest test/sim/sim_realtime.test test/sim/sim_realtime_rostest.cpp)
   target_link_libraries(sim_realtime_rostest ${catkin_LIBRARIES} GTest::gtest)

@@ -34,6 +34,12 @@ max_control_steps: 0
 # Start paused (~unpause or ~step to go on).
 start_paused: false
 
+# Start the first episode only once adr/episode_result has this many subscribers, so that a
+# listener started with the simulator (the evaluator, rosbag record) misses no episode;
+# evaluate.launch and pipeline.launch set 1. Without an answering policy nothing runs anyway
+# in lockstep, but a fast policy ends short episodes in milliseconds.
+wait_for_result_subscribers: 0
+
 # Publish tf (world -> every body) every N control steps and the geom markers every N control
 # steps (0 = never).
 tf_every: 1

@@ -38,6 +38,8 @@
     <param name="mode" value="lockstep"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="max_episodes" value="$(arg episodes)"/>
+    <!-- the first episode waits for the evaluator's subscription: no result is lost -->
+    <param name="wait_for_result_subscribers" value="1"/>
     <param name="behaviour_label" value="$(arg label)"/>
     <param name="tf_every" value="$(arg tf_every)"/>
     <param name="markers_every" value="$(arg markers_every)"/>

@@ -42,6 +42,8 @@
     <param name="start_paused" value="true"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="max_episodes" value="$(arg episodes)"/>
+    <!-- the first episode waits for the evaluator's subscription: no result is lost -->
+    <param name="wait_for_result_subscribers" value="1"/>
     <param name="tf_every" value="$(eval 1 if arg('rviz') else 0)"/>
     <param name="markers_every" value="$(eval 10 if arg('rviz') else 0)"/>
   </group>

@@ -46,6 +46,8 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   bool start_paused = false;
   private_node_.param("start_paused", start_paused, start_paused);
   private_node_.param("inline_callbacks", inline_callbacks_, inline_callbacks_);
+  private_node_.param("wait_for_result_subscribers", wait_for_result_subscribers_,
+                      wait_for_result_subscribers_);
   ros::param::param("/use_sim_time", use_sim_time_, false);
 
   if (mode == "lockstep") {
@@ -65,10 +67,10 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
     return;
   }
   if (seed < 0 || max_episode_steps < 0 || max_episodes < 0 || max_control_steps < 0 ||
-      tf_every_ < 0 || markers_every_ < 0) {
+      tf_every_ < 0 || markers_every_ < 0 || wait_for_result_subscribers_ < 0) {
     error_ =
-        "~seed, ~max_episode_steps, ~max_episodes, ~max_control_steps, ~tf_every and "
-        "~markers_every must be >= 0";
+        "~seed, ~max_episode_steps, ~max_episodes, ~max_control_steps, ~tf_every, "
+        "~markers_every and ~wait_for_result_subscribers must be >= 0";
     return;
   }
   first_seed_ = static_cast<std::uint64_t>(seed);
@@ -147,16 +149,37 @@ void SimNode::run() {
   spinner.start();
   {
     std::unique_lock<std::recursive_mutex> lock(mutex_);
-    start_episode_locked(first_seed_);
-    if (mode_ == Mode::kLockstep) {
-      run_lockstep(lock);
-    } else {
-      run_realtime(lock);
+    if (wait_for_result_subscribers_locked(lock)) {
+      start_episode_locked(first_seed_);
+      if (mode_ == Mode::kLockstep) {
+        run_lockstep(lock);
+      } else {
+        run_realtime(lock);
+      }
     }
     stop_ = true;
     wake_.notify_all();
   }
   spinner.stop();
+}
+
+bool SimNode::wait_for_result_subscribers_locked(std::unique_lock<std::recursive_mutex>& lock) {
+  const ros::WallTime start = ros::WallTime::now();
+  ros::WallTime last_message;
+  while (static_cast<int>(result_pub_.getNumSubscribers()) < wait_for_result_subscribers_) {
+    if (stop_ || !ros::ok())
+      return false;
+    // quiet for the usual second of start-up, then a line every 5 s
+    if ((ros::WallTime::now() - start).toSec() > 2.0 && throttle(last_message, 5.0)) {
+      ROS_INFO(
+          "adr sim: waiting for %d subscriber(s) of %s before the first episode (%u so far; "
+          "~wait_for_result_subscribers)",
+          wait_for_result_subscribers_, result_pub_.getTopic().c_str(),
+          result_pub_.getNumSubscribers());
+    }
+    wake_.wait_for(lock, std::chrono::milliseconds(10));
+  }
+  return true;
 }
 
 bool SimNode::limits_reached_locked() const {

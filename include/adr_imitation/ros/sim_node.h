@@ -13,6 +13,9 @@
 //   ~max_episodes         stop run() after this many finished episodes (default 0 = never)
 //   ~max_control_steps    stop run() after this many control steps (default 0 = never)
 //   ~start_paused         (default false)
+//   ~wait_for_result_subscribers  the first episode starts only once adr/episode_result has
+//                         this many subscribers, so that a listener started with the
+//                         simulator (the evaluator, a recorder) misses no episode (default 0)
 //   ~tf_every             publish tf every N control steps (default 1; 0 = never)
 //   ~markers_every        publish the geom markers every N control steps (default 10; 0 = never)
 //   ~behaviour_label      EpisodeResult.behaviour (default "policy")
@@ -95,6 +98,9 @@ class SimNode {
   void publish_new_observation_locked(bool force_state);
   void publish_state_locked(bool force);
   bool limits_reached_locked() const;
+  // waits, the lock released meanwhile, for ~wait_for_result_subscribers subscribers of the
+  // episode results; false when stopped first
+  bool wait_for_result_subscribers_locked(std::unique_lock<std::recursive_mutex>& lock);
   ros::Time stamp_locked() const;
 
   void on_action(const adr_imitation::Action::ConstPtr& msg);
@@ -121,6 +127,7 @@ class SimNode {
   std::uint64_t first_seed_ = 0;
   long max_episodes_ = 0, max_control_steps_ = 0;
   int tf_every_ = 1, markers_every_ = 10;
+  int wait_for_result_subscribers_ = 0;
   std::string behaviour_label_ = "policy";
 
   bool inline_callbacks_ = false;
