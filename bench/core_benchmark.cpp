@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "adr_imitation/core/adam.h"
+#include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/policy.h"
 #include "adr_imitation/core/thread_pool.h"
 #include "adr_imitation/core/threading.h"
@@ -80,18 +81,25 @@ void for_pool_rows(int rows, Body&& body) {
   });
 }
 
-// best rate (GFLOP/s) of out = lhs * rhs at rows x inner x columns, by row chunks on the product
-// pool as the networks' products run
+// c[rows] = op(a)[rows] * op(b) through core::gemm, by row chunks on the product pool as the
+// networks' products run (rows of op(a) are columns of a when it is transposed)
+void adr_rows_product(int rows, int columns, int inner, const Matrix& a, bool transpose_a,
+                      const Matrix& b, bool transpose_b, Matrix& c) {
+  for_pool_rows(rows, [&](int start, int height) {
+    const float* a_rows = a.data() + (transpose_a ? start * a.rows() : start);
+    gemm(height, columns, inner, GemmOperand<float>{a_rows, a.rows(), transpose_a},
+         GemmOperand<float>{b.data(), b.rows(), transpose_b}, c.data() + start, c.rows(), false);
+  });
+}
+
+// best rate (GFLOP/s) of out = lhs * rhs at rows x inner x columns, as the networks run it
 double gemm_rate(int rows, int inner, int columns, int repeats) {
   Rng rng(1);
   Matrix lhs(rows, inner), rhs(inner, columns), out(rows, columns);
   rng.fill_normal(lhs);
   rng.fill_normal(rhs);
-  const double best = best_seconds(repeats, [&] {
-    for_pool_rows(rows, [&](int start, int height) {
-      out.middleRows(start, height).noalias() = lhs.middleRows(start, height) * rhs;
-    });
-  });
+  const double best = best_seconds(
+      repeats, [&] { adr_rows_product(rows, columns, inner, lhs, false, rhs, false, out); });
   return 2.0 * rows * inner * columns / best / 1e9;
 }
 
@@ -118,14 +126,11 @@ struct OpenBlas {
 };
 
 // Best rate (GFLOP/s) of the three product shapes of one hidden layer's forward and backward
-// pass (out = W x, dW = delta x^T, dx = W^T delta) at hidden x hidden x columns, by Eigen (row
-// chunks on the product pool, as the networks run) and by OpenBLAS (its own threads, as many).
+// pass (out = W x, dW = delta x^T, dx = W^T delta) at hidden x hidden x columns: as the
+// networks run them (core::gemm's kernel, row chunks on the product pool), by Eigen's own
+// product (the same chunks) and by OpenBLAS (its own threads, as many).
 void compare_blas(int hidden, int columns, int threads) {
   static OpenBlas blas;
-  if (blas.sgemm == nullptr) {
-    std::printf("blas_gemm_gflops: unavailable (libopenblas.so.0 not found)\n");
-    return;
-  }
   if (blas.set_threads != nullptr)
     blas.set_threads(threads);
   Rng rng(2);
@@ -138,10 +143,10 @@ void compare_blas(int hidden, int columns, int threads) {
   // CblasColMajor 102, CblasNoTrans 111, CblasTrans 112
   struct Shape {
     const char* name;
-    std::function<void()> eigen, openblas;
+    std::function<void()> adr, eigen, openblas;
   };
   const Shape shapes[] = {
-      {"W*x",
+      {"W*x", [&] { adr_rows_product(hidden, columns, hidden, weight, false, input, false, out); },
        [&] {
          for_pool_rows(hidden, [&](int start, int height) {
            out.middleRows(start, height).noalias() = weight.middleRows(start, height) * input;
@@ -152,6 +157,7 @@ void compare_blas(int hidden, int columns, int threads) {
                     input.data(), hidden, 0.0f, out.data(), hidden);
        }},
       {"delta*x^T",
+       [&] { adr_rows_product(hidden, hidden, columns, delta, false, input, true, grad); },
        [&] {
          for_pool_rows(hidden, [&](int start, int height) {
            grad.middleRows(start, height).noalias() =
@@ -163,6 +169,7 @@ void compare_blas(int hidden, int columns, int threads) {
                     input.data(), hidden, 0.0f, grad.data(), hidden);
        }},
       {"W^T*delta",
+       [&] { adr_rows_product(hidden, columns, hidden, weight, true, delta, false, out); },
        [&] {
          for_pool_rows(hidden, [&](int start, int height) {
            out.middleRows(start, height).noalias() =
@@ -176,11 +183,17 @@ void compare_blas(int hidden, int columns, int threads) {
   };
   const int repeats = columns >= 2048 ? 10 : 30;
   for (const Shape& shape : shapes) {
+    const double adr = flop / best_seconds(repeats, shape.adr) / 1e9;
     const double eigen = flop / best_seconds(repeats, shape.eigen) / 1e9;
-    const double openblas = flop / best_seconds(repeats, shape.openblas) / 1e9;
-    std::printf("blas_gemm_gflops: %-9s %dx%dx%d  eigen %.1f  openblas %.1f  (%s, %d threads)\n",
-                shape.name, hidden, hidden, columns, eigen, openblas, blas.library.c_str(),
-                threads);
+    std::printf("blas_gemm_gflops: %-9s %dx%dx%d  adr(%s) %.1f  eigen %.1f", shape.name, hidden,
+                hidden, columns, gemm_kernel_name(gemm_kernel()), adr, eigen);
+    if (blas.sgemm != nullptr) {
+      std::printf("  openblas %.1f  (%s, %d threads)\n",
+                  flop / best_seconds(repeats, shape.openblas) / 1e9, blas.library.c_str(),
+                  threads);
+    } else {
+      std::printf("  openblas unavailable (libopenblas.so.0 not found)\n");
+    }
   }
   std::fflush(stdout);
 }
@@ -215,8 +228,11 @@ int main(int argc, char** argv) {
     }
   }
   configure_threads(threads);
-  std::printf("adr_core_benchmark  threads=%d  S=%d A=%d batch=%d latent=%d hidden=750/256\n",
-              product_pool().threads(), state_dim, action_dim, batch, 2 * action_dim);
+  std::printf(
+      "adr_core_benchmark  threads=%d  S=%d A=%d batch=%d latent=%d hidden=750/256  "
+      "products: %s\n",
+      product_pool().threads(), state_dim, action_dim, batch, 2 * action_dim,
+      gemm_kernel_name(gemm_kernel()));
 
   Rng rng(0);
   Matrix pool_states(state_dim, 100000), pool_actions(action_dim, 100000);

@@ -1,4 +1,6 @@
 # Layer 1: the ROS-free learning core (Eigen and threads only; no ROS include anywhere).
+set(ADR_SOURCE_ROOT ${PROJECT_SOURCE_DIR})
+include(${PROJECT_SOURCE_DIR}/cmake/gemm_sources.cmake)
 add_library(adr_core
   src/core/adam.cpp
   src/core/atomic_file.cpp
@@ -16,7 +18,8 @@ add_library(adr_core
   src/core/weighting.cpp
   src/core/dwbc.cpp
   src/core/demodice.cpp
-  src/core/scalar_network.cpp)
+  src/core/scalar_network.cpp
+  ${ADR_GEMM_SOURCES})
 target_include_directories(adr_core PUBLIC include)
 target_include_directories(adr_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(adr_core PUBLIC Threads::Threads)
@@ -30,7 +33,7 @@ if(CATKIN_ENABLE_TESTING)
   # gtest is a configure error instead of a silently skipped test
   set(ADR_TEST_EXTRA_allocation test/common/allocation_counter.cpp)
   foreach(name gradients density training dataset model_file allocation sampling thread_pool
-               dwbc demodice)
+               dwbc demodice gemm)
     catkin_add_gtest(core_${name}_test test/core/test_${name}.cpp ${ADR_TEST_EXTRA_${name}})
     target_link_libraries(core_${name}_test adr_core GTest::gtest_main)
   endforeach()

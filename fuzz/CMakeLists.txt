@@ -28,7 +28,9 @@ set(instrument -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover
 add_compile_options(-O1 -g -Wno-deprecated-declarations)
 
 file(GLOB core_sources ${ROOT}/src/core/*.cpp)
-add_library(fuzz_core STATIC ${core_sources})
+set(ADR_SOURCE_ROOT ${ROOT})
+include(${ROOT}/cmake/gemm_sources.cmake)
+add_library(fuzz_core STATIC ${core_sources} ${ADR_GEMM_SOURCES})
 target_include_directories(fuzz_core PUBLIC ${ROOT}/include)
 target_link_libraries(fuzz_core PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(fuzz_core PRIVATE ${instrument})

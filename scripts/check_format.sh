@@ -2,7 +2,7 @@
 # Fails (and lists the files) when any C++ source differs from what .clang-format asks for.
 set -euo pipefail
 cd -P "$(dirname "$0")/.."
-mapfile -t files < <(git ls-files '*.h' '*.hpp' '*.cpp' 2>/dev/null || find include src test bench -name '*.[ch]pp' -o -name '*.h')
+mapfile -t files < <(git ls-files '*.h' '*.hpp' '*.cpp' '*.inc' 2>/dev/null || find include src test bench -name '*.[ch]pp' -o -name '*.h' -o -name '*.inc')
 ((${#files[@]})) || exit 0
 bad=()
 for file in "${files[@]}"; do

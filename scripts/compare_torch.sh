@@ -45,6 +45,6 @@ for threads in 1 2; do
   awk -v g="$elbo_gflop" -v e="$elbo" -v best="$best" 'BEGIN {
     printf "ELBO step %.1f GFLOP/s = %.2f of the best float32 product rate (%.1f GFLOP/s)\n",
       g * e, g * e / best, best }'
-  # the layer products by Eigen (as the networks run them) and by OpenBLAS (PyTorch's BLAS)
+  # the layer products as the networks run them (core::gemm), by Eigen and by OpenBLAS (PyTorch's BLAS)
   grep '^blas_gemm_gflops:' "$out/ours_${threads}a.txt" | sed 's/^blas_gemm_gflops: /  /'
 done

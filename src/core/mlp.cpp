@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/thread_pool.h"
 
 namespace adr_imitation::core {
@@ -13,10 +14,13 @@ namespace {
 
 // With several threads, every batched product is cut into (at most) four chunks of the rows of
 // the weight-shaped operand, so that each chunk packs its own part of the weights and only the
-// batch-sized operand is packed again per chunk. The chunk boundaries depend on the shapes
-// only, so the floating-point results are the same for any number of threads >= 2; the product
-// pool spreads the chunks over its threads. With one thread a product is not cut at all (no
-// repacking: a chunk costs up to a third of its time at the default 256-wide layers).
+// batch-sized operand is packed again per chunk. The product pool spreads the chunks over its
+// threads; more chunks than threads let a thread that was held up (by a wake-up, or another
+// process) do less (measured: two chunks for two threads were 10-20 % slower). With one thread
+// a product is not cut at all. With the AVX2 / AVX-512 kernels an element's sum does not
+// depend on the cut (core/gemm.h), so every thread count gives the same bits; with Eigen's
+// product the chunk boundaries, which depend on the shapes only, make the results the same for
+// any number of threads >= 2.
 constexpr Eigen::Index kMaxChunks = 4, kMinChunkRows = 64, kRowAlignment = 16;
 
 Eigen::Index chunk_rows(Eigen::Index rows) {
@@ -26,7 +30,7 @@ Eigen::Index chunk_rows(Eigen::Index rows) {
 }
 
 // Calls body(start, height) for the row chunks of a product with `rows` output rows: one call
-// for all rows with one thread, else the fixed chunks spread over the pool.
+// for all rows with one thread, else the chunks spread over the pool.
 template <typename Body>
 void for_row_chunks(Eigen::Index rows, Body&& body) {
   if (product_pool().threads() == 1) {
@@ -40,12 +44,36 @@ void for_row_chunks(Eigen::Index rows, Body&& body) {
   });
 }
 
-// out = lhs * rhs, by chunks of lhs's (and out's) rows
-template <typename Out, typename Lhs, typename Rhs>
-void multiply_by_rows(Out& out, const Lhs& lhs, const Rhs& rhs) {
-  for_row_chunks(lhs.rows(), [&](Eigen::Index start, Eigen::Index height) {
-    out.middleRows(start, height).noalias() = lhs.middleRows(start, height) * rhs;
-  });
+// Rows [start, start + height) of the products the layers compute, through core::gemm (its
+// run-time chosen kernels for float, Eigen for double). Matrices are column-major with their
+// row count as column stride.
+// out[rows] = W[rows] * x
+template <typename Scalar, typename Out, typename Weights, typename Input>
+void weight_rows_times(Out& out, const Weights& weights, const Input& x, Eigen::Index start,
+                       Eigen::Index height) {
+  gemm(height, x.cols(), weights.cols(),
+       GemmOperand<Scalar>{weights.data() + start, weights.rows(), false},
+       GemmOperand<Scalar>{x.data(), x.rows(), false}, out.data() + start, out.rows(), false);
+}
+
+// out[rows] = W^T[rows] * delta (rows of W^T are columns of W)
+template <typename Scalar, typename Out, typename Weights, typename Delta>
+void transposed_weight_rows_times(Out& out, const Weights& weights, const Delta& delta,
+                                  Eigen::Index start, Eigen::Index height) {
+  gemm(height, delta.cols(), weights.rows(),
+       GemmOperand<Scalar>{weights.data() + start * weights.rows(), weights.rows(), true},
+       GemmOperand<Scalar>{delta.data(), delta.rows(), false}, out.data() + start, out.rows(),
+       false);
+}
+
+// gradient[rows] += delta[rows] * input^T
+template <typename Scalar, typename Gradient, typename Delta, typename Input>
+void add_outer_rows(Gradient& gradient, const Delta& delta, const Input& input, Eigen::Index start,
+                    Eigen::Index height) {
+  gemm(height, input.rows(), delta.cols(),
+       GemmOperand<Scalar>{delta.data() + start, delta.rows(), false},
+       GemmOperand<Scalar>{input.data(), input.rows(), true}, gradient.data() + start,
+       gradient.rows(), true);
 }
 
 }  // namespace
@@ -190,8 +218,8 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
     // the bias and the activation inside each row chunk: they run on the pool's threads too,
     // on rows still in cache (elementwise, so the values do not depend on the chunks)
     for_row_chunks(weights.rows(), [&](Eigen::Index start, Eigen::Index height) {
+      weight_rows_times<Scalar>(out, weights, *current, start, height);
       auto rows = out.middleRows(start, height);
-      rows.noalias() = weights.middleRows(start, height) * *current;
       rows.colwise() += biases.segment(start, height);
       apply_activation(activation, rows);
     });
@@ -218,23 +246,26 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
     // each chunk's rows of the bias gradient with its rows of the weight gradient (a row's sum
     // runs over the columns in the same order whatever the chunk)
     for_row_chunks(delta_.rows(), [&](Eigen::Index start, Eigen::Index height) {
-      weight_grad.middleRows(start, height).noalias() +=
-          delta_.middleRows(start, height) * layer_input.transpose();
+      add_outer_rows<Scalar>(weight_grad, delta_, layer_input, start, height);
       bias_grad.segment(start, height) += delta_.middleRows(start, height).rowwise().sum();
     });
     if (layer == 0) {
       if (input_gradient != nullptr) {
         input_gradient->resize(shape_.sizes[0], delta_.cols());
-        multiply_by_rows(*input_gradient, weight(0).transpose(), delta_);
+        const auto first_weights = weight(0);
+        for_row_chunks(first_weights.cols(), [&](Eigen::Index start, Eigen::Index height) {
+          transposed_weight_rows_times<Scalar>(*input_gradient, first_weights, delta_, start,
+                                               height);
+        });
       }
       break;
     }
     delta_next_.resize(shape_.sizes[layer], delta_.cols());
-    const auto weights_transposed = weight(layer).transpose();
+    const auto weights = weight(layer);
     const Matrix& previous_output = outputs_[layer - 1];
-    for_row_chunks(weights_transposed.rows(), [&](Eigen::Index start, Eigen::Index height) {
+    for_row_chunks(weights.cols(), [&](Eigen::Index start, Eigen::Index height) {
+      transposed_weight_rows_times<Scalar>(delta_next_, weights, delta_, start, height);
       auto rows = delta_next_.middleRows(start, height);
-      rows.noalias() = weights_transposed.middleRows(start, height) * delta_;
       multiply_by_derivative(shape_.hidden, rows, previous_output.middleRows(start, height));
     });
     delta_.swap(delta_next_);

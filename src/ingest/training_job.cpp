@@ -13,7 +13,9 @@
 #include <sstream>
 
 #include "adr_imitation/core/atomic_file.h"
+#include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/model_file.h"
+#include "adr_imitation/core/thread_pool.h"
 
 namespace adr_imitation::ingest {
 
@@ -118,7 +120,9 @@ std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConf
       out << ", " << name << " " << format("%.5g", value);
     out << "\n";
   }
-  out << "  total time " << format("%.2f s", total_seconds) << "\n";
+  out << "  total time " << format("%.2f s", total_seconds) << " ("
+      << core::product_pool().threads() << " threads, products "
+      << core::gemm_kernel_name(core::gemm_kernel()) << ")\n";
   if (!outcome.model_path.empty())
     out << "  model " << outcome.model_path << "\n  report " << outcome.report_path << "\n";
   return out.str();

@@ -1,5 +1,6 @@
 // The product pool: every chunk runs exactly once, calls from several threads at once are safe,
-// a product gives the same bits with any thread count >= 2, and the available cores are counted.
+// a product gives the same bits with any thread count (from two on with Eigen's product), and
+// the available cores are counted.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/mlp.h"
 #include "adr_imitation/core/thread_pool.h"
 #include "adr_imitation/core/threading.h"
@@ -43,31 +45,42 @@ TEST(ThreadPool, CallsFromSeveralThreadsAtOnceAllComplete) {
   EXPECT_EQ(total.load(), 3L * 200 * 36);
 }
 
-TEST(ThreadPool, AProductGivesTheSameBitsWithAnyThreadCountFromTwoOn) {
+// Eigen's product: the same bits from two threads on (fixed chunks); the blocked AVX2 /
+// AVX-512 kernels (core/gemm.h): the same bits for every thread count, one included
+TEST(ThreadPool, AProductGivesTheSameBitsWithAnyThreadCount) {
   MlpShape shape;
   shape.sizes = {40, 200, 130, 3};
   Mlp<float> net(shape);
   Eigen::VectorXf parameters(shape.parameter_count()), gradients(shape.parameter_count());
-  Eigen::VectorXf first_gradients;
-  Eigen::MatrixXf input = Eigen::MatrixXf::Random(40, 300), first_output;
-  for (int threads : {2, 3, 4}) {
-    configure_threads(threads);
-    parameters.setConstant(0.0f);
-    for (Eigen::Index i = 0; i < parameters.size(); ++i)
-      parameters(i) = 0.01f * static_cast<float>((i * 7919) % 200 - 100);
-    gradients.setZero();
-    net.bind(parameters.data(), gradients.data());
-    const Eigen::MatrixXf output = net.forward(input);
-    Eigen::MatrixXf input_gradient;
-    net.backward(Eigen::MatrixXf::Ones(output.rows(), output.cols()), &input_gradient);
-    if (threads == 2) {
-      first_output = output;
-      first_gradients = gradients;
-      continue;
+  Eigen::MatrixXf input = Eigen::MatrixXf::Random(40, 300);
+  const GemmKernel initial = gemm_kernel();
+  for (GemmKernel kernel : {GemmKernel::kEigen, GemmKernel::kAvx2, GemmKernel::kAvx512}) {
+    if (!set_gemm_kernel(kernel))
+      continue;  // this CPU cannot run it
+    Eigen::VectorXf first_gradients;
+    Eigen::MatrixXf first_output;
+    const std::vector<int> thread_counts =
+        kernel == GemmKernel::kEigen ? std::vector<int>{2, 3, 4} : std::vector<int>{1, 2, 3, 4};
+    for (int threads : thread_counts) {
+      configure_threads(threads);
+      for (Eigen::Index i = 0; i < parameters.size(); ++i)
+        parameters(i) = 0.01f * static_cast<float>((i * 7919) % 200 - 100);
+      gradients.setZero();
+      net.bind(parameters.data(), gradients.data());
+      const Eigen::MatrixXf output = net.forward(input);
+      Eigen::MatrixXf input_gradient;
+      net.backward(Eigen::MatrixXf::Ones(output.rows(), output.cols()), &input_gradient);
+      if (threads == thread_counts.front()) {
+        first_output = output;
+        first_gradients = gradients;
+        continue;
+      }
+      EXPECT_EQ(output, first_output) << gemm_kernel_name(kernel) << ", " << threads << " threads";
+      EXPECT_EQ(gradients, first_gradients)
+          << gemm_kernel_name(kernel) << ", " << threads << " threads";
     }
-    EXPECT_EQ(output, first_output) << threads << " threads";
-    EXPECT_EQ(gradients, first_gradients) << threads << " threads";
   }
+  set_gemm_kernel(initial);
   configure_threads(1);
 }
 

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "adr_imitation/core/adam.h"
+#include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/policy_runtime.h"
 #include "adr_imitation/core/synthetic.h"
@@ -297,6 +298,10 @@ TEST(Trainer, TheModelIsTheSameForAnyThreadCountFromTwoOn) {
   const Model one = train(problem.dataset, config).model;
   EXPECT_EQ(one.expert_vae_parameters, two.expert_vae_parameters);
   EXPECT_EQ(one.suboptimal_vae_parameters, two.suboptimal_vae_parameters);
+  // with the blocked AVX2 / AVX-512 products (core/gemm.h) a product's bits do not depend on
+  // its chunks at all, so the policy is the same on one thread too
+  if (gemm_kernel() != GemmKernel::kEigen)
+    EXPECT_EQ(one.policy_parameters, two.policy_parameters) << gemm_kernel_name(gemm_kernel());
   config.threads = -1;
   EXPECT_EQ(config.validate(),
             "threads must be >= 0 (0 = the cores available to the process; got -1)");
