@@ -4,12 +4,18 @@
 # rates and the ratio ours / torch (ours = the mean of its two runs), and the ELBO step's
 # GFLOP/s as a share of the best float32 product rate measured in the same run, and the layer
 # products by Eigen against OpenBLAS (the BLAS PyTorch uses) at the same thread count.
-#   scripts/compare_torch.sh [OUT_DIR]      (needs scripts/install_deps.sh --bench)
+#   scripts/compare_torch.sh [--portable] [OUT_DIR]      (needs scripts/install_deps.sh --bench)
+# --portable measures the default build (.ws) instead of the native one (.ws_native).
 set -eo pipefail
 repo="$(cd -P "$(dirname "$0")/.." && pwd)"
-# measured builds: their own workspace, compiled for this machine's CPU (-march=native)
-export ADR_WS="${ADR_WS:-$repo/.ws_native}"
-export ADR_CATKIN_ARGS="${ADR_CATKIN_ARGS:-} -Dadr_imitation_NATIVE_ARCH=ON"
+if [[ "${1:-}" == --portable ]]; then
+  shift
+  export ADR_WS="${ADR_WS:-$repo/.ws}"
+else
+  # measured builds: their own workspace, compiled for this machine's CPU (-march=native)
+  export ADR_WS="${ADR_WS:-$repo/.ws_native}"
+  export ADR_CATKIN_ARGS="${ADR_CATKIN_ARGS:-} -Dadr_imitation_NATIVE_ARCH=ON"
+fi
 source "$repo/scripts/setup.sh"
 set -u
 out="${1:-$repo/output/compare_torch}"
