@@ -1,6 +1,7 @@
 // adr_train end to end on collected simulator bags: the model file is produced, loads, carries
 // the data spec, and its policy beats random on the task; the failure cases exit with their
-// codes and leave an existing model byte-identical; the training template covers every key.
+// codes and leave an existing model byte-identical; ADR_GEMM_KERNEL picks the products' kernel;
+// the training template covers every key.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "../common/process.h"
+#include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/policy_runtime.h"
 #include "adr_imitation/ingest/data_spec.h"
@@ -174,6 +176,29 @@ TEST_F(TrainCli, FailuresExitWithTheirCodeAndLeaveTheModelUntouched) {
   EXPECT_FALSE(std::filesystem::exists(model_path + ".report.txt"));
   for (const auto& entry : std::filesystem::directory_iterator(dir_))
     EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
+}
+
+// ADR_GEMM_KERNEL picks the products' kernel (the summary names it); an unknown name is reported
+// and the automatic choice kept
+TEST_F(TrainCli, TheProductKernelCanBeChosenAndABadChoiceIsReported) {
+  const std::string automatic = core::gemm_kernel_name(core::gemm_kernel());
+  std::string output;
+  ASSERT_EQ(
+      run("ADR_GEMM_KERNEL=eigen " + train("--algorithm bc_demo --output " + dir_ + "/eigen.adr"),
+          output),
+      0)
+      << output;
+  EXPECT_NE(output.find("threads, products eigen)"), std::string::npos) << output;
+  ASSERT_EQ(
+      run("ADR_GEMM_KERNEL=sse9 " + train("--algorithm bc_demo --output " + dir_ + "/sse9.adr"),
+          output),
+      0)
+      << output;
+  EXPECT_NE(output.find("ADR_GEMM_KERNEL=sse9: unknown (eigen, avx2 or avx512); using " +
+                        automatic + "\n"),
+            std::string::npos)
+      << output;
+  EXPECT_NE(output.find("threads, products " + automatic + ")"), std::string::npos) << output;
 }
 
 TEST_F(TrainCli, HelpListsExitCodes) {
