@@ -47,23 +47,33 @@ void for_row_chunks(Eigen::Index rows, Body&& body) {
 // Rows [start, start + height) of the products the layers compute, through core::gemm (its
 // run-time chosen kernels for float, Eigen for double). Matrices are column-major with their
 // row count as column stride.
-// out[rows] = W[rows] * x
+// out[rows] = W[rows] * x + b[rows], with ReLU fused when `relu`
 template <typename Scalar, typename Out, typename Weights, typename Input>
-void weight_rows_times(Out& out, const Weights& weights, const Input& x, Eigen::Index start,
-                       Eigen::Index height) {
+void weight_rows_times(Out& out, const Weights& weights, const Input& x, const Scalar* biases,
+                       bool relu, Eigen::Index start, Eigen::Index height) {
+  GemmEpilogue<Scalar> epilogue;
+  epilogue.row_bias = biases + start;
+  epilogue.relu = relu;
   gemm(height, x.cols(), weights.cols(),
        GemmOperand<Scalar>{weights.data() + start, weights.rows(), false},
-       GemmOperand<Scalar>{x.data(), x.rows(), false}, out.data() + start, out.rows(), false);
+       GemmOperand<Scalar>{x.data(), x.rows(), false}, out.data() + start, out.rows(), false,
+       epilogue);
 }
 
-// out[rows] = W^T[rows] * delta (rows of W^T are columns of W)
+// out[rows] = W^T[rows] * delta (rows of W^T are columns of W), zeroed where `mask` (when not
+// null; same shape as out) is not positive
 template <typename Scalar, typename Out, typename Weights, typename Delta>
 void transposed_weight_rows_times(Out& out, const Weights& weights, const Delta& delta,
-                                  Eigen::Index start, Eigen::Index height) {
+                                  const Scalar* mask, Eigen::Index start, Eigen::Index height) {
+  GemmEpilogue<Scalar> epilogue;
+  if (mask != nullptr) {
+    epilogue.mask = mask + start;
+    epilogue.mask_stride = out.rows();
+  }
   gemm(height, delta.cols(), weights.rows(),
        GemmOperand<Scalar>{weights.data() + start * weights.rows(), weights.rows(), true},
        GemmOperand<Scalar>{delta.data(), delta.rows(), false}, out.data() + start, out.rows(),
-       false);
+       false, epilogue);
 }
 
 // gradient[rows] += delta[rows] * input^T
@@ -215,13 +225,16 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
     const Activation activation = layer + 1 == layer_count() ? shape_.output : shape_.hidden;
     const auto weights = weight(layer);
     const auto biases = bias(layer);
-    // the bias and the activation inside each row chunk: they run on the pool's threads too,
-    // on rows still in cache (elementwise, so the values do not depend on the chunks)
+    // the bias and ReLU fused into the product (c is written once); tanh after it, inside the
+    // same row chunk, on rows still in cache (element-wise: the values do not depend on the
+    // chunks)
+    const bool relu = activation == Activation::kRelu;
     for_row_chunks(weights.rows(), [&](Eigen::Index start, Eigen::Index height) {
-      weight_rows_times<Scalar>(out, weights, *current, start, height);
-      auto rows = out.middleRows(start, height);
-      rows.colwise() += biases.segment(start, height);
-      apply_activation(activation, rows);
+      weight_rows_times<Scalar>(out, weights, *current, biases.data(), relu, start, height);
+      if (!relu) {
+        auto rows = out.middleRows(start, height);
+        apply_activation(activation, rows);
+      }
     });
     current = &out;
   }
@@ -254,8 +267,8 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
         input_gradient->resize(shape_.sizes[0], delta_.cols());
         const auto first_weights = weight(0);
         for_row_chunks(first_weights.cols(), [&](Eigen::Index start, Eigen::Index height) {
-          transposed_weight_rows_times<Scalar>(*input_gradient, first_weights, delta_, start,
-                                               height);
+          transposed_weight_rows_times<Scalar>(*input_gradient, first_weights, delta_, nullptr,
+                                               start, height);
         });
       }
       break;
@@ -263,8 +276,13 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
     delta_next_.resize(shape_.sizes[layer], delta_.cols());
     const auto weights = weight(layer);
     const Matrix& previous_output = outputs_[layer - 1];
+    // ReLU's derivative fused into the product (as a mask: the previous output > 0)
+    const bool relu = shape_.hidden == Activation::kRelu;
     for_row_chunks(weights.cols(), [&](Eigen::Index start, Eigen::Index height) {
-      transposed_weight_rows_times<Scalar>(delta_next_, weights, delta_, start, height);
+      transposed_weight_rows_times<Scalar>(delta_next_, weights, delta_,
+                                           relu ? previous_output.data() : nullptr, start, height);
+      if (relu)
+        return;
       auto rows = delta_next_.middleRows(start, height);
       multiply_by_derivative(shape_.hidden, rows, previous_output.middleRows(start, height));
     });

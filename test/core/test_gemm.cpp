@@ -1,7 +1,8 @@
 // The float products behind the networks (core/gemm.h): every kernel the CPU runs against a
 // double-precision reference on edge shapes (tile and block remainders, both transposes,
 // accumulation, strides wider than the rows), the same bits for any split of the rows or
-// columns, and the AVX2 and AVX-512 kernels giving the same bits.
+// columns, the AVX2 and AVX-512 kernels giving the same bits, and the fused epilogue (bias,
+// ReLU, mask) giving the bits of applying it afterwards.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -154,6 +155,64 @@ TEST_F(GemmTest, Avx2AndAvx512GiveTheSameBits) {
     for (std::size_t i = 0; i < results[0].size(); ++i)
       ASSERT_EQ(results[0][i], results[1][i])
           << "m " << shape.m << " n " << shape.n << " k " << shape.k << " element " << i;
+  }
+}
+
+// the product then, element by element: + bias, ReLU, mask (GemmEpilogue's semantics)
+float epilogue_of(float value, float bias, bool relu, float mask) {
+  value = value + bias;
+  if (relu)
+    value = value < 0.0f ? 0.0f : value;
+  return mask > 0.0f ? value : 0.0f;
+}
+
+// fused into the product or applied afterwards: the same bits, edge tiles and several depth
+// blocks included; ReLU keeps a NaN and a NaN mask zeroes (blocked kernels)
+TEST_F(GemmTest, TheFusedEpilogueEqualsApplyingItAfterwards) {
+  std::mt19937 rng(17);
+  const long m = 70, n = 29, k = 300;
+  Stored a(m, k, rng), b(k, n, rng), mask(m, n, rng);
+  std::vector<float> bias(m);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  for (float& value : bias)
+    value = uniform(rng);
+  mask.values[5] = 0.0f;
+  mask.values[6] = -0.0f;
+  for (GemmKernel kernel : supported_kernels()) {
+    ASSERT_TRUE(set_gemm_kernel(kernel));
+    const bool blocked = kernel != GemmKernel::kEigen;
+    if (blocked) {  // a NaN in row 3 of the product and in the mask's element (4, 2)
+      a.values[3] = std::nanf("");
+      mask.values[4 + 2 * mask.stride] = std::nanf("");
+    }
+    std::vector<float> plain(m * n), fused(m * n);
+    const GemmOperand<float> lhs{a.values.data(), a.stride, false};
+    const GemmOperand<float> rhs{b.values.data(), b.stride, false};
+    gemm(m, n, k, lhs, rhs, plain.data(), m, false);
+    GemmEpilogue<float> epilogue;
+    epilogue.row_bias = bias.data();
+    epilogue.relu = true;
+    epilogue.mask = mask.values.data();
+    epilogue.mask_stride = mask.stride;
+    gemm(m, n, k, lhs, rhs, fused.data(), m, false, epilogue);
+    for (long j = 0; j < n; ++j) {
+      for (long i = 0; i < m; ++i) {
+        const float expected = epilogue_of(plain[i + j * m], bias[i], true, mask.at(i, j));
+        const float got = fused[i + j * m];
+        ASSERT_TRUE(std::isnan(expected) ? std::isnan(got) : got == expected)
+            << gemm_kernel_name(kernel) << " (" << i << ", " << j << "): " << got << " vs "
+            << expected;
+      }
+    }
+    if (blocked) {
+      EXPECT_EQ(fused[4 + 2 * m], 0.0f);  // NaN mask
+      bool nan_kept = false;
+      for (long j = 0; j < n; ++j)
+        nan_kept = nan_kept || (mask.at(3, j) > 0.0f && std::isnan(fused[3 + j * m]));
+      EXPECT_TRUE(nan_kept) << "ReLU must keep a NaN";
+      a.values[3] = 0.5f;
+      mask.values[4 + 2 * mask.stride] = 1.0f;
+    }
   }
 }
 

@@ -39,6 +39,19 @@ struct GemmOperand {
   bool transposed;
 };
 
+/// Element-wise work done on each element of c once its sum is complete, in this order (fused
+/// into the product, so c is written once): add the row's bias, apply ReLU, then keep the value
+/// only where a mask is positive (ReLU's derivative expressed through its output). ReLU is
+/// max(0, x) with NaN kept, the mask's test is mask > 0 (NaN false), as Eigen's cwiseMax(0) and
+/// (mask > 0).select(x, 0) do.
+template <typename Scalar>
+struct GemmEpilogue {
+  const Scalar* row_bias = nullptr;  ///< c(i, j) += row_bias[i]
+  bool relu = false;                 ///< c(i, j) = max(0, c(i, j))
+  const Scalar* mask = nullptr;      ///< c(i, j) = mask(i, j) > 0 ? c(i, j) : 0
+  long mask_stride = 0;              ///< mask(i, j) = mask[i + j * mask_stride]
+};
+
 /// c = op(a) * op(b), or c += op(a) * op(b) with `accumulate`; op(a) is m x k, op(b) k x n and
 /// c (m x n) has column stride ldc and must not overlap the operands.
 ///
@@ -46,11 +59,12 @@ struct GemmOperand {
 /// depends on k alone: blocks of 256 terms, each summed from zero in order with fused
 /// multiply-adds, then added to c. Results therefore do not depend on how a caller splits m or
 /// n over threads, and the two kernels give the same bits.
+/// Then `epilogue` is applied to every element (the same bits as applying it afterwards).
 void gemm(long m, long n, long k, const GemmOperand<float>& a, const GemmOperand<float>& b,
-          float* c, long ldc, bool accumulate);
+          float* c, long ldc, bool accumulate, const GemmEpilogue<float>& epilogue = {});
 
 /// The same product in double precision (the networks' gradient checks): Eigen's, always.
 void gemm(long m, long n, long k, const GemmOperand<double>& a, const GemmOperand<double>& b,
-          double* c, long ldc, bool accumulate);
+          double* c, long ldc, bool accumulate, const GemmEpilogue<double>& epilogue = {});
 
 }  // namespace adr_imitation::core

@@ -22,6 +22,12 @@ struct V {
   static Reg broadcast(const float* x) { return _mm256_set1_ps(*x); }
   static Reg fma(Reg a, Reg b, Reg c) { return _mm256_fmadd_ps(a, b, c); }
   static Reg add(Reg a, Reg b) { return _mm256_add_ps(a, b); }
+  // max(0, x) keeping NaN (MAXPS returns its second operand when one is NaN)
+  static Reg relu(Reg x) { return _mm256_max_ps(_mm256_setzero_ps(), x); }
+  // x where mask > 0 (ordered: NaN is false), else +0
+  static Reg where_positive(Reg mask, Reg x) {
+    return _mm256_and_ps(_mm256_cmp_ps(mask, _mm256_setzero_ps(), _CMP_GT_OQ), x);
+  }
 };
 
 #include "blocked_gemm.inc"
@@ -29,8 +35,8 @@ struct V {
 }  // namespace
 
 void gemm_avx2(long m, long n, long k, const GemmOperand<float>& a, const GemmOperand<float>& b,
-               float* c, long ldc, bool accumulate) {
-  blocked_gemm(m, n, k, a, b, c, ldc, accumulate);
+               float* c, long ldc, bool accumulate, const GemmEpilogue<float>& epilogue) {
+  blocked_gemm(m, n, k, a, b, c, ldc, accumulate, epilogue);
 }
 
 }  // namespace adr_imitation::core::gemm_detail

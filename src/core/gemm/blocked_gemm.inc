@@ -4,7 +4,8 @@
 //
 // V provides: `using Reg`, `kWidth` (floats per register), `kColumns` (NR: columns of the
 // register tile) and the static functions zero, load (aligned), load_unaligned,
-// store_unaligned, broadcast, fma and add.
+// store_unaligned, broadcast, fma, add, relu and where_positive (the epilogue's, with the
+// semantics of GemmEpilogue).
 //
 //   for each block of KC terms of k:
 //     for each row block of MC rows:           pack op(a)[mc x kc] into MR-tall panels
@@ -135,11 +136,44 @@ struct RowMajorB {  // op(b) = b^T: term p of column j at data[j + p * stride]
   const float* at(long p, long j) const { return data + p * stride + j; }
 };
 
+// The epilogue of one tile: pointers at the tile's first row (and column, for the mask); null
+// when this depth block is not the last one.
+struct TileEpilogue {
+  const float* row_bias;
+  bool relu;
+  const float* mask;
+  long mask_stride;
+};
+
+// The epilogue on one register of column j (rows r .. r + kWidth of the tile)
+inline typename V::Reg finish(typename V::Reg value, const TileEpilogue& epilogue, long r, long j) {
+  if (epilogue.row_bias != nullptr)
+    value = V::add(value, V::load_unaligned(epilogue.row_bias + r));
+  if (epilogue.relu)
+    value = V::relu(value);
+  if (epilogue.mask != nullptr)
+    value =
+        V::where_positive(V::load_unaligned(epilogue.mask + r + j * epilogue.mask_stride), value);
+  return value;
+}
+
+// The same on one element, for edge tiles
+inline float finish(float value, const TileEpilogue& epilogue, long i, long j) {
+  if (epilogue.row_bias != nullptr)
+    value = value + epilogue.row_bias[i];
+  if (epilogue.relu)
+    value = value < 0.0f ? 0.0f : value;  // NaN kept, as MAXPS(0, x)
+  if (epilogue.mask != nullptr && !(epilogue.mask[i + j * epilogue.mask_stride] > 0.0f))
+    value = 0.0f;
+  return value;
+}
+
 // One MR x NR tile: `depth` fused multiply-adds per register from zero, then c = tile (first
-// block, no accumulation) or c += tile. Only rows x columns of the tile are written.
+// block, no accumulation) or c += tile, then the epilogue when given. Only rows x columns of
+// the tile are written.
 template <typename B>
 void tile(long depth, const float* a_panel, const B& b, float* c, long ldc, long rows, long columns,
-          bool add_to_c) {
+          bool add_to_c, const TileEpilogue* epilogue) {
   typename V::Reg upper[kColumns], lower[kColumns];
   for (long j = 0; j < kColumns; ++j) {
     upper[j] = V::zero();
@@ -157,18 +191,21 @@ void tile(long depth, const float* a_panel, const B& b, float* c, long ldc, long
   if (rows == kRows && columns == kColumns) {
     for (long j = 0; j < kColumns; ++j) {
       float* column = c + j * ldc;
+      typename V::Reg top = upper[j], bottom = lower[j];
       if (add_to_c) {
-        V::store_unaligned(column, V::add(V::load_unaligned(column), upper[j]));
-        V::store_unaligned(column + V::kWidth,
-                           V::add(V::load_unaligned(column + V::kWidth), lower[j]));
-      } else {
-        V::store_unaligned(column, upper[j]);
-        V::store_unaligned(column + V::kWidth, lower[j]);
+        top = V::add(V::load_unaligned(column), top);
+        bottom = V::add(V::load_unaligned(column + V::kWidth), bottom);
       }
+      if (epilogue != nullptr) {
+        top = finish(top, *epilogue, 0, j);
+        bottom = finish(bottom, *epilogue, V::kWidth, j);
+      }
+      V::store_unaligned(column, top);
+      V::store_unaligned(column + V::kWidth, bottom);
     }
     return;
   }
-  // an edge tile: through a buffer, the same additions
+  // an edge tile: through a buffer, the same operations
   alignas(64) float values[kRows * kColumns];
   for (long j = 0; j < kColumns; ++j) {
     V::store_unaligned(values + j * kRows, upper[j]);
@@ -177,49 +214,69 @@ void tile(long depth, const float* a_panel, const B& b, float* c, long ldc, long
   for (long j = 0; j < columns; ++j) {
     float* column = c + j * ldc;
     const float* tile_column = values + j * kRows;
-    for (long i = 0; i < rows; ++i)
-      column[i] = add_to_c ? column[i] + tile_column[i] : tile_column[i];
+    for (long i = 0; i < rows; ++i) {
+      const float value = add_to_c ? column[i] + tile_column[i] : tile_column[i];
+      column[i] = epilogue != nullptr ? finish(value, *epilogue, i, j) : value;
+    }
   }
 }
 
 // The tiles of one packed row block (rows x depth) against columns [column0, column0 +
 // columns) of op(b): full panels read b in place, the partial last one from `edge_panel`.
+// `epilogue` (null when none) points at the block's first row and column 0.
 void row_block_tiles(const float* a_block, long rows, long depth, const GemmOperand<float>& b,
                      long depth0, long column0, long columns, const float* edge_panel, float* c,
-                     long ldc, bool add_to_c) {
+                     long ldc, bool add_to_c, const TileEpilogue* epilogue) {
   for (long j = 0; j < columns; j += kColumns) {
     const long width = min_of(kColumns, columns - j);
     float* c_panel = c + (column0 + j) * ldc;
     for (long i = 0; i < rows; i += kRows) {
       const long height = min_of(kRows, rows - i);
       const float* a_panel = a_block + i * depth;
+      TileEpilogue at_tile;
+      if (epilogue != nullptr) {
+        at_tile = *epilogue;
+        if (at_tile.row_bias != nullptr)
+          at_tile.row_bias += i;
+        if (at_tile.mask != nullptr)
+          at_tile.mask += i + (column0 + j) * at_tile.mask_stride;
+      }
+      const TileEpilogue* tile_epilogue = epilogue != nullptr ? &at_tile : nullptr;
       if (width < kColumns) {
-        tile(depth, a_panel, PackedB{edge_panel}, c_panel + i, ldc, height, width, add_to_c);
+        tile(depth, a_panel, PackedB{edge_panel}, c_panel + i, ldc, height, width, add_to_c,
+             tile_epilogue);
       } else if (!b.transposed) {
         const ColumnMajorB in_place{b.data + depth0 + (column0 + j) * b.stride, b.stride};
-        tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c);
+        tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c, tile_epilogue);
       } else {
         const RowMajorB in_place{b.data + (column0 + j) + depth0 * b.stride, b.stride};
-        tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c);
+        tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c, tile_epilogue);
       }
     }
   }
 }
 
 void blocked_gemm(long m, long n, long k, const GemmOperand<float>& a, const GemmOperand<float>& b,
-                  float* c, long ldc, bool accumulate) {
+                  float* c, long ldc, bool accumulate, const GemmEpilogue<float>& epilogue) {
   PackBuffers& buffers = pack_buffers();
   const long full_columns = n / kColumns * kColumns;
+  const bool has_epilogue =
+      epilogue.row_bias != nullptr || epilogue.relu || epilogue.mask != nullptr;
   for (long depth0 = 0; depth0 < k; depth0 += kDepthBlock) {
     const long depth = min_of(kDepthBlock, k - depth0);
     const bool add_to_c = accumulate || depth0 > 0;
+    const bool last_block = depth0 + depth >= k;
     // op(b) is read in place, but for its partial last panel
     if (full_columns < n)
       pack_b(b, depth0, depth, full_columns, n - full_columns, buffers.b);
     for (long row0 = 0; row0 < m; row0 += kRowBlock) {
       const long rows = min_of(kRowBlock, m - row0);
       pack_a(a, row0, rows, depth0, depth, buffers.a);
-      row_block_tiles(buffers.a, rows, depth, b, depth0, 0, n, buffers.b, c + row0, ldc, add_to_c);
+      TileEpilogue block_epilogue{
+          epilogue.row_bias != nullptr ? epilogue.row_bias + row0 : nullptr, epilogue.relu,
+          epilogue.mask != nullptr ? epilogue.mask + row0 : nullptr, epilogue.mask_stride};
+      row_block_tiles(buffers.a, rows, depth, b, depth0, 0, n, buffers.b, c + row0, ldc, add_to_c,
+                      has_epilogue && last_block ? &block_epilogue : nullptr);
     }
   }
 }

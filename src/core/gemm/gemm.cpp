@@ -60,9 +60,9 @@ void with_operand(const GemmOperand<Scalar>& x, long rows, long columns, Body&& 
 
 template <typename Scalar>
 void eigen_gemm(long m, long n, long k, const GemmOperand<Scalar>& a, const GemmOperand<Scalar>& b,
-                Scalar* c, long ldc, bool accumulate) {
-  Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>, 0, Eigen::OuterStride<>> out(
-      c, m, n, Eigen::OuterStride<>(ldc));
+                Scalar* c, long ldc, bool accumulate, const GemmEpilogue<Scalar>& epilogue) {
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  Eigen::Map<Matrix, 0, Eigen::OuterStride<>> out(c, m, n, Eigen::OuterStride<>(ldc));
   with_operand(a, m, k, [&](const auto& lhs) {
     with_operand(b, k, n, [&](const auto& rhs) {
       if (accumulate) {
@@ -72,6 +72,17 @@ void eigen_gemm(long m, long n, long k, const GemmOperand<Scalar>& a, const Gemm
       }
     });
   });
+  // the epilogue as separate passes
+  if (epilogue.row_bias != nullptr)
+    out.colwise() +=
+        Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>(epilogue.row_bias, m);
+  if (epilogue.relu)
+    out = out.cwiseMax(Scalar(0));
+  if (epilogue.mask != nullptr) {
+    const Eigen::Map<const Matrix, 0, Eigen::OuterStride<>> mask(
+        epilogue.mask, m, n, Eigen::OuterStride<>(epilogue.mask_stride));
+    out = (mask.array() > Scalar(0)).select(out, Scalar(0));
+  }
 }
 
 }  // namespace
@@ -112,25 +123,25 @@ bool set_gemm_kernel(GemmKernel kernel) {
 }
 
 void gemm(long m, long n, long k, const GemmOperand<float>& a, const GemmOperand<float>& b,
-          float* c, long ldc, bool accumulate) {
+          float* c, long ldc, bool accumulate, const GemmEpilogue<float>& epilogue) {
   if (m <= 0 || n <= 0)
     return;
   const GemmKernel kernel = gemm_kernel();
   // every shape through the chosen kernel: a row chunk of a multithreaded product may be
   // small, and its bits must not depend on the cut
   if (kernel == GemmKernel::kEigen || k <= 0) {
-    eigen_gemm(m, n, k, a, b, c, ldc, accumulate);
+    eigen_gemm(m, n, k, a, b, c, ldc, accumulate, epilogue);
   } else if (kernel == GemmKernel::kAvx512) {
-    gemm_detail::gemm_avx512(m, n, k, a, b, c, ldc, accumulate);
+    gemm_detail::gemm_avx512(m, n, k, a, b, c, ldc, accumulate, epilogue);
   } else {
-    gemm_detail::gemm_avx2(m, n, k, a, b, c, ldc, accumulate);
+    gemm_detail::gemm_avx2(m, n, k, a, b, c, ldc, accumulate, epilogue);
   }
 }
 
 void gemm(long m, long n, long k, const GemmOperand<double>& a, const GemmOperand<double>& b,
-          double* c, long ldc, bool accumulate) {
+          double* c, long ldc, bool accumulate, const GemmEpilogue<double>& epilogue) {
   if (m > 0 && n > 0)
-    eigen_gemm(m, n, k, a, b, c, ldc, accumulate);
+    eigen_gemm(m, n, k, a, b, c, ldc, accumulate, epilogue);
 }
 
 }  // namespace adr_imitation::core

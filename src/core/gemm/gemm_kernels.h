@@ -7,8 +7,8 @@
 namespace adr_imitation::core::gemm_detail {
 
 void gemm_avx2(long m, long n, long k, const GemmOperand<float>& a, const GemmOperand<float>& b,
-               float* c, long ldc, bool accumulate);
+               float* c, long ldc, bool accumulate, const GemmEpilogue<float>& epilogue);
 void gemm_avx512(long m, long n, long k, const GemmOperand<float>& a, const GemmOperand<float>& b,
-                 float* c, long ldc, bool accumulate);
+                 float* c, long ldc, bool accumulate, const GemmEpilogue<float>& epilogue);
 
 }  // namespace adr_imitation::core::gemm_detail
