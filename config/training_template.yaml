@@ -10,10 +10,10 @@
 
 # default   - the product's defaults (the values below): ADR without ADE, stable exponential
 #             weights in a state-space trust region, 256x256 networks, 12000 VAE steps, 5000
-#             policy steps. Measured on 105k transitions with 2 free cores (AVX-512): 50 s
-#             with the default build (the two VAEs side by side 33 s, weights 9.5 s, policy
-#             6 s). The VAE and policy phases have a fixed number of steps; only ingestion and
-#             the weights phase grow with the data, about 9-12 s per 100k samples at L = 64
+#             policy steps. Measured on 105k transitions with 2 free cores (AVX-512): 35 s
+#             with the default build (the two VAEs side by side 21 s, weights 9 s, policy
+#             4 s). The VAE and policy phases have a fixed number of steps; only ingestion and
+#             the weights phase grow with the data, about 9-10 s per 100k samples at L = 64
 #             (weight_evaluation_budget bounds it)
 # reference - the paper's hyperparameters: algorithm adr, weight_mode reference_batch_mean,
 #             adversarial_weight 1, vae_hidden 750,750, vae_batch_size 64, vae_steps 100000,
