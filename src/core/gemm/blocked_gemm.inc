@@ -9,11 +9,13 @@
 //
 //   for each block of KC terms of k:
 //     for each row block of MC rows:           pack op(a)[mc x kc] into MR-tall panels
-//       for each NR x MR tile: kc fused multiply-adds per register, then c = / += the tile
+//       for each NR x MR tile: kc fused multiply-adds per register, then c = / += the tile,
+//       and on the last block the epilogue (bias, ReLU, mask) before the store
 //
 // op(b) is read where it is (a tile's NR columns stay in L1 across the row block's tiles); only
 // its partial last panel is packed, with zeros. Packing op(b) as well would be repeated by
-// every row chunk of a multithreaded product (core/mlp.cpp) and cost a quarter of the time.
+// every row chunk of a multithreaded product (core/mlp.cpp); in a profile at two threads the
+// packing took about a quarter of the kernel's time.
 //
 // Every element of c is summed over the KC terms of a block from zero and in order, then added
 // to c, whatever the block's position in m or n: the result depends on k's blocking alone.
