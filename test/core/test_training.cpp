@@ -272,7 +272,7 @@ TEST(Trainer, SameSeedGivesTheSameModelFileByteForByte) {
   EXPECT_NE(first, serialize_model(train(problem.dataset, config).model));
 }
 
-TEST(Trainer, TheModelIsTheSameForAnyThreadCountFromTwoOn) {
+TEST(Trainer, TheModelIsTheSameForAnyThreadCount) {
   const SyntheticProblem problem = small_problem(3);
   TrainerConfig config = TrainerConfig::quick();
   config.vae_hidden = {160, 96};  // several product chunks along rows and columns

@@ -4,9 +4,10 @@
 // spin for its whole time slice, and two threads ran ten times slower than one. This pool
 // instead cuts every product into fixed chunks that idle threads claim one at a time, and its
 // threads sleep (after a short spin) when there is nothing to claim. A late or descheduled
-// thread therefore holds up at most the chunk it is computing, and the chunk boundaries, fixed
-// by the shapes alone, make the results independent of the thread count (from two threads on;
-// one thread does not cut the products) and of which thread computed which chunk.
+// thread therefore holds up at most the chunk it is computing. The chunk boundaries are fixed
+// by the shapes alone, so the results do not depend on which thread computed which chunk, nor
+// on the thread count (with the AVX2 / AVX-512 products of core/gemm.h at all; with Eigen's
+// from two threads on, since one thread does not cut the products).
 #pragma once
 
 #include <atomic>
