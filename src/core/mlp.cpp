@@ -14,11 +14,11 @@ namespace {
 
 // With several threads, every batched product is cut into (at most) four chunks of the rows of
 // the weight-shaped operand, so that each chunk packs its own part of the weights and only the
-// batch-sized operand is packed again per chunk. The product pool spreads the chunks over its
+// batch-sized operand is read again per chunk. The product pool spreads the chunks over its
 // threads; more chunks than threads let a thread that was held up (by a wake-up, or another
-// process) do less (measured: two chunks for two threads were 10-20 % slower). With one thread
-// a product is not cut at all. With the AVX2 / AVX-512 kernels an element's sum does not
-// depend on the cut (core/gemm.h), so every thread count gives the same bits; with Eigen's
+// process) do less (two chunks for two threads were not faster in any run, slower in some).
+// With one thread a product is not cut at all. With the AVX2 / AVX-512 kernels an element's sum
+// does not depend on the cut (core/gemm.h), so every thread count gives the same bits; with Eigen's
 // product the chunk boundaries, which depend on the shapes only, make the results the same for
 // any number of threads >= 2.
 constexpr Eigen::Index kMaxChunks = 4, kMinChunkRows = 64, kRowAlignment = 16;
@@ -47,6 +47,7 @@ void for_row_chunks(Eigen::Index rows, Body&& body) {
 // Rows [start, start + height) of the products the layers compute, through core::gemm (its
 // run-time chosen kernels for float, Eigen for double). Matrices are column-major with their
 // row count as column stride.
+
 // out[rows] = W[rows] * x + b[rows], with ReLU fused when `relu`
 template <typename Scalar, typename Out, typename Weights, typename Input>
 void weight_rows_times(Out& out, const Weights& weights, const Input& x, const Scalar* biases,

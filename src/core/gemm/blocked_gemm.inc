@@ -223,15 +223,15 @@ void tile(long depth, const float* a_panel, const B& b, float* c, long ldc, long
   }
 }
 
-// The tiles of one packed row block (rows x depth) against columns [column0, column0 +
-// columns) of op(b): full panels read b in place, the partial last one from `edge_panel`.
+// The tiles of one packed row block (rows x depth) against all `columns` columns of op(b):
+// full panels read b in place, the partial last one from `edge_panel`.
 // `epilogue` (null when none) points at the block's first row and column 0.
 void row_block_tiles(const float* a_block, long rows, long depth, const GemmOperand<float>& b,
-                     long depth0, long column0, long columns, const float* edge_panel, float* c,
-                     long ldc, bool add_to_c, const TileEpilogue* epilogue) {
+                     long depth0, long columns, const float* edge_panel, float* c, long ldc,
+                     bool add_to_c, const TileEpilogue* epilogue) {
   for (long j = 0; j < columns; j += kColumns) {
     const long width = min_of(kColumns, columns - j);
-    float* c_panel = c + (column0 + j) * ldc;
+    float* c_panel = c + j * ldc;
     for (long i = 0; i < rows; i += kRows) {
       const long height = min_of(kRows, rows - i);
       const float* a_panel = a_block + i * depth;
@@ -241,17 +241,17 @@ void row_block_tiles(const float* a_block, long rows, long depth, const GemmOper
         if (at_tile.row_bias != nullptr)
           at_tile.row_bias += i;
         if (at_tile.mask != nullptr)
-          at_tile.mask += i + (column0 + j) * at_tile.mask_stride;
+          at_tile.mask += i + j * at_tile.mask_stride;
       }
       const TileEpilogue* tile_epilogue = epilogue != nullptr ? &at_tile : nullptr;
       if (width < kColumns) {
         tile(depth, a_panel, PackedB{edge_panel}, c_panel + i, ldc, height, width, add_to_c,
              tile_epilogue);
       } else if (!b.transposed) {
-        const ColumnMajorB in_place{b.data + depth0 + (column0 + j) * b.stride, b.stride};
+        const ColumnMajorB in_place{b.data + depth0 + j * b.stride, b.stride};
         tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c, tile_epilogue);
       } else {
-        const RowMajorB in_place{b.data + (column0 + j) + depth0 * b.stride, b.stride};
+        const RowMajorB in_place{b.data + j + depth0 * b.stride, b.stride};
         tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c, tile_epilogue);
       }
     }
@@ -277,7 +277,7 @@ void blocked_gemm(long m, long n, long k, const GemmOperand<float>& a, const Gem
       TileEpilogue block_epilogue{
           epilogue.row_bias != nullptr ? epilogue.row_bias + row0 : nullptr, epilogue.relu,
           epilogue.mask != nullptr ? epilogue.mask + row0 : nullptr, epilogue.mask_stride};
-      row_block_tiles(buffers.a, rows, depth, b, depth0, 0, n, buffers.b, c + row0, ldc, add_to_c,
+      row_block_tiles(buffers.a, rows, depth, b, depth0, n, buffers.b, c + row0, ldc, add_to_c,
                       has_epilogue && last_block ? &block_epilogue : nullptr);
     }
   }
