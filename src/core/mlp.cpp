@@ -16,7 +16,8 @@ namespace {
 // the weight-shaped operand, so that each chunk packs its own part of the weights and only the
 // batch-sized operand is read again per chunk. The product pool spreads the chunks over its
 // threads; more chunks than threads let a thread that was held up (by a wake-up, or another
-// process) do less (two chunks for two threads were not faster in any run, slower in some).
+// process) do less (two chunks for two threads were 10-20 % slower in one pair of runs; a
+// later run put the difference inside this machine's drift).
 // With one thread a product is not cut at all. With the AVX2 / AVX-512 kernels an element's sum
 // does not depend on the cut (core/gemm.h), so every thread count gives the same bits; with Eigen's
 // product the chunk boundaries, which depend on the shapes only, make the results the same for
