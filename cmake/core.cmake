@@ -1,6 +1,6 @@
 # Layer 1: the ROS-free learning core (Eigen and threads only; no ROS include anywhere).
 set(ADR_SOURCE_ROOT ${PROJECT_SOURCE_DIR})
-include(${PROJECT_SOURCE_DIR}/cmake/gemm_sources.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/isa_sources.cmake)
 add_library(adr_core
   src/core/adam.cpp
   src/core/atomic_file.cpp
@@ -19,7 +19,7 @@ add_library(adr_core
   src/core/dwbc.cpp
   src/core/demodice.cpp
   src/core/scalar_network.cpp
-  ${ADR_GEMM_SOURCES})
+  ${ADR_ISA_SOURCES})
 target_include_directories(adr_core PUBLIC include)
 target_include_directories(adr_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(adr_core PUBLIC Threads::Threads)

@@ -3,12 +3,15 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <set>
+#include <vector>
 
 #include "adr_imitation/core/adam.h"
 #include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/policy_runtime.h"
+#include "adr_imitation/core/random.h"
 #include "adr_imitation/core/synthetic.h"
 #include "adr_imitation/core/trainer.h"
 #include "synthetic_error.h"
@@ -59,6 +62,48 @@ TEST(Adam, WeightDecayIsAddedToTheGradient) {
   with_decay.step(p1, g);
   plain.step(p2, g_decayed);
   EXPECT_DOUBLE_EQ(p1(0), p2(0));
+}
+
+// The float update (one fused pass per ISA) against double Adam on the same numbers, and the
+// same bits from every kernel the CPU runs: the update's model must not depend on the CPU's ISA.
+TEST(Adam, FloatUpdateIsTheFormulaAndTheSameOnEveryKernel) {
+  const GemmKernel original = gemm_kernel();
+  const Eigen::Index size = 100003;  // several segments and a ragged end
+  for (const double decay : {0.0, 1e-2}) {
+    Rng rng(5);
+    Eigen::VectorXf start(size);
+    rng.fill_normal(start);
+    std::vector<Eigen::VectorXf> gradients(6, Eigen::VectorXf(size));
+    for (Eigen::VectorXf& gradient : gradients) {
+      rng.fill_normal(gradient);
+      gradient *= 0.01f;
+    }
+    gradients[2](7) = 0.0f;  // v stays > 0, m passes through zero
+    AdamConfig config{1e-3};
+    config.weight_decay = decay;
+    Eigen::VectorXd reference = start.cast<double>();
+    Adam<double> exact(size, config);
+    for (const Eigen::VectorXf& gradient : gradients)
+      exact.step(reference, gradient.cast<double>());
+    std::vector<Eigen::VectorXf> results;
+    for (const GemmKernel kernel : {GemmKernel::kEigen, GemmKernel::kAvx2, GemmKernel::kAvx512}) {
+      if (!set_gemm_kernel(kernel))
+        continue;
+      Eigen::VectorXf parameters = start;
+      Adam<float> adam(size, config);
+      for (const Eigen::VectorXf& gradient : gradients)
+        adam.step(parameters, gradient);
+      // six steps of lr 1e-3 move each parameter by about 6e-3; float rounding of parameters
+      // of up to ~5 (ulp 4.8e-7) stays below 1e-5, a wrong formula (say a bias correction) not
+      EXPECT_LT((parameters.cast<double>() - reference).cwiseAbs().maxCoeff(), 1e-5)
+          << gemm_kernel_name(kernel);
+      results.push_back(parameters);
+    }
+    set_gemm_kernel(original);
+    ASSERT_FALSE(results.empty());
+    for (const Eigen::VectorXf& result : results)
+      EXPECT_EQ(0, std::memcmp(result.data(), results.front().data(), sizeof(float) * size));
+  }
 }
 
 // states uniform, two behaviours a = +tanh(s0) and a = -tanh(s0) (+ noise)

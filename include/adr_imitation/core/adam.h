@@ -27,7 +27,9 @@ class Adam {
   Adam() = default;
   Adam(Eigen::Index size, AdamConfig config);
 
-  /// One update of `parameters` from `gradients` (same size as the constructor's).
+  /// One update of `parameters` from `gradients` (same size as the constructor's). Float runs
+  /// one fused pass per segment, vectorised for the ISA the products use (core/gemm.h; the
+  /// same bits on each); double runs the same operations by Eigen.
   void step(Eigen::Ref<Vector> parameters, const Eigen::Ref<const Vector>& gradients);
 
   std::int64_t steps() const { return step_count_; }
@@ -38,7 +40,6 @@ class Adam {
   AdamConfig config_;
   Vector first_moment_;
   Vector second_moment_;
-  Vector work_;
   std::int64_t step_count_ = 0;
 };
 
