@@ -16,6 +16,7 @@ add_library(adr_core
   src/core/trainer_config.cpp
   src/core/vae.cpp
   src/core/weighting.cpp
+  src/core/trust_region.cpp
   src/core/dwbc.cpp
   src/core/demodice.cpp
   src/core/scalar_network.cpp

@@ -18,6 +18,7 @@
 #include "adr_imitation/core/sampling.h"
 #include "adr_imitation/core/thread_pool.h"
 #include "adr_imitation/core/threading.h"
+#include "adr_imitation/core/trust_region.h"
 #include "adr_imitation/core/vae.h"
 
 namespace adr_imitation::core {
@@ -167,6 +168,13 @@ VaeConfig make_vae_config(const TrainerConfig& config, int state_dim, int action
   return vae;
 }
 
+// a number as the config file would spell it (shortest of %g)
+std::string number_text(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
 // quantile of a copy of `values` (linear interpolation)
 double quantile(Eigen::VectorXd values, double q) {
   if (values.size() == 0)
@@ -190,7 +198,7 @@ class Pipeline {
     if (!prepare())
       return std::move(result_);
     if (uses_density_models(config_.algorithm)) {
-      if (!train_density_models() || !compute_weights()) {
+      if (!train_density_models() || !train_validation_vae() || !compute_weights()) {
         return std::move(result_);
       }
     }
@@ -362,35 +370,85 @@ class Pipeline {
     return true;
   }
 
-  // ELBO on D*, then (ADR) one ADE step pushing P* up on D* and down on D^
   bool train_expert_vae(TrainingResult& result, const ProgressCallback& progress,
                         const std::atomic<bool>* stop) {
-    expert_vae_ = ConditionalVae<float>(
+    return train_demonstration_vae(expert_vae_, demo_, 4, kPhaseExpertVae, result, progress, stop);
+  }
+
+  // The trust region's scale is chosen on held-out demonstrations (stable modes with the region
+  // on): P* again, on the kept demonstration groups only, so that its ratio at the held-out
+  // states is an extrapolation, as it is at every state no demonstration visits
+  bool train_validation_vae() {
+    if (!selects_trust_scale())
+      return true;
+    const std::vector<std::int64_t> groups =
+        demonstration_groups(episodes_of(demo_), config_.weight_support_segments);
+    // groups ranked by first appearance; the odd ones are held out
+    std::map<std::int64_t, std::size_t> rank;
+    for (std::int64_t group : groups)
+      rank.emplace(group, rank.size());
+    for (std::size_t k = 0; k < demo_.size(); ++k)
+      (rank[groups[k]] % 2 == 1 ? held_out_demo_ : kept_demo_).push_back(demo_[k]);
+    constexpr std::size_t kMinimum = 8;
+    if (held_out_demo_.size() < kMinimum || kept_demo_.size() < kMinimum) {
+      result_.warnings.push_back(
+          "the trust region's scale was not chosen on held-out demonstrations (" +
+          std::to_string(held_out_demo_.size()) + " held out, " +
+          std::to_string(kept_demo_.size()) + " kept; 8 of each needed): weight_support_scale " +
+          number_text(config_.weight_support_scale) + " is used");
+      held_out_demo_.clear();
+      kept_demo_.clear();
+      return true;
+    }
+    return train_demonstration_vae(validation_vae_, kept_demo_, 40, kPhaseValidationVae, result_,
+                                   progress_, nullptr);
+  }
+
+  bool selects_trust_scale() const {
+    return is_stable(config_.weight_mode) && config_.weight_support_scale > 0.0 &&
+           config_.weight_support_held_out;
+  }
+
+  std::vector<std::int64_t> episodes_of(const std::vector<std::int64_t>& samples) const {
+    std::vector<std::int64_t> episodes(samples.size());
+    for (std::size_t k = 0; k < samples.size(); ++k)
+      episodes[k] = dataset_.episode_ids[samples[k]];
+    return episodes;
+  }
+
+  // ELBO on the demonstration samples `demo`, then (ADR) one ADE step pushing the model up on
+  // them and down on D^; random streams first_stream .. first_stream + 3
+  bool train_demonstration_vae(ConditionalVae<float>& vae, const std::vector<std::int64_t>& demo,
+                               std::uint64_t first_stream, const char* phase,
+                               TrainingResult& result, const ProgressCallback& progress,
+                               const std::atomic<bool>* stop) {
+    vae = ConditionalVae<float>(
         make_vae_config(config_, dataset_.observation_dim(), dataset_.action_dim()));
-    Rng init(stream_seed(config_.seed, 4));
-    expert_vae_.initialize(init);
-    Adam<float> optimizer(expert_vae_.parameters().size(), AdamConfig{config_.vae_learning_rate});
-    BatchSampler demo_sampler(demo_, config_.vae_batch_size, stream_seed(config_.seed, 5));
-    BatchSampler sub_sampler(suboptimal_, config_.vae_batch_size, stream_seed(config_.seed, 6));
-    Rng noise_rng(stream_seed(config_.seed, 7));
+    Rng init(stream_seed(config_.seed, first_stream));
+    vae.initialize(init);
+    Adam<float> optimizer(vae.parameters().size(), AdamConfig{config_.vae_learning_rate});
+    BatchSampler demo_sampler(demo, config_.vae_batch_size,
+                              stream_seed(config_.seed, first_stream + 1));
+    BatchSampler sub_sampler(suboptimal_, config_.vae_batch_size,
+                             stream_seed(config_.seed, first_stream + 2));
+    Rng noise_rng(stream_seed(config_.seed, first_stream + 3));
     const bool adversarial =
         config_.algorithm == Algorithm::kAdr && config_.adversarial_weight > 0.0;
-    const int latent = expert_vae_.latent_dim();
+    const int latent = vae.latent_dim();
     const int samples = config_.ade_samples;
     Eigen::MatrixXf demo_states, demo_actions, sub_states, sub_actions;
     Eigen::MatrixXf noise(latent, config_.vae_batch_size);
     Eigen::MatrixXf demo_noise(latent, config_.vae_batch_size * samples);
     Eigen::MatrixXf sub_noise(latent, config_.vae_batch_size * samples);
-    PhaseRunner runner(kPhaseExpertVae, config_.vae_steps, config_, progress, cancel_, result,
-                       start_, stop);
+    PhaseRunner runner(phase, config_.vae_steps, config_, progress, cancel_, result, start_, stop);
     for (std::int64_t step = 1; step <= config_.vae_steps; ++step) {
       const auto& demo_batch = demo_sampler.next();
       gather(states_, demo_batch, demo_states);
       gather(actions_, demo_batch, demo_actions);
       noise_rng.fill_normal(noise);
-      expert_vae_.zero_gradients();
-      const ElboTerms terms = expert_vae_.elbo(demo_states, demo_actions, noise, true);
-      optimizer.step(expert_vae_.parameters(), expert_vae_.gradients());
+      vae.zero_gradients();
+      const ElboTerms terms = vae.elbo(demo_states, demo_actions, noise, true);
+      optimizer.step(vae.parameters(), vae.gradients());
       Metrics losses = {
           {"elbo", terms.loss}, {"reconstruction", terms.reconstruction}, {"kl", terms.kl}};
       if (adversarial) {
@@ -399,11 +457,10 @@ class Pipeline {
         gather(actions_, sub_batch, sub_actions);
         noise_rng.fill_normal(sub_noise);
         noise_rng.fill_normal(demo_noise);
-        expert_vae_.zero_gradients();
-        const double ade =
-            expert_vae_.ade(sub_states, sub_actions, sub_noise, demo_states, demo_actions,
-                            demo_noise, samples, config_.adversarial_weight, true);
-        optimizer.step(expert_vae_.parameters(), expert_vae_.gradients());
+        vae.zero_gradients();
+        const double ade = vae.ade(sub_states, sub_actions, sub_noise, demo_states, demo_actions,
+                                   demo_noise, samples, config_.adversarial_weight, true);
+        optimizer.step(vae.parameters(), vae.gradients());
         losses.emplace_back("ade", ade);
       }
       if (!runner.record(step, losses))
@@ -452,11 +509,19 @@ class Pipeline {
       }
       // the trust region (if any) is also the share with which each sample counts in the
       // weights' normalisation: weights are relative to where the ratio is trusted
-      const Eigen::VectorXd trust = config_.weight_support_scale > 0.0
-                                        ? demonstration_support()
-                                        : Eigen::VectorXd::Ones(dataset_.size());
-      const Eigen::VectorXd raw = stable_weights(centred, config_.weight_mode, config_.weight_clip,
-                                                 config_.weight_temperature, &degenerate, trust);
+      const bool trust_region = config_.weight_support_scale > 0.0;
+      double scale = config_.weight_support_scale, bandwidth = 0.0;
+      std::vector<std::pair<double, double>> scale_errors;
+      if (trust_region && !held_out_demo_.empty() &&
+          !select_trust_scale(suboptimal_log_density, samples, &scale, &scale_errors)) {
+        return false;
+      }
+      const Eigen::VectorXd trust = trust_region ? demonstration_support(scale, &bandwidth)
+                                                 : Eigen::VectorXd::Ones(dataset_.size());
+      Eigen::VectorXd raw;
+      const Eigen::VectorXd weights = regression_weights(
+          centred, config_.weight_mode, config_.weight_clip, config_.weight_temperature,
+          config_.weight_floor, trust, trust_region, &degenerate, &raw);
       if (degenerate) {
         result_.warnings.push_back(
             "every density ratio log P* - log P^ is <= 0: the weights fall back to uniform "
@@ -465,13 +530,6 @@ class Pipeline {
       const double low = config_.weight_mode == WeightMode::kStableClipped ? 0.0 : -1.0;
       const WeightStatistics raw_statistics =
           weight_statistics(raw, dataset_.sources, low, config_.weight_clip);
-      // normalised to mean 1 so the learning rate means the same as in BC
-      const Eigen::VectorXd floored = raw.array() + config_.weight_floor;
-      Eigen::VectorXd weights = floored / (floored.dot(trust) / trust.sum());
-      if (config_.weight_support_scale > 0.0) {
-        weights = (trust.array() * weights.array() + (1.0 - trust.array())).matrix();
-        weights /= weights.mean();
-      }
       // the statistics describe the weights the regression uses; the clipped fractions are
       // those of the ratio's weights before the floor and the trust region
       result_.weights =
@@ -479,6 +537,12 @@ class Pipeline {
                             std::numeric_limits<double>::infinity());
       result_.weights.fraction_clipped_low = raw_statistics.fraction_clipped_low;
       result_.weights.fraction_clipped_high = raw_statistics.fraction_clipped_high;
+      if (trust_region) {
+        result_.weights.trust_scale = scale;
+        result_.weights.trust_bandwidth = bandwidth;
+        result_.weights.auxiliary_trust = mean_over(trust, dataset_.sources, Source::kSuboptimal);
+        result_.weights.held_out_errors = scale_errors;
+      }
       sample_weights_ = weights.cast<float>();
       result_.sample_weights = sample_weights_;
     } else {
@@ -489,75 +553,114 @@ class Pipeline {
                             std::numeric_limits<double>::infinity());
     }
     result_.weights.separation_auc = separation_auc(log_ratio, dataset_.sources);
-    if (!runner.record(1, {{"weight_mean", result_.weights.mean},
-                           {"separation_auc", result_.weights.separation_auc},
-                           {"importance_samples", static_cast<double>(samples)}})) {
+    Metrics figures = {{"weight_mean", result_.weights.mean},
+                       {"separation_auc", result_.weights.separation_auc},
+                       {"importance_samples", static_cast<double>(samples)}};
+    if (result_.weights.trust_bandwidth > 0.0) {
+      figures.emplace_back("trust_scale", result_.weights.trust_scale);
+      figures.emplace_back("trust_bandwidth", result_.weights.trust_bandwidth);
+      figures.emplace_back("auxiliary_trust", result_.weights.auxiliary_trust);
+    }
+    if (!runner.record(1, figures)) {
       return false;
     }
     runner.finish();
     return true;
   }
 
-  // c_i = exp(-(r_i / h)^2 / 2): r_i distance to the nearest demonstration state (at most 2000
-  // reference states, evenly strided), h = scale * 90th percentile of the references' nearest
-  // distances to the OTHER demonstration episodes (leave one episode out: how far apart
-  // independent demonstrations lie, i.e. how far the ratio has to generalise to reach a new
-  // one). With a single demonstration episode: leave one state out.
-  Eigen::VectorXd demonstration_support() const {
-    const std::size_t stride = std::max<std::size_t>(1, demo_.size() / 2000);
-    std::vector<std::int64_t> references;
-    for (std::size_t k = 0; k < demo_.size(); k += stride)
-      references.push_back(demo_[k]);
-    std::vector<std::int64_t> reference_episodes(references.size());
-    for (std::size_t k = 0; k < references.size(); ++k)
-      reference_episodes[k] = dataset_.episode_ids[references[k]];
-    const bool several_episodes =
-        std::any_of(reference_episodes.begin(), reference_episodes.end(),
-                    [&](std::int64_t id) { return id != reference_episodes.front(); });
-    Eigen::MatrixXf reference_states;
-    gather(states_, references, reference_states);
-    const Eigen::RowVectorXf reference_norms = reference_states.colwise().squaredNorm();
-    // nearest distance of the columns of `points` to the references, by blocks of one matrix
-    // product (|x - y|^2 = |x|^2 + |y|^2 - 2 x.y); with `of_references` the points are the
-    // references themselves and the excluded candidates are those of the same episode (or the
-    // point itself with a single episode)
-    const auto nearest = [&](const Eigen::MatrixXf& points, bool of_references) {
-      Eigen::VectorXd result(points.cols());
-      const Eigen::Index block = 2048;
-      for (Eigen::Index begin = 0; begin < points.cols(); begin += block) {
-        const Eigen::Index size = std::min(block, points.cols() - begin);
-        const auto chunk = points.middleCols(begin, size);
-        Eigen::MatrixXf distances = -2.0f * (chunk.transpose() * reference_states);
-        distances.colwise() += chunk.colwise().squaredNorm().transpose();
-        distances.rowwise() += reference_norms;
-        if (of_references) {
-          const float excluded = std::numeric_limits<float>::infinity();
-          for (Eigen::Index i = 0; i < size; ++i) {
-            if (!several_episodes) {
-              distances(i, begin + i) = excluded;
-              continue;
-            }
-            for (Eigen::Index j = 0; j < distances.cols(); ++j) {
-              if (reference_episodes[j] == reference_episodes[begin + i])
-                distances(i, j) = excluded;
-            }
-          }
-        }
-        // the product finds the nearest reference; its distance is then computed exactly (the
-        // expansion loses the exact zero of a state to itself)
-        for (Eigen::Index i = 0; i < size; ++i) {
-          Eigen::Index best = 0;
-          distances.row(i).minCoeff(&best);
-          result(begin + i) = std::sqrt(
-              static_cast<double>((chunk.col(i) - reference_states.col(best)).squaredNorm()));
-        }
+  // At most 2000 of `samples` (demonstration samples), evenly strided, and their groups
+  // (core/trust_region.h): the states the trust region is measured from.
+  void references_of(const std::vector<std::int64_t>& samples, Eigen::MatrixXf* states,
+                     std::vector<std::int64_t>* groups) const {
+    const std::vector<std::int64_t> all_groups =
+        demonstration_groups(episodes_of(samples), config_.weight_support_segments);
+    const std::size_t stride = std::max<std::size_t>(1, samples.size() / 2000);
+    std::vector<std::int64_t> chosen;
+    groups->clear();
+    for (std::size_t k = 0; k < samples.size(); k += stride) {
+      chosen.push_back(samples[k]);
+      groups->push_back(all_groups[k]);
+    }
+    gather(states_, chosen, *states);
+  }
+
+  // The trust c_i = exp(-(r_i / h)^2 / 2) of every sample: r_i its distance to the nearest
+  // demonstration state, h = scale * the demonstrations' spread (core/trust_region.h).
+  Eigen::VectorXd demonstration_support(double scale, double* bandwidth_used) const {
+    Eigen::MatrixXf references;
+    std::vector<std::int64_t> groups;
+    references_of(demo_, &references, &groups);
+    const double bandwidth = std::max(1e-6, scale * demonstration_spread(references, groups));
+    *bandwidth_used = bandwidth;
+    return trust_of(nearest_distances(states_, references), bandwidth);
+  }
+
+  // The scale of the trust region that best predicts the held-out demonstrations' actions
+  // (core/trust_region.h): for each candidate, the regression weights that the kept
+  // demonstrations' model P*_v would give every sample not held out, with the trust measured
+  // from the kept demonstrations, and the error of the weighted mean action of the 32 nearest
+  // such samples at (at most 500) held-out states. The smallest scale wins ties. `errors`
+  // receives (scale, error) per candidate, and (0, error) of uniform weights (plain BC) first.
+  bool select_trust_scale(const Eigen::VectorXd& suboptimal_log_density, int samples, double* scale,
+                          std::vector<std::pair<double, double>>* errors) {
+    std::vector<char> held(static_cast<std::size_t>(dataset_.size()), 0);
+    for (std::int64_t i : held_out_demo_)
+      held[static_cast<std::size_t>(i)] = 1;
+    std::vector<std::int64_t> candidates, queries;
+    for (std::int64_t i = 0; i < dataset_.size(); ++i) {
+      if (!held[static_cast<std::size_t>(i)])
+        candidates.push_back(i);
+    }
+    const std::size_t stride = std::max<std::size_t>(1, held_out_demo_.size() / 500);
+    for (std::size_t k = 0; k < held_out_demo_.size(); k += stride)
+      queries.push_back(held_out_demo_[k]);
+    Eigen::MatrixXf candidate_states, candidate_actions, query_states, query_actions;
+    gather(states_, candidates, candidate_states);
+    gather(actions_, candidates, candidate_actions);
+    gather(states_, queries, query_states);
+    gather(actions_, queries, query_actions);
+    Rng rng(stream_seed(config_.seed, 44));
+    const Eigen::VectorXd validation_log_density = log_density_of(
+        validation_vae_, candidate_states, candidate_actions, std::min(samples, 16), rng);
+    Eigen::VectorXd log_ratio(static_cast<Eigen::Index>(candidates.size()));
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      log_ratio(static_cast<Eigen::Index>(k)) =
+          validation_log_density(static_cast<Eigen::Index>(k)) -
+          suboptimal_log_density(candidates[k]);
+    }
+    if (!log_ratio.allFinite()) {
+      return fail(TrainingStatus::kDiverged,
+                  "training diverged: non-finite log density ratio of the held-out check of the "
+                  "trust region; no model was written");
+    }
+    Eigen::MatrixXf references;
+    std::vector<std::int64_t> groups;
+    references_of(kept_demo_, &references, &groups);
+    const Eigen::VectorXd distances = nearest_distances(candidate_states, references);
+    Eigen::MatrixXf all_references;
+    references_of(demo_, &all_references, &groups);
+    const double spread = demonstration_spread(all_references, groups);
+    const int neighbours_per_query = static_cast<int>(std::min<std::size_t>(32, candidates.size()));
+    const Eigen::MatrixXi neighbours =
+        nearest_neighbours(query_states, candidate_states, neighbours_per_query);
+    errors->clear();
+    errors->emplace_back(0.0, weighted_neighbour_error(neighbours, query_actions, candidate_actions,
+                                                       Eigen::VectorXd::Ones(log_ratio.size())));
+    double best = std::numeric_limits<double>::infinity();
+    for (double candidate : trust_scale_candidates()) {
+      const Eigen::VectorXd trust = trust_of(distances, std::max(1e-6, candidate * spread));
+      const Eigen::VectorXd weights = regression_weights(
+          log_ratio, config_.weight_mode, config_.weight_clip, config_.weight_temperature,
+          config_.weight_floor, trust, true, nullptr, nullptr);
+      const double error =
+          weighted_neighbour_error(neighbours, query_actions, candidate_actions, weights);
+      errors->emplace_back(candidate, error);
+      if (error < best) {
+        best = error;
+        *scale = candidate;
       }
-      return result;
-    };
-    const double own = references.size() > 1 ? quantile(nearest(reference_states, true), 0.9) : 1.0;
-    const double bandwidth = std::max(1e-6, config_.weight_support_scale * own);
-    const Eigen::VectorXd distance = nearest(states_, false);
-    return (-0.5 * (distance / bandwidth).array().square()).exp().matrix();
+    }
+    return true;
   }
 
   // log Z(s) = log mean_k exp(d(s, a_k) / T) * T for K actions a_k ~ P^(.|s) per sample
@@ -876,6 +979,8 @@ class Pipeline {
   Normalizer normalizer_;
   Eigen::MatrixXf states_, actions_;
   ConditionalVae<float> suboptimal_vae_, expert_vae_;
+  ConditionalVae<float> validation_vae_;  ///< P* of the kept demonstrations (trust region)
+  std::vector<std::int64_t> kept_demo_, held_out_demo_;
   Eigen::VectorXd expert_log_density_;
   Eigen::VectorXf sample_weights_;
   Policy<float> policy_;

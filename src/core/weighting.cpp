@@ -35,6 +35,18 @@ bool is_stable(WeightMode mode) {
   return mode == WeightMode::kStableClipped || mode == WeightMode::kStableExponential;
 }
 
+double mean_over(const Eigen::VectorXd& values, const std::vector<Source>& sources, Source source) {
+  double sum = 0.0;
+  std::int64_t count = 0;
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    if (sources[i] == source) {
+      sum += values(i);
+      ++count;
+    }
+  }
+  return count > 0 ? sum / static_cast<double>(count) : 0.0;
+}
+
 double separation_auc(const Eigen::VectorXd& scores, const std::vector<Source>& sources) {
   // Mann-Whitney U through ranks (average rank for ties)
   const Eigen::Index n = scores.size();
@@ -123,6 +135,23 @@ Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode
     if (degenerate != nullptr)
       *degenerate = true;
     return Eigen::VectorXd::Ones(log_ratio.size());
+  }
+  return weights;
+}
+
+Eigen::VectorXd regression_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
+                                   double temperature, double floor, const Eigen::VectorXd& trust,
+                                   bool blend, bool* degenerate, Eigen::VectorXd* raw) {
+  const Eigen::VectorXd stable =
+      stable_weights(log_ratio, mode, clip, temperature, degenerate, trust);
+  if (raw != nullptr)
+    *raw = stable;
+  // normalised to mean 1 (over the trusted samples) so the learning rate means the same as in BC
+  const Eigen::VectorXd floored = stable.array() + floor;
+  Eigen::VectorXd weights = floored / (floored.dot(trust) / trust.sum());
+  if (blend) {
+    weights = (trust.array() * weights.array() + (1.0 - trust.array())).matrix();
+    weights /= weights.mean();
   }
   return weights;
 }

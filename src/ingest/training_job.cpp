@@ -112,6 +112,21 @@ std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConf
         << ", demonstration mean " << format("%.4g", w.demonstration_mean) << ", suboptimal mean "
         << format("%.4g", w.suboptimal_mean) << ", separation AUC "
         << format("%.3f", w.separation_auc) << "\n";
+    if (w.trust_bandwidth > 0.0) {
+      out << "  trust region: scale " << format("%.4g", w.trust_scale)
+          << (w.held_out_errors.empty() ? " (weight_support_scale)" : " (held out)")
+          << ", bandwidth " << format("%.4g", w.trust_bandwidth)
+          << " (normalised state units), mean trust of the auxiliary samples "
+          << format("%.3f", w.auxiliary_trust) << "\n";
+      if (!w.held_out_errors.empty()) {
+        out << "  held-out action error by scale:";
+        for (const auto& [scale, error] : w.held_out_errors) {
+          out << " " << (scale > 0.0 ? format("%g", scale) : std::string("uniform")) << " "
+              << format("%.4g", error);
+        }
+        out << "\n";
+      }
+    }
   }
   for (const core::PhaseMetrics& phase : t.phases) {
     out << "  phase " << phase.phase << ": " << phase.steps << " steps, "

@@ -245,6 +245,7 @@ TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
   // a vanishing bandwidth trusts the ratio only on the demonstration states themselves: every
   // other sample gets one and the same weight, the demonstrations keep their relative weights
   config.weight_support_scale = 1e-9;
+  config.weight_support_held_out = false;  // this scale, not one chosen on held-out data
   const TrainingResult trusted = train(problem.dataset, config);
   ASSERT_TRUE(trusted.ok()) << trusted.message;
   const auto demo = problem.dataset.indices_of(Source::kDemonstration);
@@ -292,6 +293,7 @@ TEST(Trainer, TrustRegionBandwidthComesFromTheDistanceBetweenDemonstrationEpisod
   config.vae_steps = 300;
   config.policy_steps = 10;
   config.weight_support_scale = 1.0;
+  config.weight_support_held_out = false;  // this scale, not one chosen on held-out data
   const TrainingResult result = train(data, config);
   ASSERT_TRUE(result.ok()) << result.message;
   const Eigen::VectorXf& w = result.sample_weights;
@@ -302,6 +304,58 @@ TEST(Trainer, TrustRegionBandwidthComesFromTheDistanceBetweenDemonstrationEpisod
     // trust region lets it
     EXPECT_LT(w(2 * per_episode + k), 0.5f * far_weight) << "midway sample " << k;
   }
+}
+
+// One demonstration episode (1-D states 0.01 apart over 0.6) and auxiliary samples acting
+// otherwise just past its end (0.06 to 0.11 beyond its last state). Left out a state at a time,
+// the bandwidth would be the step between neighbours in time (0.01), the trust of those samples
+// e^-18 or less, and their weights plain BC's, like samples 100 away. Left out a segment at a
+// time, the bandwidth is how far the trajectory's segments lie from each other, and the ratio
+// decides there.
+TEST(Trainer, OneDemonstrationGivesTheTrustRegionTheSpreadOfItsSegments) {
+  Dataset data;
+  const int per_episode = 60;
+  const double starts[3] = {0.0, 0.65, 100.0};  // demonstration, just past its end, far
+  data.observations.resize(1, 3 * per_episode);
+  data.actions.resize(1, 3 * per_episode);
+  for (int episode = 0; episode < 3; ++episode) {
+    for (int k = 0; k < per_episode; ++k) {
+      const int i = episode * per_episode + k;
+      const double step = episode == 1 ? 0.001 : 0.01;  // the near samples span 0.65 to 0.71
+      data.observations(0, i) = starts[episode] + step * k;
+      data.actions(0, i) = episode == 0 ? 0.5 + 0.05 * std::sin(1.7 * k) : -0.5;
+      data.episode_ids.push_back(episode);
+      data.sources.push_back(episode == 0 ? Source::kDemonstration : Source::kSuboptimal);
+    }
+  }
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 300;
+  config.policy_steps = 10;
+  config.weight_support_scale = 1.0;
+  config.weight_support_held_out = false;  // this scale, not one chosen on held-out data
+  const auto near_and_far = [&](const TrainerConfig& variant, double* bandwidth) {
+    const TrainingResult result = train(data, variant);
+    EXPECT_TRUE(result.ok()) << result.message;
+    *bandwidth = result.weights.trust_bandwidth;
+    const Eigen::VectorXf& w = result.sample_weights;
+    return std::make_pair(w.segment(per_episode, per_episode), w(2 * per_episode));
+  };
+  double segments_bandwidth = 0.0, states_bandwidth = 0.0;
+  const auto [near, far] = near_and_far(config, &segments_bandwidth);
+  std::printf("  segments: bandwidth %.4f, near samples' mean weight %.3f, far %.3f\n",
+              segments_bandwidth, near.mean(), far);
+  EXPECT_LT(near.mean(), 0.75f * far);
+  config.weight_support_segments = 1;  // leave one state out
+  const auto [near_by_state, far_by_state] = near_and_far(config, &states_bandwidth);
+  for (int k = 0; k < per_episode; ++k)
+    EXPECT_NEAR(near_by_state(k), far_by_state, 1e-3 * far_by_state) << "near sample " << k;
+  // in normalised units; the ratio of the two is the scale's independent part: segments of 12
+  // states leave gaps of up to 12 steps, neighbours in time one step
+  std::printf("  states: bandwidth %.4f\n", states_bandwidth);
+  EXPECT_GT(segments_bandwidth, 5.0 * states_bandwidth);
+  config.weight_support_segments = 0;
+  EXPECT_EQ(train(data, config).message,
+            "invalid training config: weight_support_segments must be >= 1");
 }
 
 TEST(Trainer, SameSeedGivesTheSameModelFileByteForByte) {
@@ -399,12 +453,14 @@ TEST(Trainer, ReportsProgressForEveryPhase) {
     steps[report.phase].push_back(report.step);
   EXPECT_EQ(steps[kPhaseSuboptimalVae], (std::vector<std::int64_t>{25, 50}));
   EXPECT_EQ(steps[kPhaseExpertVae], (std::vector<std::int64_t>{25, 50}));
+  // the trust region's scale is chosen on held-out demonstrations: P* once more
+  EXPECT_EQ(steps[kPhaseValidationVae], (std::vector<std::int64_t>{25, 50}));
   EXPECT_EQ(steps[kPhaseWeights], (std::vector<std::int64_t>{1}));
   EXPECT_EQ(steps[kPhasePolicy], (std::vector<std::int64_t>{25, 50, 60}));
   EXPECT_EQ(reports.back().total, 60);
   ASSERT_FALSE(reports.front().losses.empty());
   EXPECT_EQ(reports.front().losses.front().first, "elbo");
-  EXPECT_EQ(result.phases.size(), 4u);
+  EXPECT_EQ(result.phases.size(), 5u);
   EXPECT_GT(result.weights.count, 0);
 }
 

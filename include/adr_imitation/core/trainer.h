@@ -18,6 +18,9 @@ namespace adr_imitation::core {
 /// Phase names, in the order they run.
 inline constexpr const char* kPhaseSuboptimalVae = "vae_suboptimal";
 inline constexpr const char* kPhaseExpertVae = "vae_expert";
+/// P* again on part of the demonstrations, to choose the trust region's scale on the rest
+/// (weight_support_held_out).
+inline constexpr const char* kPhaseValidationVae = "vae_validation";
 inline constexpr const char* kPhaseWeights = "weights";
 inline constexpr const char* kPhasePolicy = "policy";
 /// DemoDICE's discriminator and value networks (algorithm demodice only), before the policy.

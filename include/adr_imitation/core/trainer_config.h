@@ -94,13 +94,27 @@ struct TrainerConfig {
   /// blended towards 1 (plain BC) by c = exp(-(r / h)^2 / 2), r = distance of its state to the
   /// nearest demonstration state, h = this factor times the 90th percentile of the distances of
   /// demonstration states to the nearest state of another demonstration episode (normalised
-  /// state units; with one episode, to the nearest other state). Default 2, chosen on the task
+  /// state units; with one episode, of another segment of it: weight_support_segments). Default
+  /// 2, chosen on the task
   /// suite (docs/benchmark_history.md): without it P* extrapolates wrongly at states the
   /// demonstrations never visit and ADR fails on the pendulum; too small a region hands the
   /// cartpole and the reacher back to BC-all. The ratio's weights are normalised to mean 1 with
   /// each sample counted by its c, so that the extrapolation far from the demonstrations does
   /// not set their scale. The reference preset turns it off.
   double weight_support_scale = 2.0;
+  /// With a single demonstration episode, the trust region's bandwidth is measured leaving out
+  /// one of this many contiguous segments of it in turn: how far the ratio must reach from the
+  /// rest of the trajectory. 1 = leave one state out, i.e. the nearest neighbour in time: the
+  /// bandwidth then shrinks with the time step, and the weights fall back to plain BC on all
+  /// data (docs/evaluation.md, "One demonstration").
+  int weight_support_segments = 5;
+  /// Choose the trust region's scale per dataset on held-out demonstrations instead of using
+  /// weight_support_scale (which stays the fallback when there are too few demonstration
+  /// samples): the demonstrations' groups (episodes, or the segments of a single one) are split
+  /// into kept (even) and held-out (odd); P* is trained again on the kept ones (one more VAE
+  /// training: phase vae_validation), and the scale of 0.25 ... 8 whose weights best predict
+  /// the held-out actions from the samples around them is used (core/trust_region.h).
+  bool weight_support_held_out = true;
   /// Stable modes: draw the policy's batches with probability proportional to the weights and
   /// regress them unweighted. The objective is the same in expectation as uniform batches with
   /// weighted losses, but when the weights concentrate on a few samples (the demonstrations) a

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -40,7 +41,21 @@ struct WeightStatistics {
   /// P(weight of a random D* sample > weight of a random D^ sample), ties count 1/2:
   /// 1 means perfect separation, 0.5 none.
   double separation_auc = 0.5;
+  /// The trust region's scale (of the demonstrations' spread; chosen on held-out
+  /// demonstrations, or weight_support_scale) and bandwidth h in normalised state units (0
+  /// when the region is off).
+  double trust_scale = 0.0;
+  double trust_bandwidth = 0.0;
+  /// The held-out check's (scale, error) per candidate scale, after (0, error) of uniform
+  /// weights; empty when the scale was not chosen on held-out demonstrations.
+  std::vector<std::pair<double, double>> held_out_errors;
+  /// Mean trust c of the auxiliary samples: the share of them where the density ratio decides
+  /// (1 when the region is off; near 0, the weights are plain BC's).
+  double auxiliary_trust = 1.0;
 };
+
+/// Mean of `values` over the samples of `source` (0 when there are none).
+double mean_over(const Eigen::VectorXd& values, const std::vector<Source>& sources, Source source);
 
 /// The area under the ROC curve of `scores` for telling demonstration from suboptimal samples.
 double separation_auc(const Eigen::VectorXd& scores, const std::vector<Source>& sources);
@@ -59,5 +74,15 @@ WeightStatistics weight_statistics(const Eigen::VectorXd& weights,
 Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
                                double temperature, bool* degenerate,
                                const Eigen::VectorXd& shares = Eigen::VectorXd());
+
+/// The regression's weights in a stable mode: the stable weights of `log_ratio` measured
+/// against the trusted samples (shares = `trust`), plus `floor`, normalised to mean 1 over the
+/// trusted samples (each counted with its trust); then, when `blend` is set, each blended
+/// towards 1 (plain BC) by 1 - trust and the whole normalised to mean 1. `trust` holds one
+/// value in [0, 1] per sample (all ones: no trust region). `raw` (may be null) receives the
+/// stable weights before the floor and the blend.
+Eigen::VectorXd regression_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
+                                   double temperature, double floor, const Eigen::VectorXd& trust,
+                                   bool blend, bool* degenerate, Eigen::VectorXd* raw);
 
 }  // namespace adr_imitation::core
