@@ -100,7 +100,7 @@ preset: default
 # weight_support_segments: 5 # with a single demonstration episode, the spread above is
                           # measured between this many contiguous segments of it (1 = between
                           # neighbours in time, which makes the region vanish with the step)
-# weight_support_held_out: true # choose the region's scale (0.25 ... 8) per dataset on held-out
+# weight_support_held_out: true # choose the region's scale (0.25 ... 2) per dataset on held-out
                           # demonstrations (P* trained once more on the other half of the
                           # demonstration episodes or segments: one more VAE training);
                           # false = use weight_support_scale, which is also the fallback when

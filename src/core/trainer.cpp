@@ -16,6 +16,7 @@
 #include "adr_imitation/core/dwbc.h"
 #include "adr_imitation/core/policy.h"
 #include "adr_imitation/core/sampling.h"
+#include "adr_imitation/core/statistics.h"
 #include "adr_imitation/core/thread_pool.h"
 #include "adr_imitation/core/threading.h"
 #include "adr_imitation/core/trust_region.h"
@@ -173,18 +174,6 @@ std::string number_text(double value) {
   std::ostringstream text;
   text << value;
   return text.str();
-}
-
-// quantile of a copy of `values` (linear interpolation)
-double quantile(Eigen::VectorXd values, double q) {
-  if (values.size() == 0)
-    return std::nan("");
-  std::sort(values.data(), values.data() + values.size());
-  const double position = q * static_cast<double>(values.size() - 1);
-  const Eigen::Index low = static_cast<Eigen::Index>(std::floor(position));
-  const Eigen::Index high = std::min<Eigen::Index>(low + 1, values.size() - 1);
-  const double fraction = position - static_cast<double>(low);
-  return values(low) * (1.0 - fraction) + values(high) * fraction;
 }
 
 class Pipeline {

@@ -5,21 +5,11 @@
 #include <limits>
 #include <numeric>
 
+#include "adr_imitation/core/statistics.h"
+
 namespace adr_imitation::core {
 
 namespace {
-
-// quantile of a copy of `values` (linear interpolation)
-double quantile(Eigen::VectorXd values, double q) {
-  if (values.size() == 0)
-    return std::nan("");
-  std::sort(values.data(), values.data() + values.size());
-  const double position = q * static_cast<double>(values.size() - 1);
-  const auto low = static_cast<Eigen::Index>(std::floor(position));
-  const Eigen::Index high = std::min<Eigen::Index>(low + 1, values.size() - 1);
-  const double fraction = position - static_cast<double>(low);
-  return values(low) * (1.0 - fraction) + values(high) * fraction;
-}
 
 // squared distances of a block of points to every reference, by one matrix product
 // (|x - y|^2 = |x|^2 + |y|^2 - 2 x.y): block x references
@@ -146,8 +136,11 @@ double weighted_neighbour_error(const Eigen::MatrixXi& neighbours,
   return neighbours.cols() > 0 ? total / static_cast<double>(neighbours.cols()) : 0.0;
 }
 
+// Not above 2: the held-out demonstrations lie about one spread from the kept ones, so the
+// check has no evidence for the ratio further out. With 4 and 8 allowed, it chose them on the
+// pendulum with five demonstrations, and the policy failed where 2 kept it (docs/evaluation.md).
 const std::vector<double>& trust_scale_candidates() {
-  static const std::vector<double> scales = {0.25, 0.5, 1.0, 2.0, 4.0, 8.0};
+  static const std::vector<double> scales = {0.25, 0.5, 1.0, 2.0};
   return scales;
 }
 

@@ -112,7 +112,7 @@ struct TrainerConfig {
   /// weight_support_scale (which stays the fallback when there are too few demonstration
   /// samples): the demonstrations' groups (episodes, or the segments of a single one) are split
   /// into kept (even) and held-out (odd); P* is trained again on the kept ones (one more VAE
-  /// training: phase vae_validation), and the scale of 0.25 ... 8 whose weights best predict
+  /// training: phase vae_validation), and the scale of 0.25, 0.5, 1 or 2 whose weights best predict
   /// the held-out actions from the samples around them is used (core/trust_region.h).
   bool weight_support_held_out = true;
   /// Stable modes: draw the policy's batches with probability proportional to the weights and
