@@ -23,7 +23,7 @@ void adam_update_baseline(const AdamCoefficients& coefficients, float* values,
                           const float* gradients, float* first, float* second, long length);
 void adam_update_avx2(const AdamCoefficients& coefficients, float* values, const float* gradients,
                       float* first, float* second, long length);
-void adam_update_avx512(const AdamCoefficients& coefficients, float* values,
-                        const float* gradients, float* first, float* second, long length);
+void adam_update_avx512(const AdamCoefficients& coefficients, float* values, const float* gradients,
+                        float* first, float* second, long length);
 
 }  // namespace adr_imitation::core::adam_detail

@@ -21,8 +21,8 @@ void update(const AdamCoefficients& c, float* __restrict values, const float* __
     const float v = c.beta2 * second[i] + c.one_minus_beta2 * (gradient * gradient);
     first[i] = m;
     second[i] = v;
-    values[i] = values[i] - (c.step_size * m) / (std::sqrt(v) * c.inverse_sqrt_correction2 +
-                                                 c.epsilon);
+    values[i] =
+        values[i] - (c.step_size * m) / (std::sqrt(v) * c.inverse_sqrt_correction2 + c.epsilon);
   }
 }
 
