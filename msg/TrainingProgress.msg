@@ -2,7 +2,7 @@
 # also while idle. Plot e.g. loss_values[0] or fraction with rqt_plot / rostopic echo.
 Header header
 string state             # idle, ingesting, training, saving, succeeded, failed, cancelled
-string phase             # vae_suboptimal, vae_expert, weights, policy ("" outside training)
+string phase             # vae_suboptimal, vae_expert, vae_validation, weights, demodice, policy ("" outside training)
 int64 step               # step of the current phase
 int64 total              # steps of the current phase
 float64 fraction         # step / total (0..1)
