@@ -100,11 +100,13 @@ preset: default
 # weight_support_segments: 5 # with a single demonstration episode, the spread above is
                           # measured between this many contiguous segments of it (1 = between
                           # neighbours in time, which makes the region vanish with the step)
-# weight_support_held_out: true # choose the region's scale (0.25 ... 2) per dataset on held-out
-                          # demonstrations (P* trained once more on the other half of the
-                          # demonstration episodes or segments: one more VAE training);
-                          # false = use weight_support_scale, which is also the fallback when
-                          # there are fewer than 8 demonstration samples on either side
+# weight_support_held_out_episodes: 1 # with at most this many demonstration episodes, choose
+                          # the region's scale (0.25 ... 2) on held-out demonstrations (P*
+                          # trained once more on the other half of the demonstration episodes
+                          # or segments: one more VAE training; 0 = never). Otherwise, and
+                          # with fewer than 8 demonstration samples on either side,
+                          # weight_support_scale is used. It helped with one demonstration and
+                          # hurt with five (docs/evaluation.md)
 # weighted_sampling: true # stable modes: policy batches drawn in proportion to the weights and
                           # regressed unweighted (same objective in expectation; the heavy
                           # samples fill the batch instead of a few rows of it). false = uniform

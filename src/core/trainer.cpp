@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -394,8 +395,11 @@ class Pipeline {
   }
 
   bool selects_trust_scale() const {
-    return is_stable(config_.weight_mode) && config_.weight_support_scale > 0.0 &&
-           config_.weight_support_held_out;
+    if (!is_stable(config_.weight_mode) || !(config_.weight_support_scale > 0.0))
+      return false;
+    const std::vector<std::int64_t> episodes = episodes_of(demo_);
+    const std::set<std::int64_t> distinct(episodes.begin(), episodes.end());
+    return static_cast<std::int64_t>(distinct.size()) <= config_.weight_support_held_out_episodes;
   }
 
   std::vector<std::int64_t> episodes_of(const std::vector<std::int64_t>& samples) const {

@@ -238,7 +238,8 @@ const std::vector<Field>& fields() {
       real_field("weight_floor", &TrainerConfig::weight_floor),
       real_field("weight_support_scale", &TrainerConfig::weight_support_scale),
       integer_field("weight_support_segments", &TrainerConfig::weight_support_segments),
-      bool_field("weight_support_held_out", &TrainerConfig::weight_support_held_out),
+      integer_field("weight_support_held_out_episodes",
+                    &TrainerConfig::weight_support_held_out_episodes),
       bool_field("weighted_sampling", &TrainerConfig::weighted_sampling),
       sizes_field("policy_hidden", &TrainerConfig::policy_hidden),
       real_field("policy_learning_rate", &TrainerConfig::policy_learning_rate),
@@ -331,6 +332,8 @@ std::string TrainerConfig::validate() const {
     error << "weight_support_scale must be >= 0";
   if (error.tellp() == 0 && weight_support_segments < 1)
     error << "weight_support_segments must be >= 1";
+  if (error.tellp() == 0 && weight_support_held_out_episodes < 0)
+    error << "weight_support_held_out_episodes must be >= 0";
   if (error.tellp() == 0 && !(vae_log_std_min < vae_log_std_max)) {
     error << "vae_log_std_min must be below vae_log_std_max";
   }

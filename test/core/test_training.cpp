@@ -245,7 +245,7 @@ TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
   // a vanishing bandwidth trusts the ratio only on the demonstration states themselves: every
   // other sample gets one and the same weight, the demonstrations keep their relative weights
   config.weight_support_scale = 1e-9;
-  config.weight_support_held_out = false;  // this scale, not one chosen on held-out data
+  config.weight_support_held_out_episodes = 0;  // this scale, not one chosen on held-out data
   const TrainingResult trusted = train(problem.dataset, config);
   ASSERT_TRUE(trusted.ok()) << trusted.message;
   const auto demo = problem.dataset.indices_of(Source::kDemonstration);
@@ -293,7 +293,7 @@ TEST(Trainer, TrustRegionBandwidthComesFromTheDistanceBetweenDemonstrationEpisod
   config.vae_steps = 300;
   config.policy_steps = 10;
   config.weight_support_scale = 1.0;
-  config.weight_support_held_out = false;  // this scale, not one chosen on held-out data
+  config.weight_support_held_out_episodes = 0;  // this scale, not one chosen on held-out data
   const TrainingResult result = train(data, config);
   ASSERT_TRUE(result.ok()) << result.message;
   const Eigen::VectorXf& w = result.sample_weights;
@@ -332,7 +332,7 @@ TEST(Trainer, OneDemonstrationGivesTheTrustRegionTheSpreadOfItsSegments) {
   config.vae_steps = 300;
   config.policy_steps = 10;
   config.weight_support_scale = 1.0;
-  config.weight_support_held_out = false;  // this scale, not one chosen on held-out data
+  config.weight_support_held_out_episodes = 0;  // this scale, not one chosen on held-out data
   const auto near_and_far = [&](const TrainerConfig& variant, double* bandwidth) {
     const TrainingResult result = train(data, variant);
     EXPECT_TRUE(result.ok()) << result.message;
@@ -444,6 +444,7 @@ TEST(Trainer, ReportsProgressForEveryPhase) {
   config.vae_steps = 50;
   config.policy_steps = 60;
   config.progress_interval = 25;
+  config.weight_support_held_out_episodes = 1000;  // with the held-out check's phase
   std::vector<Progress> reports;
   const TrainingResult result =
       train(problem.dataset, config, [&](const Progress& p) { reports.push_back(p); });

@@ -110,7 +110,8 @@ TEST(TrustRegion, HeldOutDemonstrationsChooseTheScale) {
   TrainerConfig config = TrainerConfig::quick();
   config.vae_steps = 400;
   config.policy_steps = 10;
-  ASSERT_TRUE(config.weight_support_held_out);  // the default
+  EXPECT_EQ(config.weight_support_held_out_episodes, 1);  // the default: one demonstration
+  config.weight_support_held_out_episodes = 2;
   const auto chosen = [&](bool consistent) {
     const TrainingResult result = train(two_demonstrations(consistent), config);
     EXPECT_TRUE(result.ok()) << result.message;
@@ -124,7 +125,7 @@ TEST(TrustRegion, HeldOutDemonstrationsChooseTheScale) {
   EXPECT_GE(chosen(true), 2.0);
   EXPECT_LE(chosen(false), 0.5);
   // without the held-out check, the configured scale
-  config.weight_support_held_out = false;
+  config.weight_support_held_out_episodes = 1;  // two episodes: the configured scale
   config.weight_support_scale = 1.5;
   const TrainingResult fixed = train(two_demonstrations(true), config);
   ASSERT_TRUE(fixed.ok()) << fixed.message;
@@ -153,6 +154,7 @@ TEST(TrustRegion, TooFewDemonstrationSamplesFallBackToTheConfiguredScale) {
   TrainerConfig config = TrainerConfig::quick();
   config.vae_steps = 100;
   config.policy_steps = 10;
+  config.weight_support_held_out_episodes = 2;
   const TrainingResult result = train(small, config);
   ASSERT_TRUE(result.ok()) << result.message;
   EXPECT_EQ(result.weights.trust_scale, config.weight_support_scale);
@@ -160,6 +162,9 @@ TEST(TrustRegion, TooFewDemonstrationSamplesFallBackToTheConfiguredScale) {
   EXPECT_EQ(result.warnings.back(),
             "the trust region's scale was not chosen on held-out demonstrations (5 held out, 10 "
             "kept; 8 of each needed): weight_support_scale 2 is used");
+  config.weight_support_held_out_episodes = -1;
+  EXPECT_EQ(train(small, config).message,
+            "invalid training config: weight_support_held_out_episodes must be >= 0");
 }
 
 }  // namespace

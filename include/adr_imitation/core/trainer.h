@@ -19,7 +19,7 @@ namespace adr_imitation::core {
 inline constexpr const char* kPhaseSuboptimalVae = "vae_suboptimal";
 inline constexpr const char* kPhaseExpertVae = "vae_expert";
 /// P* again on part of the demonstrations, to choose the trust region's scale on the rest
-/// (weight_support_held_out).
+/// (weight_support_held_out_episodes).
 inline constexpr const char* kPhaseValidationVae = "vae_validation";
 inline constexpr const char* kPhaseWeights = "weights";
 inline constexpr const char* kPhasePolicy = "policy";

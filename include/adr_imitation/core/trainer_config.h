@@ -108,13 +108,16 @@ struct TrainerConfig {
   /// bandwidth then shrinks with the time step, and the weights fall back to plain BC on all
   /// data (docs/evaluation.md, "One demonstration").
   int weight_support_segments = 5;
-  /// Choose the trust region's scale per dataset on held-out demonstrations instead of using
-  /// weight_support_scale (which stays the fallback when there are too few demonstration
-  /// samples): the demonstrations' groups (episodes, or the segments of a single one) are split
-  /// into kept (even) and held-out (odd); P* is trained again on the kept ones (one more VAE
-  /// training: phase vae_validation), and the scale of 0.25, 0.5, 1 or 2 whose weights best predict
-  /// the held-out actions from the samples around them is used (core/trust_region.h).
-  bool weight_support_held_out = true;
+  /// With at most this many demonstration episodes (0 = never), the trust region's scale is
+  /// chosen on held-out demonstrations instead of being weight_support_scale (which stays the
+  /// fallback when there are too few demonstration samples): the demonstrations' groups
+  /// (episodes, or the segments of a single one) are split into kept (even) and held-out (odd);
+  /// P* is trained again on the kept ones (one more VAE training: phase vae_validation), and
+  /// the scale of 0.25, 0.5, 1 or 2 whose weights best predict the held-out actions from the
+  /// samples around them is used (core/trust_region.h). Default 1: with one demonstration the
+  /// check took the nine LfD(1) cells from 63.0 to 70.7; with five it chose too tight a region
+  /// on the reacher and cost the LfD(5) cells 12 points (docs/evaluation.md).
+  int weight_support_held_out_episodes = 1;
   /// Stable modes: draw the policy's batches with probability proportional to the weights and
   /// regress them unweighted. The objective is the same in expectation as uniform batches with
   /// weighted losses, but when the weights concentrate on a few samples (the demonstrations) a
