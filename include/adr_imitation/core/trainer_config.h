@@ -116,7 +116,7 @@ struct TrainerConfig {
   /// the scale of 0.25, 0.5, 1 or 2 whose weights best predict the held-out actions from the
   /// samples around them is used (core/trust_region.h). Default 1: with one demonstration the
   /// check took the nine LfD(1) cells from 63.0 to 70.7; with five it chose too tight a region
-  /// on the reacher and cost the LfD(5) cells 12 points (docs/evaluation.md).
+  /// on the reacher and cost the LfD(5) cells 11.6 points (docs/evaluation.md).
   int weight_support_held_out_episodes = 1;
   /// Stable modes: draw the policy's batches with probability proportional to the weights and
   /// regress them unweighted. The objective is the same in expectation as uniform batches with
