@@ -505,12 +505,22 @@ class Pipeline {
       const bool trust_region = config_.weight_support_scale > 0.0;
       double scale = config_.weight_support_scale, bandwidth = 0.0;
       std::vector<std::pair<double, double>> scale_errors;
+      Eigen::MatrixXf references;  // the demonstration states the region is measured from
+      double spread = 0.0;
+      if (trust_region) {
+        std::vector<std::int64_t> groups;
+        references_of(demo_, &references, &groups);
+        spread = demonstration_spread(references, groups);
+      }
       if (trust_region && !held_out_demo_.empty() &&
-          !select_trust_scale(suboptimal_log_density, samples, &scale, &scale_errors)) {
+          !select_trust_scale(suboptimal_log_density, samples, spread, &scale, &scale_errors)) {
         return false;
       }
-      const Eigen::VectorXd trust = trust_region ? demonstration_support(scale, &bandwidth)
-                                                 : Eigen::VectorXd::Ones(dataset_.size());
+      if (trust_region)
+        bandwidth = std::max(1e-6, scale * spread);
+      const Eigen::VectorXd trust =
+          trust_region ? trust_of(nearest_distances(states_, references), bandwidth)
+                       : Eigen::VectorXd::Ones(dataset_.size());
       Eigen::VectorXd raw;
       const Eigen::VectorXd weights = regression_weights(
           centred, config_.weight_mode, config_.weight_clip, config_.weight_temperature,
@@ -577,25 +587,14 @@ class Pipeline {
     gather(states_, chosen, *states);
   }
 
-  // The trust c_i = exp(-(r_i / h)^2 / 2) of every sample: r_i its distance to the nearest
-  // demonstration state, h = scale * the demonstrations' spread (core/trust_region.h).
-  Eigen::VectorXd demonstration_support(double scale, double* bandwidth_used) const {
-    Eigen::MatrixXf references;
-    std::vector<std::int64_t> groups;
-    references_of(demo_, &references, &groups);
-    const double bandwidth = std::max(1e-6, scale * demonstration_spread(references, groups));
-    *bandwidth_used = bandwidth;
-    return trust_of(nearest_distances(states_, references), bandwidth);
-  }
-
   // The scale of the trust region that best predicts the held-out demonstrations' actions
   // (core/trust_region.h): for each candidate, the regression weights that the kept
   // demonstrations' model P*_v would give every sample not held out, with the trust measured
   // from the kept demonstrations, and the error of the weighted mean action of the 32 nearest
   // such samples at (at most 500) held-out states. The smallest scale wins ties. `errors`
   // receives (scale, error) per candidate, and (0, error) of uniform weights (plain BC) first.
-  bool select_trust_scale(const Eigen::VectorXd& suboptimal_log_density, int samples, double* scale,
-                          std::vector<std::pair<double, double>>* errors) {
+  bool select_trust_scale(const Eigen::VectorXd& suboptimal_log_density, int samples, double spread,
+                          double* scale, std::vector<std::pair<double, double>>* errors) {
     std::vector<char> held(static_cast<std::size_t>(dataset_.size()), 0);
     for (std::int64_t i : held_out_demo_)
       held[static_cast<std::size_t>(i)] = 1;
@@ -626,13 +625,10 @@ class Pipeline {
                   "training diverged: non-finite log density ratio of the held-out check of the "
                   "trust region; no model was written");
     }
-    Eigen::MatrixXf references;
-    std::vector<std::int64_t> groups;
-    references_of(kept_demo_, &references, &groups);
-    const Eigen::VectorXd distances = nearest_distances(candidate_states, references);
-    Eigen::MatrixXf all_references;
-    references_of(demo_, &all_references, &groups);
-    const double spread = demonstration_spread(all_references, groups);
+    Eigen::MatrixXf kept_references;
+    std::vector<std::int64_t> kept_groups;  // not needed: the distances are to any kept state
+    references_of(kept_demo_, &kept_references, &kept_groups);
+    const Eigen::VectorXd distances = nearest_distances(candidate_states, kept_references);
     const int neighbours_per_query = static_cast<int>(std::min<std::size_t>(32, candidates.size()));
     const Eigen::MatrixXi neighbours =
         nearest_neighbours(query_states, candidate_states, neighbours_per_query);
