@@ -2,7 +2,9 @@
 # The charts of a benchmark sweep's output directory, from its results.csv and metrics.csv
 # (written by adr_benchmark, locally or by the merge job of a Slurm sweep):
 #   OUT/<task>.png                  bars: mean +- std over seeds of every algorithm, per
-#                                   (regime, demos); cells without a score are left out
+#                                   (regime, demos); cells without a score are left out, and
+#                                   so is an algorithm without a score on the task (gnuplot
+#                                   draws nothing when a histogram column has no point)
 #   OUT/<task>_learning_curves.png  the policy regression loss of training seed 0
 #   scripts/benchmark_charts.sh OUT
 set -euo pipefail
@@ -18,7 +20,7 @@ for task in $(awk -F, 'NR > 1 { print $1 }' "$out/results.csv" | sort -u); do
       key = $2 " LfD(" $3 ")"; cell = key SUBSEP $4
       if ($10 == "ok") { n[cell]++; s[cell] += $7; ss[cell] += $7 * $7 }
       if (!(key in kseen)) { kseen[key] = 1; keys[++nk] = key }
-      if (!($4 in aseen)) { aseen[$4] = 1; algs[++na] = $4 }
+      if ($10 == "ok" && !($4 in aseen)) { aseen[$4] = 1; algs[++na] = $4 }
     }
     END {
       printf "group"; for (j = 1; j <= na; j++) printf "\t%s\t%s-std", algs[j], algs[j]; printf "\n"
@@ -34,8 +36,14 @@ for task in $(awk -F, 'NR > 1 { print $1 }' "$out/results.csv" | sort -u); do
       }
     }' "$out/results.csv" > "$out/$task.dat"
   columns=$(head -n 1 "$out/$task.dat" | awk -F'\t' '{ print (NF - 1) / 2 }')
+  groups=$(($(wc -l < "$out/$task.dat") - 1))
+  # wide enough for every group's bars; group labels slanted so that long regimes do not overlap
+  width=$((groups * (columns * 14 + 40) + 420))
+  ((width < 1200)) && width=1200
   gnuplot <<GNUPLOT
-set terminal pngcairo size 1200,550 noenhanced
+set terminal pngcairo size $width,650 noenhanced
+set xtics rotate by -30 left
+set bmargin 9
 set output "$out/$task.png"
 set title "$task: normalised score of the final policy, mean +- std over training seeds"
 set style data histogram
@@ -67,6 +75,7 @@ for task in $(awk -F, 'NR > 1 { print $1 }' "$out/results.csv" | sort -u); do
     echo "set output \"$out/${task}_learning_curves.png\""
     echo "set multiplot layout $rows,$columns title \"$task: policy regression loss over training (seed 0)\""
     echo "set logscale y; set grid; set key top right font \",8\"; set xlabel \"policy step\""
+    echo "set xtics rotate by -45 left font \",9\""
     for cell in $cells; do
       echo "set title \"${cell%%__*} LfD(${cell##*__})\""
       plots=()
