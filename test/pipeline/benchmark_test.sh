@@ -26,6 +26,15 @@ for task in pendulum reacher; do
     [[ -s "$out/$file" ]] || fail "$file missing"
   done
 done
+# a partial sweep (a Slurm array with failed jobs): an algorithm without any score on a task
+# is left out of that task's chart instead of leaving the chart empty
+mkdir -p "$out/partial"
+awk -F, -v OFS=, 'NR > 1 && $1 == "reacher" && $4 == "bc_all" { $7 = "nan"; $10 = "missing" } 1' \
+  "$out/results.csv" > "$out/partial/results.csv"
+cp "$out/metrics.csv" "$out/partial/"
+"$repo/scripts/benchmark_charts.sh" "$out/partial" > "$out/partial/log.txt" 2>&1 ||
+  fail "benchmark_charts.sh failed on a partial sweep: $(tail -3 "$out/partial/log.txt")"
+[[ -s "$out/partial/reacher.png" ]] || fail "reacher.png of a partial sweep is empty"
 grep -q '^ROS loop vs in-process, pendulum (first training, 2 episodes): ' "$out/log.txt" ||
   fail "the ROS-loop check of the first model did not run"
 [[ -s "$out/ros_check.adr" ]] || fail "the first model was not saved"
