@@ -371,12 +371,17 @@ TEST(OodWorker, ScoresOnItsOwnThreadLikeTheInlineMonitorAndTheNewestStepWins) {
     return reference.evaluate_pending_ood();
   };
   const OodEvaluation near_expected = inline_score(near), far_expected = inline_score(far);
+  // submit never blocks the control path: while the worker holds its lock for a moment (on
+  // starting, or after a score) the step is skipped and counted as dropped, so try again
+  std::size_t skipped = 0;
   for (const auto& [state, stamp] : {std::pair{near, 1.0}, std::pair{far, 2.0}}) {
     const StepResult& result = core.on_observation(state.data(), state.size(), 0.0);
     ASSERT_TRUE(result.ood_pending);
     const ServedPolicy& policy = *core.policy();
-    ASSERT_TRUE(
-        worker.submit(policy, policy.ood_observation.data(), policy.ood_action.data(), stamp));
+    while (!worker.submit(policy, policy.ood_observation.data(), policy.ood_action.data(), stamp)) {
+      ASSERT_LT(++skipped, 1000000u);
+      std::this_thread::yield();
+    }
     std::unique_lock<std::mutex> lock(mutex);
     ASSERT_TRUE(scored.wait_for(lock, std::chrono::seconds(10),
                                 [&] { return scores.size() == (stamp == 1.0 ? 1u : 2u); }));
@@ -399,11 +404,11 @@ TEST(OodWorker, ScoresOnItsOwnThreadLikeTheInlineMonitorAndTheNewestStepWins) {
       worker.submit(policy, policy.ood_observation.data(), policy.ood_action.data(), 10.0 + i);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (worker.evaluations() + worker.dropped() < 202u &&
+  while (worker.evaluations() + worker.dropped() < 202u + skipped &&
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  EXPECT_EQ(worker.evaluations() + worker.dropped(), 202u);
+  EXPECT_EQ(worker.evaluations() + worker.dropped(), 202u + skipped);
   {
     std::lock_guard<std::mutex> lock(mutex);
     EXPECT_EQ(scores.size(), worker.evaluations());
