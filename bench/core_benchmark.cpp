@@ -3,6 +3,7 @@
 // the paper's PyTorch implementation, so a PyTorch timing of the same steps compares line by
 // line.
 //   adr_core_benchmark [--threads N] [--batch B] [--steps N] [--ade-steps N]
+//                      [--share-rounds N] [--share-only 1]
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -198,17 +199,98 @@ void compare_blas(int hidden, int columns, int threads) {
   std::fflush(stdout);
 }
 
+// Floating-point operations of one ELBO step with gradients (products only): each layer's
+// forward product and weight gradient, and its input gradient but for the encoder's first layer
+// (the data needs none). The decoder's first layer needs it (the latent's gradient).
+double elbo_step_flop(int state_dim, int action_dim, int latent, int hidden, int batch) {
+  auto layer = [&](double in, double out, int products) {
+    return products * 2.0 * in * out * batch;
+  };
+  return layer(state_dim + action_dim, hidden, 2) + layer(hidden, hidden, 3) +
+         layer(hidden, 2 * latent, 3) + layer(state_dim + latent, hidden, 3) +
+         layer(hidden, hidden, 3) + layer(hidden, action_dim, 3);
+}
+
+// The ELBO step's product rate as a share of the best float32 product rate, both measured in
+// the same rounds, one after the other: on a machine whose speed drifts (a VM whose host runs
+// other work, a busy core) both move together within a round, so the share of each round is
+// steadier than the ratio of two phases timed minutes apart. Per round: the median of 8 ELBO
+// steps, then the best of 3 products of a hidden layer (W x at 750 x 750 by 256 and by 2560
+// columns, by core::gemm as the networks run it and by OpenBLAS when present). Prints each
+// round and the median share.
+void elbo_share(int rounds, int threads, const std::function<void()>& elbo_step, double flop) {
+  static OpenBlas blas;
+  if (blas.set_threads != nullptr)
+    blas.set_threads(threads);
+  Rng rng(3);
+  Matrix weight(750, 750), input_256(750, 256), input_2560(750, 2560), out(750, 2560);
+  rng.fill_normal(weight);
+  rng.fill_normal(input_256);
+  rng.fill_normal(input_2560);
+  auto ours = [&](const Matrix& input) {
+    return [&, in = &input] {
+      adr_rows_product(750, in->cols(), 750, weight, false, *in, false, out);
+    };
+  };
+  auto openblas = [&](const Matrix& input) {
+    return [&, in = &input] {
+      blas.sgemm(102, 111, 111, 750, in->cols(), 750, 1.0f, weight.data(), 750, in->data(), 750,
+                 0.0f, out.data(), 750);
+    };
+  };
+  for (int i = 0; i < 2; ++i)
+    elbo_step();
+  std::vector<double> shares;
+  for (int round = 0; round < rounds; ++round) {
+    std::vector<double> steps;
+    for (int i = 0; i < 8; ++i) {
+      const auto start = Clock::now();
+      elbo_step();
+      steps.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+    }
+    std::sort(steps.begin(), steps.end());
+    const double step_rate = flop / steps[steps.size() / 2] / 1e9;
+    double best = 0.0;
+    const char* best_name = "";
+    auto consider = [&](const char* name, const Matrix& input,
+                        const std::function<void()>& product) {
+      const double rate = 2.0 * 750 * 750 * input.cols() / best_seconds(3, product) / 1e9;
+      if (rate > best) {
+        best = rate;
+        best_name = name;
+      }
+    };
+    consider("ours x256", input_256, ours(input_256));
+    consider("ours x2560", input_2560, ours(input_2560));
+    if (blas.sgemm != nullptr) {
+      consider("openblas x256", input_256, openblas(input_256));
+      consider("openblas x2560", input_2560, openblas(input_2560));
+    }
+    shares.push_back(step_rate / best);
+    std::printf("elbo_share_round: %d  step %.1f GFLOP/s  best product %.1f GFLOP/s (%s)  %.3f\n",
+                round, step_rate, best, best_name, shares.back());
+  }
+  std::sort(shares.begin(), shares.end());
+  std::printf("elbo_share: %.3f   (median of %d rounds; min %.3f, max %.3f; %.3f GFLOP per step)\n",
+              shares[shares.size() / 2], rounds, shares.front(), shares.back(), flop / 1e9);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int threads = 2, batch = 256, steps = 100, ade_steps = 20;
+  int threads = 2, batch = 256, steps = 100, ade_steps = 20, share_rounds = 15;
+  bool share_only = false;
   const int state_dim = 11, action_dim = 3;
   if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
     std::printf(
         "usage: adr_core_benchmark [--threads N] [--batch B] [--steps N] [--ade-steps N]\n"
+        "                          [--share-rounds N] [--share-only 1]\n"
         "Steps per second of the learning core's hot loops at the reference sizes, the best\n"
         "float32 product rate and act() latency (bench/torch_phases.py times the same in\n"
-        "PyTorch; scripts/compare_torch.sh runs both).\n");
+        "PyTorch; scripts/compare_torch.sh runs both), then the ELBO step's share of the best\n"
+        "product rate in --share-rounds alternating rounds (0: none; --share-only 1: only\n"
+        "that).\n");
     return 0;
   }
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -222,6 +304,10 @@ int main(int argc, char** argv) {
       steps = value;
     else if (flag == "--ade-steps")
       ade_steps = value;
+    else if (flag == "--share-rounds")
+      share_rounds = value;
+    else if (flag == "--share-only")
+      share_only = value != 0;
     else {
       std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
       return 2;
@@ -260,17 +346,21 @@ int main(int argc, char** argv) {
       noise_l1(latent, batch);
   Eigen::VectorXf log_p, log_q, weights(batch);
 
-  time_phase(
-      "vae_train",
-      [&] {
-        gather(pool_states, rng, batch, states);
-        gather(pool_actions, rng, batch, actions);
-        rng.fill_normal(noise);
-        vae_bad.zero_gradients();
-        vae_bad.elbo(states, actions, noise, true);
-        adam_bad.step(vae_bad.parameters(), vae_bad.gradients());
-      },
-      steps, 5);
+  const std::function<void()> elbo_step = [&] {
+    gather(pool_states, rng, batch, states);
+    gather(pool_actions, rng, batch, actions);
+    rng.fill_normal(noise);
+    vae_bad.zero_gradients();
+    vae_bad.elbo(states, actions, noise, true);
+    adam_bad.step(vae_bad.parameters(), vae_bad.gradients());
+  };
+  const double elbo_flop =
+      elbo_step_flop(state_dim, action_dim, latent, vae_config.hidden.front(), batch);
+  if (share_only) {
+    elbo_share(share_rounds, threads, elbo_step, elbo_flop);
+    return 0;
+  }
+  time_phase("vae_train", elbo_step, steps, 5);
 
   time_phase(
       "ade",
@@ -361,6 +451,8 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
   compare_blas(750, 256, threads);
   compare_blas(750, 2560, threads);
+  if (share_rounds > 0)
+    elbo_share(share_rounds, threads, elbo_step, elbo_flop);
 
   // single-sample act() latency
   std::vector<float> state(state_dim), action(action_dim);
