@@ -18,74 +18,109 @@ namespace {
 // threads; more chunks than threads let a thread that was held up (by a wake-up, or another
 // process) do less (two chunks for two threads were 10-20 % slower in one pair of runs; a
 // later run put the difference inside this machine's drift).
+// A product with fewer rows than a chunk's minimum (the output layers, the decoder's input
+// gradient) is cut into chunks of its columns instead: as one chunk it ran on one thread while
+// the others waited, about a twentieth of a VAE step at two threads.
 // With one thread a product is not cut at all. With the AVX2 / AVX-512 kernels an element's sum
 // does not depend on the cut (core/gemm.h), so every thread count gives the same bits; with Eigen's
 // product the chunk boundaries, which depend on the shapes only, make the results the same for
 // any number of threads >= 2.
 constexpr Eigen::Index kMaxChunks = 4, kMinChunkRows = 64, kRowAlignment = 16;
+// columns of a column chunk: whole register tiles of both kernels (6 and 12 columns)
+constexpr Eigen::Index kMinChunkColumns = 48, kColumnAlignment = 12;
 
-Eigen::Index chunk_rows(Eigen::Index rows) {
-  const Eigen::Index quarter = (rows + kMaxChunks - 1) / kMaxChunks;
-  const Eigen::Index aligned = (quarter + kRowAlignment - 1) / kRowAlignment * kRowAlignment;
-  return std::max(kMinChunkRows, aligned);
+Eigen::Index chunk_size(Eigen::Index count, Eigen::Index minimum, Eigen::Index alignment) {
+  const Eigen::Index quarter = (count + kMaxChunks - 1) / kMaxChunks;
+  const Eigen::Index aligned = (quarter + alignment - 1) / alignment * alignment;
+  return std::max(minimum, aligned);
 }
 
-// Calls body(start, height) for the row chunks of a product with `rows` output rows: one call
-// for all rows with one thread, else the chunks spread over the pool.
+// True when a product with `rows` output rows is cut by columns (several threads, few rows).
+bool cuts_columns(Eigen::Index rows) {
+  return product_pool().threads() > 1 && rows < kMinChunkRows;
+}
+
+// Calls body(row_start, height, column_start, width) for the chunks of a product with `rows` x
+// `columns` outputs: one call for everything with one thread, else row chunks (or column chunks,
+// see cuts_columns) spread over the pool.
 template <typename Body>
-void for_row_chunks(Eigen::Index rows, Body&& body) {
-  if (product_pool().threads() == 1) {
-    body(Eigen::Index{0}, rows);
+void for_product_chunks(Eigen::Index rows, Eigen::Index columns, Body&& body) {
+  if (product_pool().threads() == 1 || rows == 0 || columns == 0) {
+    body(Eigen::Index{0}, rows, Eigen::Index{0}, columns);
     return;
   }
-  const Eigen::Index step = chunk_rows(rows);
+  if (cuts_columns(rows)) {
+    const Eigen::Index step = chunk_size(columns, kMinChunkColumns, kColumnAlignment);
+    product_pool().parallel_for(static_cast<int>((columns + step - 1) / step), [&](int chunk) {
+      const Eigen::Index start = chunk * step;
+      body(Eigen::Index{0}, rows, start, std::min(step, columns - start));
+    });
+    return;
+  }
+  const Eigen::Index step = chunk_size(rows, kMinChunkRows, kRowAlignment);
   product_pool().parallel_for(static_cast<int>((rows + step - 1) / step), [&](int chunk) {
     const Eigen::Index start = chunk * step;
-    body(start, std::min(step, rows - start));
+    body(start, std::min(step, rows - start), Eigen::Index{0}, columns);
   });
 }
 
-// Rows [start, start + height) of the products the layers compute, through core::gemm (its
-// run-time chosen kernels for float, Eigen for double). Matrices are column-major with their
-// row count as column stride.
+// Chunks (rows [start, start + height), columns [column, column + width)) of the products the
+// layers compute, through core::gemm (its run-time chosen kernels for float, Eigen for double).
+// Matrices are column-major with their row count as column stride.
 
-// out[rows] = W[rows] * x + b[rows], with ReLU fused when `relu`
+// out[rows, columns] = W[rows] * x[:, columns] + b[rows], with ReLU fused when `relu`
 template <typename Scalar, typename Out, typename Weights, typename Input>
 void weight_rows_times(Out& out, const Weights& weights, const Input& x, const Scalar* biases,
-                       bool relu, Eigen::Index start, Eigen::Index height) {
+                       bool relu, Eigen::Index start, Eigen::Index height, Eigen::Index column,
+                       Eigen::Index width) {
   GemmEpilogue<Scalar> epilogue;
   epilogue.row_bias = biases + start;
   epilogue.relu = relu;
-  gemm(height, x.cols(), weights.cols(),
+  gemm(height, width, weights.cols(),
        GemmOperand<Scalar>{weights.data() + start, weights.rows(), false},
-       GemmOperand<Scalar>{x.data(), x.rows(), false}, out.data() + start, out.rows(), false,
-       epilogue);
+       GemmOperand<Scalar>{x.data() + column * x.rows(), x.rows(), false},
+       out.data() + start + column * out.rows(), out.rows(), false, epilogue);
 }
 
-// out[rows] = W^T[rows] * delta (rows of W^T are columns of W), zeroed where `mask` (when not
-// null; same shape as out) is not positive
+// out[rows, columns] = W^T[rows] * delta[:, columns] (rows of W^T are columns of W), zeroed
+// where `mask` (when not null; same shape as out) is not positive
 template <typename Scalar, typename Out, typename Weights, typename Delta>
 void transposed_weight_rows_times(Out& out, const Weights& weights, const Delta& delta,
-                                  const Scalar* mask, Eigen::Index start, Eigen::Index height) {
+                                  const Scalar* mask, Eigen::Index start, Eigen::Index height,
+                                  Eigen::Index column, Eigen::Index width) {
   GemmEpilogue<Scalar> epilogue;
   if (mask != nullptr) {
-    epilogue.mask = mask + start;
+    epilogue.mask = mask + start + column * out.rows();
     epilogue.mask_stride = out.rows();
   }
-  gemm(height, delta.cols(), weights.rows(),
+  gemm(height, width, weights.rows(),
        GemmOperand<Scalar>{weights.data() + start * weights.rows(), weights.rows(), true},
-       GemmOperand<Scalar>{delta.data(), delta.rows(), false}, out.data() + start, out.rows(),
-       false, epilogue);
+       GemmOperand<Scalar>{delta.data() + column * delta.rows(), delta.rows(), false},
+       out.data() + start + column * out.rows(), out.rows(), false, epilogue);
 }
 
-// gradient[rows] += delta[rows] * input^T
+// gradient[rows, columns] += delta[rows] * input^T[:, columns]
 template <typename Scalar, typename Gradient, typename Delta, typename Input>
 void add_outer_rows(Gradient& gradient, const Delta& delta, const Input& input, Eigen::Index start,
-                    Eigen::Index height) {
-  gemm(height, input.rows(), delta.cols(),
-       GemmOperand<Scalar>{delta.data() + start, delta.rows(), false},
-       GemmOperand<Scalar>{input.data(), input.rows(), true}, gradient.data() + start,
-       gradient.rows(), true);
+                    Eigen::Index height, Eigen::Index column, Eigen::Index width) {
+  gemm(height, width, delta.cols(), GemmOperand<Scalar>{delta.data() + start, delta.rows(), false},
+       GemmOperand<Scalar>{input.data() + column, input.rows(), true},
+       gradient.data() + start + column * gradient.rows(), gradient.rows(), true);
+}
+
+// sums[rows] = the sums of delta's rows, each over the columns in order, so that the bits do not
+// depend on the rows' chunk (Eigen's rowwise().sum() of a block took another order for some rows
+// near a chunk's edge)
+template <typename Scalar, typename Delta>
+void row_sums(Scalar* sums, const Delta& delta, Eigen::Index start, Eigen::Index height) {
+  Scalar* out = sums + start;
+  for (Eigen::Index i = 0; i < height; ++i)
+    out[i] = Scalar(0);
+  for (Eigen::Index j = 0; j < delta.cols(); ++j) {
+    const Scalar* column = delta.data() + start + j * delta.rows();
+    for (Eigen::Index i = 0; i < height; ++i)
+      out[i] += column[i];
+  }
 }
 
 }  // namespace
@@ -231,13 +266,16 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
     // same row chunk, on rows still in cache (element-wise: the values do not depend on the
     // chunks)
     const bool relu = activation == Activation::kRelu;
-    for_row_chunks(weights.rows(), [&](Eigen::Index start, Eigen::Index height) {
-      weight_rows_times<Scalar>(out, weights, *current, biases.data(), relu, start, height);
-      if (!relu) {
-        auto rows = out.middleRows(start, height);
-        apply_activation(activation, rows);
-      }
-    });
+    for_product_chunks(
+        weights.rows(), input.cols(),
+        [&](Eigen::Index start, Eigen::Index height, Eigen::Index column, Eigen::Index width) {
+          weight_rows_times<Scalar>(out, weights, *current, biases.data(), relu, start, height,
+                                    column, width);
+          if (!relu) {
+            auto chunk = out.block(start, column, height, width);
+            apply_activation(activation, chunk);
+          }
+        });
     current = &out;
   }
   if (shape_.output_scale == 1.0)
@@ -258,20 +296,34 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
     const Matrix& layer_input = layer == 0 ? *input_ : outputs_[layer - 1];
     MatrixMap weight_grad = weight_gradient(layer);
     auto bias_grad = bias_gradient(layer);
-    // each chunk's rows of the bias gradient with its rows of the weight gradient (a row's sum
-    // runs over the columns in the same order whatever the chunk)
-    for_row_chunks(delta_.rows(), [&](Eigen::Index start, Eigen::Index height) {
-      add_outer_rows<Scalar>(weight_grad, delta_, layer_input, start, height);
-      bias_grad.segment(start, height) += delta_.middleRows(start, height).rowwise().sum();
-    });
+    // each row chunk's rows of the bias gradient with its rows of the weight gradient (a row's
+    // sum runs over the columns in the same order whatever the chunk); a product cut by columns
+    // adds its bias gradient once, after the chunks
+    const bool by_columns = cuts_columns(delta_.rows());
+    bias_sums_.resize(delta_.rows());
+    for_product_chunks(
+        delta_.rows(), layer_input.rows(),
+        [&](Eigen::Index start, Eigen::Index height, Eigen::Index column, Eigen::Index width) {
+          add_outer_rows<Scalar>(weight_grad, delta_, layer_input, start, height, column, width);
+          if (!by_columns) {
+            row_sums(bias_sums_.data(), delta_, start, height);
+            bias_grad.segment(start, height) += bias_sums_.segment(start, height);
+          }
+        });
+    if (by_columns) {
+      row_sums(bias_sums_.data(), delta_, 0, delta_.rows());
+      bias_grad += bias_sums_;
+    }
     if (layer == 0) {
       if (input_gradient != nullptr) {
         input_gradient->resize(shape_.sizes[0], delta_.cols());
         const auto first_weights = weight(0);
-        for_row_chunks(first_weights.cols(), [&](Eigen::Index start, Eigen::Index height) {
-          transposed_weight_rows_times<Scalar>(*input_gradient, first_weights, delta_, nullptr,
-                                               start, height);
-        });
+        for_product_chunks(
+            first_weights.cols(), delta_.cols(),
+            [&](Eigen::Index start, Eigen::Index height, Eigen::Index column, Eigen::Index width) {
+              transposed_weight_rows_times<Scalar>(*input_gradient, first_weights, delta_, nullptr,
+                                                   start, height, column, width);
+            });
       }
       break;
     }
@@ -280,14 +332,18 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
     const Matrix& previous_output = outputs_[layer - 1];
     // ReLU's derivative fused into the product (as a mask: the previous output > 0)
     const bool relu = shape_.hidden == Activation::kRelu;
-    for_row_chunks(weights.cols(), [&](Eigen::Index start, Eigen::Index height) {
-      transposed_weight_rows_times<Scalar>(delta_next_, weights, delta_,
-                                           relu ? previous_output.data() : nullptr, start, height);
-      if (relu)
-        return;
-      auto rows = delta_next_.middleRows(start, height);
-      multiply_by_derivative(shape_.hidden, rows, previous_output.middleRows(start, height));
-    });
+    for_product_chunks(
+        weights.cols(), delta_.cols(),
+        [&](Eigen::Index start, Eigen::Index height, Eigen::Index column, Eigen::Index width) {
+          transposed_weight_rows_times<Scalar>(delta_next_, weights, delta_,
+                                               relu ? previous_output.data() : nullptr, start,
+                                               height, column, width);
+          if (relu)
+            return;
+          auto chunk = delta_next_.block(start, column, height, width);
+          multiply_by_derivative(shape_.hidden, chunk,
+                                 previous_output.block(start, column, height, width));
+        });
     delta_.swap(delta_next_);
   }
 }

@@ -1,8 +1,10 @@
 // Finite-difference checks of every analytic gradient of the learning core (double precision).
 #include <gtest/gtest.h>
 
+#include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/mlp.h"
 #include "adr_imitation/core/policy.h"
+#include "adr_imitation/core/threading.h"
 #include "adr_imitation/core/vae.h"
 #include "gradient_check.h"
 
@@ -62,6 +64,75 @@ INSTANTIATE_TEST_SUITE_P(Activations, MlpGradientTest,
                                            MlpCase{Activation::kRelu, Activation::kTanh, 2.5},
                                            MlpCase{Activation::kTanh, Activation::kRelu, 1.0},
                                            MlpCase{Activation::kTanh, Activation::kTanh, 0.5}));
+
+// On several threads the products are cut into chunks: by rows, or by columns where a layer has
+// fewer rows than a chunk (here the 3 outputs and the 13-row input gradient).
+class MlpChunksTest : public ::testing::Test {
+ protected:
+  void TearDown() override { configure_threads(1); }
+};
+
+TEST_F(MlpChunksTest, ProductsCutOverThreadsGiveTheSameOutputAndGradients) {
+  const MlpShape shape{{13, 150, 70, 3}, Activation::kRelu, Activation::kTanh, 1.0};
+  Mlp<float> net(shape);
+  Eigen::VectorXf parameters(shape.parameter_count()), gradients(shape.parameter_count());
+  net.bind(parameters.data(), gradients.data());
+  Rng rng(5);
+  net.initialize(rng);
+  Eigen::MatrixXf input(13, 200), output_gradient(3, 200);
+  rng.fill_normal(input);
+  rng.fill_normal(output_gradient);
+  struct Result {
+    Eigen::MatrixXf output, input_gradient;
+    Eigen::VectorXf gradients;
+  };
+  const auto run = [&](int threads) {
+    configure_threads(threads);
+    Result result;
+    gradients.setZero();
+    result.output = net.forward(input);
+    net.backward(output_gradient, &result.input_gradient);
+    result.gradients = gradients;
+    return result;
+  };
+  const Result one = run(1), three = run(3);
+  if (gemm_kernel() != GemmKernel::kEigen) {
+    // the blocked kernels sum every element in the same order however a product is cut
+    EXPECT_EQ(one.output, three.output);
+    EXPECT_EQ(one.input_gradient, three.input_gradient);
+    EXPECT_EQ(one.gradients, three.gradients);
+  } else {
+    EXPECT_LT((one.output - three.output).norm(), 1e-5f * one.output.norm());
+    EXPECT_LT((one.input_gradient - three.input_gradient).norm(),
+              1e-5f * one.input_gradient.norm());
+    EXPECT_LT((one.gradients - three.gradients).norm(), 1e-5f * one.gradients.norm());
+  }
+}
+
+TEST_F(MlpChunksTest, GradientsCutByColumnsMatchFiniteDifferences) {
+  configure_threads(3);
+  const MlpShape shape{{4, 9, 2}, Activation::kTanh, Activation::kTanh, 1.5};
+  Mlp<double> net(shape);
+  Vector parameters(shape.parameter_count()), gradients(shape.parameter_count());
+  net.bind(parameters.data(), gradients.data());
+  Rng rng(7);
+  net.initialize(rng);
+  Matrix input = random_matrix(rng, 4, 130);  // three column chunks of every product
+  const Matrix weights = random_matrix(rng, 2, 130);
+  const auto loss = [&] { return (net.forward(input).array() * weights.array()).sum(); };
+  gradients.setZero();
+  net.forward(input);
+  Matrix input_gradient;
+  net.backward(weights, &input_gradient);
+  EXPECT_LT(max_gradient_error(parameters, gradients, loss), kTolerance);
+  Vector input_flat = Eigen::Map<Vector>(input.data(), input.size());
+  const Vector analytic_input = Eigen::Map<Vector>(input_gradient.data(), input_gradient.size());
+  const auto input_loss = [&] {
+    input = Eigen::Map<Matrix>(input_flat.data(), 4, 130);
+    return loss();
+  };
+  EXPECT_LT(max_gradient_error(input_flat, analytic_input, input_loss), kTolerance);
+}
 
 TEST(MlpSingleSample, MatchesBatchedForward) {
   MlpShape shape{{5, 8, 2}, Activation::kRelu, Activation::kTanh, 3.0};

@@ -399,8 +399,9 @@ TEST(Trainer, TheModelIsTheSameForAnyThreadCount) {
   EXPECT_EQ(one.suboptimal_vae_parameters, two.suboptimal_vae_parameters);
   // with the blocked AVX2 / AVX-512 products (core/gemm.h) a product's bits do not depend on
   // its chunks at all, so the policy is the same on one thread too
-  if (gemm_kernel() != GemmKernel::kEigen)
+  if (gemm_kernel() != GemmKernel::kEigen) {
     EXPECT_EQ(one.policy_parameters, two.policy_parameters) << gemm_kernel_name(gemm_kernel());
+  }
   config.threads = -1;
   EXPECT_EQ(config.validate(),
             "threads must be >= 0 (0 = the cores available to the process; got -1)");

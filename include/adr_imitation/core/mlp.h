@@ -94,6 +94,7 @@ class Mlp {
   Matrix scaled_output_;
   Matrix delta_;
   Matrix delta_next_;
+  Vector bias_sums_;  // a layer's bias gradient of one backward pass
 };
 
 extern template class Mlp<float>;
