@@ -350,8 +350,7 @@ int main(int argc, char** argv) {
     gather(pool_states, rng, batch, states);
     gather(pool_actions, rng, batch, actions);
     rng.fill_normal(noise);
-    vae_bad.zero_gradients();
-    vae_bad.elbo(states, actions, noise, true);
+    vae_bad.elbo_gradient(states, actions, noise);
     adam_bad.step(vae_bad.parameters(), vae_bad.gradients());
   };
   const double elbo_flop =

@@ -99,13 +99,13 @@ void transposed_weight_rows_times(Out& out, const Weights& weights, const Delta&
        out.data() + start + column * out.rows(), out.rows(), false, epilogue);
 }
 
-// gradient[rows, columns] += delta[rows] * input^T[:, columns]
+// gradient[rows, columns] += delta[rows] * input^T[:, columns] (= with `overwrite`)
 template <typename Scalar, typename Gradient, typename Delta, typename Input>
-void add_outer_rows(Gradient& gradient, const Delta& delta, const Input& input, Eigen::Index start,
-                    Eigen::Index height, Eigen::Index column, Eigen::Index width) {
+void outer_rows(Gradient& gradient, const Delta& delta, const Input& input, bool overwrite,
+                Eigen::Index start, Eigen::Index height, Eigen::Index column, Eigen::Index width) {
   gemm(height, width, delta.cols(), GemmOperand<Scalar>{delta.data() + start, delta.rows(), false},
        GemmOperand<Scalar>{input.data() + column, input.rows(), true},
-       gradient.data() + start + column * gradient.rows(), gradient.rows(), true);
+       gradient.data() + start + column * gradient.rows(), gradient.rows(), !overwrite);
 }
 
 // sums[rows] = the sums of delta's rows, each over the columns in order, so that the bits do not
@@ -285,7 +285,8 @@ const typename Mlp<Scalar>::Matrix& Mlp<Scalar>::forward(const Matrix& input) {
 }
 
 template <typename Scalar>
-void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient) {
+void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient,
+                           GradientStore store) {
   assert(input_ != nullptr && gradients_ != nullptr);
   const int last = layer_count() - 1;
   delta_ = output_gradient;
@@ -300,20 +301,25 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
     // sum runs over the columns in the same order whatever the chunk); a product cut by columns
     // adds its bias gradient once, after the chunks
     const bool by_columns = cuts_columns(delta_.rows());
+    const bool overwrite = store == GradientStore::kOverwrite;
     bias_sums_.resize(delta_.rows());
+    const auto store_bias = [&](Eigen::Index start, Eigen::Index height) {
+      row_sums(bias_sums_.data(), delta_, start, height);
+      if (overwrite)
+        bias_grad.segment(start, height) = bias_sums_.segment(start, height);
+      else
+        bias_grad.segment(start, height) += bias_sums_.segment(start, height);
+    };
     for_product_chunks(
         delta_.rows(), layer_input.rows(),
         [&](Eigen::Index start, Eigen::Index height, Eigen::Index column, Eigen::Index width) {
-          add_outer_rows<Scalar>(weight_grad, delta_, layer_input, start, height, column, width);
-          if (!by_columns) {
-            row_sums(bias_sums_.data(), delta_, start, height);
-            bias_grad.segment(start, height) += bias_sums_.segment(start, height);
-          }
+          outer_rows<Scalar>(weight_grad, delta_, layer_input, overwrite, start, height, column,
+                             width);
+          if (!by_columns)
+            store_bias(start, height);
         });
-    if (by_columns) {
-      row_sums(bias_sums_.data(), delta_, 0, delta_.rows());
-      bias_grad += bias_sums_;
-    }
+    if (by_columns)
+      store_bias(0, delta_.rows());
     if (layer == 0) {
       if (input_gradient != nullptr) {
         input_gradient->resize(shape_.sizes[0], delta_.cols());

@@ -347,8 +347,7 @@ class Pipeline {
       gather(states_, batch, states);
       gather(actions_, batch, actions);
       noise_rng.fill_normal(noise);
-      suboptimal_vae_.zero_gradients();
-      const ElboTerms terms = suboptimal_vae_.elbo(states, actions, noise, true);
+      const ElboTerms terms = suboptimal_vae_.elbo_gradient(states, actions, noise);
       optimizer.step(suboptimal_vae_.parameters(), suboptimal_vae_.gradients());
       if (!runner.record(
               step,
@@ -439,8 +438,7 @@ class Pipeline {
       gather(states_, demo_batch, demo_states);
       gather(actions_, demo_batch, demo_actions);
       noise_rng.fill_normal(noise);
-      vae.zero_gradients();
-      const ElboTerms terms = vae.elbo(demo_states, demo_actions, noise, true);
+      const ElboTerms terms = vae.elbo_gradient(demo_states, demo_actions, noise);
       optimizer.step(vae.parameters(), vae.gradients());
       Metrics losses = {
           {"elbo", terms.loss}, {"reconstruction", terms.reconstruction}, {"kl", terms.kl}};

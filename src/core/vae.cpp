@@ -125,18 +125,33 @@ void ConditionalVae<Scalar>::encode(const Matrix& states, const Matrix& actions)
 }
 
 template <typename Scalar>
-void ConditionalVae<Scalar>::encoder_backward() {
+void ConditionalVae<Scalar>::encoder_backward(GradientStore store) {
   head_gradient_.resize(2 * latent_dim_, mean_gradient_.cols());
   head_gradient_.topRows(latent_dim_) = mean_gradient_;
   head_gradient_.bottomRows(latent_dim_) =
       clamp_active_.select(log_std_gradient_.array(), Scalar(0)).matrix();
-  head_.backward(head_gradient_, &hidden_gradient_);
-  encoder_.backward(hidden_gradient_, nullptr);
+  head_.backward(head_gradient_, &hidden_gradient_, store);
+  encoder_.backward(hidden_gradient_, nullptr, store);
 }
 
 template <typename Scalar>
 ElboTerms ConditionalVae<Scalar>::elbo(const Matrix& states, const Matrix& actions,
                                        const Matrix& noise, bool accumulate_gradient) {
+  const GradientStore add = GradientStore::kAdd;
+  return elbo_terms(states, actions, noise, accumulate_gradient ? &add : nullptr);
+}
+
+template <typename Scalar>
+ElboTerms ConditionalVae<Scalar>::elbo_gradient(const Matrix& states, const Matrix& actions,
+                                                const Matrix& noise) {
+  // every parameter gets exactly one backward pass of one network, so each is written once
+  const GradientStore overwrite = GradientStore::kOverwrite;
+  return elbo_terms(states, actions, noise, &overwrite);
+}
+
+template <typename Scalar>
+ElboTerms ConditionalVae<Scalar>::elbo_terms(const Matrix& states, const Matrix& actions,
+                                             const Matrix& noise, const GradientStore* store) {
   const Eigen::Index batch = states.cols();
   encode(states, actions);
   latent_ = mean_ + std_.cwiseProduct(noise);
@@ -155,12 +170,12 @@ ElboTerms ConditionalVae<Scalar>::elbo(const Matrix& states, const Matrix& actio
                                      .sum()) /
              latent_count;
   terms.loss = terms.reconstruction + config_.beta * terms.kl;
-  if (!accumulate_gradient)
+  if (store == nullptr)
     return terms;
 
   // reconstruction: d/du mean((u - a)^2)
   output_gradient_ = (decoded - actions) * static_cast<Scalar>(2.0 / action_count);
-  decoder_.backward(output_gradient_, &decoder_input_gradient_);
+  decoder_.backward(output_gradient_, &decoder_input_gradient_, *store);
   const auto latent_gradient = decoder_input_gradient_.bottomRows(latent_dim_);
   // z = mu + std * eps, plus the KL terms d/dmu = mu, d/dlog_std = std^2 - 1
   const Scalar kl_scale = static_cast<Scalar>(config_.beta / latent_count);
@@ -168,7 +183,7 @@ ElboTerms ConditionalVae<Scalar>::elbo(const Matrix& states, const Matrix& actio
   log_std_gradient_ = (latent_gradient.array() * noise.array() * std_.array() +
                        kl_scale * (std_.array().square() - Scalar(1)))
                           .matrix();
-  encoder_backward();
+  encoder_backward(*store);
   return terms;
 }
 

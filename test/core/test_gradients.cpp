@@ -1,6 +1,8 @@
 // Finite-difference checks of every analytic gradient of the learning core (double precision).
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/mlp.h"
 #include "adr_imitation/core/policy.h"
@@ -219,6 +221,32 @@ TEST(VaeGradient, ElboMatchesFiniteDifferences) {
   const Vector analytic = f.vae.gradients();
   const auto loss = [&] { return f.vae.elbo(f.states, f.actions, f.elbo_noise, false).loss; };
   EXPECT_LT(max_gradient_error(f.vae.parameters(), analytic, loss), kTolerance);
+}
+
+TEST(VaeGradient, ElboGradientWritesWhatZeroingAndAddingGive) {
+  VaeConfig config;
+  config.state_dim = 5;
+  config.action_dim = 2;
+  config.hidden = {90, 70};  // rows cut into chunks on several threads, and by columns
+  for (int threads : {1, 3}) {
+    configure_threads(threads);
+    ConditionalVae<float> vae(config);
+    Rng rng(11);
+    vae.initialize(rng);
+    Eigen::MatrixXf states(5, 120), actions(2, 120), noise(vae.latent_dim(), 120);
+    rng.fill_normal(states);
+    rng.fill_normal(actions);
+    rng.fill_normal(noise);
+    vae.zero_gradients();
+    const ElboTerms added = vae.elbo(states, actions, noise, true);
+    const Eigen::VectorXf expected = vae.gradients();
+    // whatever the storage held before (here NaN) is written over
+    vae.gradients().setConstant(std::numeric_limits<float>::quiet_NaN());
+    const ElboTerms written = vae.elbo_gradient(states, actions, noise);
+    EXPECT_EQ(written.loss, added.loss);
+    EXPECT_EQ(vae.gradients(), expected) << threads << " threads";
+  }
+  configure_threads(1);
 }
 
 TEST(VaeGradient, ElboClampEdgesBlockTheGradient) {

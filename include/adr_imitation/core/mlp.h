@@ -15,6 +15,13 @@ namespace adr_imitation::core {
 /// Element-wise activation applied after a linear layer.
 enum class Activation : std::uint8_t { kIdentity = 0, kRelu = 1, kTanh = 2 };
 
+/// How backward() stores the parameter gradients it computes.
+enum class GradientStore : std::uint8_t {
+  kAdd,        ///< added to the bound gradient storage
+  kOverwrite,  ///< written over it (no zeroing needed before; the same values as zeroing, then
+               ///< kAdd)
+};
+
 /// Shape of a network: layer widths from input to output, the activation of the hidden layers,
 /// that of the output layer and a constant factor applied after the output activation.
 struct MlpShape {
@@ -61,9 +68,10 @@ class Mlp {
   const Matrix& forward(const Matrix& input);
 
   /// Backward pass for the last forward(): `output_gradient` is dLoss/dOutput. Parameter
-  /// gradients are ADDED to the bound gradient storage. When `input_gradient` is not null it
-  /// receives dLoss/dInput.
-  void backward(const Matrix& output_gradient, Matrix* input_gradient);
+  /// gradients are ADDED to the bound gradient storage, or written over it with
+  /// GradientStore::kOverwrite. When `input_gradient` is not null it receives dLoss/dInput.
+  void backward(const Matrix& output_gradient, Matrix* input_gradient,
+                GradientStore store = GradientStore::kAdd);
 
   /// Output of the last forward() (scaled), valid until the next forward().
   const Matrix& output() const {

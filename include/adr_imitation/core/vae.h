@@ -69,6 +69,11 @@ class ConditionalVae {
   ElboTerms elbo(const Matrix& states, const Matrix& actions, const Matrix& noise,
                  bool accumulate_gradient);
 
+  /// The same loss with its gradient written over gradients(): the values of zero_gradients()
+  /// followed by elbo(..., true), without the pass over the gradients that zeroes them (a
+  /// training step's other passes are Adam's).
+  ElboTerms elbo_gradient(const Matrix& states, const Matrix& actions, const Matrix& noise);
+
   /// Importance-sampled log p(a|s) for every column: noise is latent_dim x (batch * samples),
   /// column i * samples + l holding sample l of column i. Writes `log_density` (batch).
   void log_density(const Matrix& states, const Matrix& actions, const Matrix& noise, int samples,
@@ -92,7 +97,10 @@ class ConditionalVae {
   void bind();
   void encode(const Matrix& states, const Matrix& actions);
   // dLoss/dmu and dLoss/dlog_std (clamped value) -> encoder parameter gradients
-  void encoder_backward();
+  void encoder_backward(GradientStore store = GradientStore::kAdd);
+  // the ELBO; its gradient stored as `store` says when not null
+  ElboTerms elbo_terms(const Matrix& states, const Matrix& actions, const Matrix& noise,
+                       const GradientStore* store);
 
   VaeConfig config_;
   int latent_dim_ = 0;
