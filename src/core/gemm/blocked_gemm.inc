@@ -172,8 +172,10 @@ inline float finish(float value, const TileEpilogue& epilogue, long i, long j) {
 
 // One MR x NR tile: `depth` fused multiply-adds per register from zero, then c = tile (first
 // block, no accumulation) or c += tile, then the epilogue when given. Only rows x columns of
-// the tile are written.
-template <typename B>
+// the tile are written. Without `LowerHalf` (a tile of at most kWidth rows: a small layer, or
+// the last rows of a large one) only the upper register of each column is computed, at half
+// the cost; every element's sum is the same either way.
+template <bool LowerHalf, typename B>
 void tile(long depth, const float* a_panel, const B& b, float* c, long ldc, long rows, long columns,
           bool add_to_c, const TileEpilogue* epilogue) {
   typename V::Reg upper[kColumns], lower[kColumns];
@@ -183,14 +185,19 @@ void tile(long depth, const float* a_panel, const B& b, float* c, long ldc, long
   }
   for (long p = 0; p < depth; ++p) {
     const typename V::Reg a0 = V::load(a_panel + p * kRows);
-    const typename V::Reg a1 = V::load(a_panel + p * kRows + V::kWidth);
-    for (long j = 0; j < kColumns; ++j) {
-      const typename V::Reg broadcast = V::broadcast(b.at(p, j));
-      upper[j] = V::fma(a0, broadcast, upper[j]);
-      lower[j] = V::fma(a1, broadcast, lower[j]);
+    if (LowerHalf) {
+      const typename V::Reg a1 = V::load(a_panel + p * kRows + V::kWidth);
+      for (long j = 0; j < kColumns; ++j) {
+        const typename V::Reg broadcast = V::broadcast(b.at(p, j));
+        upper[j] = V::fma(a0, broadcast, upper[j]);
+        lower[j] = V::fma(a1, broadcast, lower[j]);
+      }
+    } else {
+      for (long j = 0; j < kColumns; ++j)
+        upper[j] = V::fma(a0, V::broadcast(b.at(p, j)), upper[j]);
     }
   }
-  if (rows == kRows && columns == kColumns) {
+  if (LowerHalf && rows == kRows && columns == kColumns) {
     for (long j = 0; j < kColumns; ++j) {
       float* column = c + j * ldc;
       typename V::Reg top = upper[j], bottom = lower[j];
@@ -244,16 +251,20 @@ void row_block_tiles(const float* a_block, long rows, long depth, const GemmOper
           at_tile.mask += i + j * at_tile.mask_stride;
       }
       const TileEpilogue* tile_epilogue = epilogue != nullptr ? &at_tile : nullptr;
-      if (width < kColumns) {
-        tile(depth, a_panel, PackedB{edge_panel}, c_panel + i, ldc, height, width, add_to_c,
-             tile_epilogue);
-      } else if (!b.transposed) {
-        const ColumnMajorB in_place{b.data + depth0 + j * b.stride, b.stride};
-        tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c, tile_epilogue);
-      } else {
-        const RowMajorB in_place{b.data + j + depth0 * b.stride, b.stride};
-        tile(depth, a_panel, in_place, c_panel + i, ldc, height, width, add_to_c, tile_epilogue);
-      }
+      const auto run = [&](const auto& b_reader) {
+        if (height > V::kWidth)
+          tile<true>(depth, a_panel, b_reader, c_panel + i, ldc, height, width, add_to_c,
+                     tile_epilogue);
+        else
+          tile<false>(depth, a_panel, b_reader, c_panel + i, ldc, height, width, add_to_c,
+                      tile_epilogue);
+      };
+      if (width < kColumns)
+        run(PackedB{edge_panel});
+      else if (!b.transposed)
+        run(ColumnMajorB{b.data + depth0 + j * b.stride, b.stride});
+      else
+        run(RowMajorB{b.data + j + depth0 * b.stride, b.stride});
     }
   }
 }
