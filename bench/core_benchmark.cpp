@@ -217,7 +217,8 @@ double elbo_step_flop(int state_dim, int action_dim, int latent, int hidden, int
 // steadier than the ratio of two phases timed minutes apart. Per round: the median of 8 ELBO
 // steps, then the best of 3 products of a hidden layer (W x at 750 x 750 by 256 and by 2560
 // columns, by core::gemm as the networks run it and by OpenBLAS when present). Prints each
-// round and the median share.
+// round and the median share, and the median share with each round's best step (a best time
+// against best times, as the products are measured).
 void elbo_share(int rounds, int threads, const std::function<void()>& elbo_step, double flop) {
   static OpenBlas blas;
   if (blas.set_threads != nullptr)
@@ -240,7 +241,7 @@ void elbo_share(int rounds, int threads, const std::function<void()>& elbo_step,
   };
   for (int i = 0; i < 2; ++i)
     elbo_step();
-  std::vector<double> shares;
+  std::vector<double> shares, best_step_shares;
   for (int round = 0; round < rounds; ++round) {
     std::vector<double> steps;
     for (int i = 0; i < 8; ++i) {
@@ -267,12 +268,20 @@ void elbo_share(int rounds, int threads, const std::function<void()>& elbo_step,
       consider("openblas x2560", input_2560, openblas(input_2560));
     }
     shares.push_back(step_rate / best);
-    std::printf("elbo_share_round: %d  step %.1f GFLOP/s  best product %.1f GFLOP/s (%s)  %.3f\n",
-                round, step_rate, best, best_name, shares.back());
+    best_step_shares.push_back(flop / steps.front() / 1e9 / best);
+    std::printf(
+        "elbo_share_round: %d  step %.1f GFLOP/s (median; best %.1f)  best product %.1f GFLOP/s "
+        "(%s)  %.3f (best step: %.3f)\n",
+        round, step_rate, flop / steps.front() / 1e9, best, best_name, shares.back(),
+        best_step_shares.back());
   }
   std::sort(shares.begin(), shares.end());
-  std::printf("elbo_share: %.3f   (median of %d rounds; min %.3f, max %.3f; %.3f GFLOP per step)\n",
-              shares[shares.size() / 2], rounds, shares.front(), shares.back(), flop / 1e9);
+  std::sort(best_step_shares.begin(), best_step_shares.end());
+  std::printf(
+      "elbo_share: %.3f   (median of %d rounds; min %.3f, max %.3f; %.3f GFLOP per step; with "
+      "each round's best step instead of its median step, like the products: %.3f)\n",
+      shares[shares.size() / 2], rounds, shares.front(), shares.back(), flop / 1e9,
+      best_step_shares[best_step_shares.size() / 2]);
   std::fflush(stdout);
 }
 
