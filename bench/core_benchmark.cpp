@@ -5,6 +5,7 @@
 //   adr_core_benchmark [--threads N] [--batch B] [--steps N] [--ade-steps N]
 //                      [--share-rounds N] [--share-only 1]
 #include <dlfcn.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <chrono>
@@ -197,6 +198,41 @@ void compare_blas(int hidden, int columns, int threads) {
     }
   }
   std::fflush(stdout);
+}
+
+// The float32 FMA peak of one core: 12 independent chains of 256-bit fused multiply-adds on
+// registers only (AVX2 and FMA, compiled for them here alone and run only where the CPU has
+// them; 0 elsewhere), the best of 10 runs of 0.4 GFLOP each. No product can run faster.
+__attribute__((target("avx2,fma"))) double fma_peak_gflops_avx2() {
+  __m256 chains[12];
+  for (int j = 0; j < 12; ++j)
+    chains[j] = _mm256_set1_ps(static_cast<float>(j));
+  const __m256 x = _mm256_set1_ps(1.0000001f), y = _mm256_set1_ps(0.9999999f);
+  constexpr long kIterations = 2000000;
+  double best = 0.0;
+  for (int run = 0; run < 10; ++run) {
+    const auto start = Clock::now();
+    for (long i = 0; i < kIterations; ++i) {
+      for (int j = 0; j < 12; ++j)
+        chains[j] = _mm256_fmadd_ps(x, y, chains[j]);
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    best = std::max(best, kIterations * 12.0 * 16.0 / seconds / 1e9);
+  }
+  // the chains' values leave the loop, so that it is not removed
+  __m256 sum = chains[0];
+  for (int j = 1; j < 12; ++j)
+    sum = _mm256_add_ps(sum, chains[j]);
+  volatile float sink = _mm256_cvtss_f32(sum);
+  (void)sink;
+  return best;
+}
+
+double fma_peak_gflops() {
+  __builtin_cpu_init();
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma"))
+    return 0.0;
+  return fma_peak_gflops_avx2();
 }
 
 // Floating-point operations of one ELBO step with gradients (products only): each layer's
@@ -456,6 +492,8 @@ int main(int argc, char** argv) {
 
   std::printf("gemm_gflops: 750x750x256 %.1f  750x750x2560 %.1f\n", gemm_rate(750, 750, 256, 30),
               gemm_rate(750, 750, 2560, 10));
+  std::printf("fma_peak_gflops_per_core: %.1f   (AVX2 FMA on registers only, one thread)\n",
+              fma_peak_gflops());
   std::fflush(stdout);
   compare_blas(750, 256, threads);
   compare_blas(750, 2560, threads);

@@ -25,6 +25,28 @@ Matrix random_matrix(Rng& rng, Eigen::Index rows, Eigen::Index cols, double scal
   return m * scale;
 }
 
+// The loss sum(weights .* net(input)): its parameter gradient (from `gradients`, bound to
+// `net` with `parameters`) and its input gradient against central differences.
+void expect_gradients_match_finite_differences(Mlp<double>& net, Vector& parameters,
+                                               Vector& gradients, Matrix& input,
+                                               const Matrix& weights) {
+  const auto loss = [&] { return (net.forward(input).array() * weights.array()).sum(); };
+  gradients.setZero();
+  net.forward(input);
+  Matrix input_gradient;
+  net.backward(weights, &input_gradient);
+  EXPECT_LT(max_gradient_error(parameters, gradients, loss), kTolerance);
+
+  Vector input_flat = Eigen::Map<Vector>(input.data(), input.size());
+  const Vector analytic_input = Eigen::Map<Vector>(input_gradient.data(), input_gradient.size());
+  const Eigen::Index rows = input.rows(), columns = input.cols();
+  const auto input_loss = [&] {
+    input = Eigen::Map<Matrix>(input_flat.data(), rows, columns);
+    return loss();
+  };
+  EXPECT_LT(max_gradient_error(input_flat, analytic_input, input_loss), kTolerance);
+}
+
 struct MlpCase {
   Activation hidden;
   Activation output;
@@ -43,22 +65,8 @@ TEST_P(MlpGradientTest, ParametersAndInputMatchFiniteDifferences) {
   net.initialize(rng);
   parameters *= 2.0;  // larger weights exercise the tanh curvature
   Matrix input = random_matrix(rng, 4, 5);
-  const Matrix weights = random_matrix(rng, 3, 5);
-  const auto loss = [&] { return (net.forward(input).array() * weights.array()).sum(); };
-
-  gradients.setZero();
-  net.forward(input);
-  Matrix input_gradient;
-  net.backward(weights, &input_gradient);
-  EXPECT_LT(max_gradient_error(parameters, gradients, loss), kTolerance);
-
-  Vector input_flat = Eigen::Map<Vector>(input.data(), input.size());
-  const Vector analytic_input = Eigen::Map<Vector>(input_gradient.data(), input_gradient.size());
-  const auto input_loss = [&] {
-    input = Eigen::Map<Matrix>(input_flat.data(), 4, 5);
-    return loss();
-  };
-  EXPECT_LT(max_gradient_error(input_flat, analytic_input, input_loss), kTolerance);
+  expect_gradients_match_finite_differences(net, parameters, gradients, input,
+                                            random_matrix(rng, 3, 5));
 }
 
 INSTANTIATE_TEST_SUITE_P(Activations, MlpGradientTest,
@@ -120,20 +128,8 @@ TEST_F(MlpChunksTest, GradientsCutByColumnsMatchFiniteDifferences) {
   Rng rng(7);
   net.initialize(rng);
   Matrix input = random_matrix(rng, 4, 130);  // three column chunks of every product
-  const Matrix weights = random_matrix(rng, 2, 130);
-  const auto loss = [&] { return (net.forward(input).array() * weights.array()).sum(); };
-  gradients.setZero();
-  net.forward(input);
-  Matrix input_gradient;
-  net.backward(weights, &input_gradient);
-  EXPECT_LT(max_gradient_error(parameters, gradients, loss), kTolerance);
-  Vector input_flat = Eigen::Map<Vector>(input.data(), input.size());
-  const Vector analytic_input = Eigen::Map<Vector>(input_gradient.data(), input_gradient.size());
-  const auto input_loss = [&] {
-    input = Eigen::Map<Matrix>(input_flat.data(), 4, 130);
-    return loss();
-  };
-  EXPECT_LT(max_gradient_error(input_flat, analytic_input, input_loss), kTolerance);
+  expect_gradients_match_finite_differences(net, parameters, gradients, input,
+                                            random_matrix(rng, 2, 130));
 }
 
 TEST(MlpSingleSample, MatchesBatchedForward) {
