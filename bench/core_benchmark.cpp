@@ -127,12 +127,18 @@ struct OpenBlas {
   }
 };
 
+// The library, loaded once for the whole run.
+OpenBlas& openblas_library() {
+  static OpenBlas library;
+  return library;
+}
+
 // Best rate (GFLOP/s) of the three product shapes of one hidden layer's forward and backward
 // pass (out = W x, dW = delta x^T, dx = W^T delta) at hidden x hidden x columns: as the
 // networks run them (core::gemm's kernel, row chunks on the product pool), by Eigen's own
 // product (the same chunks) and by OpenBLAS (its own threads, as many).
 void compare_blas(int hidden, int columns, int threads) {
-  static OpenBlas blas;
+  OpenBlas& blas = openblas_library();
   if (blas.set_threads != nullptr)
     blas.set_threads(threads);
   Rng rng(2);
@@ -256,7 +262,7 @@ double elbo_step_flop(int state_dim, int action_dim, int latent, int hidden, int
 // round and the median share, and the median share with each round's best step (a best time
 // against best times, as the products are measured).
 void elbo_share(int rounds, int threads, const std::function<void()>& elbo_step, double flop) {
-  static OpenBlas blas;
+  OpenBlas& blas = openblas_library();
   if (blas.set_threads != nullptr)
     blas.set_threads(threads);
   Rng rng(3);

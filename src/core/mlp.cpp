@@ -35,21 +35,17 @@ Eigen::Index chunk_size(Eigen::Index count, Eigen::Index minimum, Eigen::Index a
   return std::max(minimum, aligned);
 }
 
-// True when a product with `rows` output rows is cut by columns (several threads, few rows).
-bool cuts_columns(Eigen::Index rows) {
-  return product_pool().threads() > 1 && rows < kMinChunkRows;
-}
-
 // Calls body(row_start, height, column_start, width) for the chunks of a product with `rows` x
-// `columns` outputs: one call for everything with one thread, else row chunks (or column chunks,
-// see cuts_columns) spread over the pool.
+// `columns` outputs: one call for everything with one thread, else row chunks (column chunks
+// when there are fewer rows than a row chunk's minimum) spread over the pool. Every row of the
+// product lies in exactly one chunk whose column_start is 0.
 template <typename Body>
 void for_product_chunks(Eigen::Index rows, Eigen::Index columns, Body&& body) {
   if (product_pool().threads() == 1 || rows == 0 || columns == 0) {
     body(Eigen::Index{0}, rows, Eigen::Index{0}, columns);
     return;
   }
-  if (cuts_columns(rows)) {
+  if (rows < kMinChunkRows) {
     const Eigen::Index step = chunk_size(columns, kMinChunkColumns, kColumnAlignment);
     product_pool().parallel_for(static_cast<int>((columns + step - 1) / step), [&](int chunk) {
       const Eigen::Index start = chunk * step;
@@ -297,29 +293,24 @@ void Mlp<Scalar>::backward(const Matrix& output_gradient, Matrix* input_gradient
     const Matrix& layer_input = layer == 0 ? *input_ : outputs_[layer - 1];
     MatrixMap weight_grad = weight_gradient(layer);
     auto bias_grad = bias_gradient(layer);
-    // each row chunk's rows of the bias gradient with its rows of the weight gradient (a row's
-    // sum runs over the columns in the same order whatever the chunk); a product cut by columns
-    // adds its bias gradient once, after the chunks
-    const bool by_columns = cuts_columns(delta_.rows());
+    // the bias gradient of each chunk's rows by the chunk that starts at column 0 (the other
+    // chunks of a product cut by columns hold the same rows); a row's sum runs over the batch
+    // in the same order whatever the chunk
     const bool overwrite = store == GradientStore::kOverwrite;
     bias_sums_.resize(delta_.rows());
-    const auto store_bias = [&](Eigen::Index start, Eigen::Index height) {
-      row_sums(bias_sums_.data(), delta_, start, height);
-      if (overwrite)
-        bias_grad.segment(start, height) = bias_sums_.segment(start, height);
-      else
-        bias_grad.segment(start, height) += bias_sums_.segment(start, height);
-    };
     for_product_chunks(
         delta_.rows(), layer_input.rows(),
         [&](Eigen::Index start, Eigen::Index height, Eigen::Index column, Eigen::Index width) {
           outer_rows<Scalar>(weight_grad, delta_, layer_input, overwrite, start, height, column,
                              width);
-          if (!by_columns)
-            store_bias(start, height);
+          if (column != 0)
+            return;
+          row_sums(bias_sums_.data(), delta_, start, height);
+          if (overwrite)
+            bias_grad.segment(start, height) = bias_sums_.segment(start, height);
+          else
+            bias_grad.segment(start, height) += bias_sums_.segment(start, height);
         });
-    if (by_columns)
-      store_bias(0, delta_.rows());
     if (layer == 0) {
       if (input_gradient != nullptr) {
         input_gradient->resize(shape_.sizes[0], delta_.cols());

@@ -137,21 +137,21 @@ void ConditionalVae<Scalar>::encoder_backward(GradientStore store) {
 template <typename Scalar>
 ElboTerms ConditionalVae<Scalar>::elbo(const Matrix& states, const Matrix& actions,
                                        const Matrix& noise, bool accumulate_gradient) {
-  const GradientStore add = GradientStore::kAdd;
-  return elbo_terms(states, actions, noise, accumulate_gradient ? &add : nullptr);
+  return elbo_terms(states, actions, noise,
+                    accumulate_gradient ? std::optional(GradientStore::kAdd) : std::nullopt);
 }
 
 template <typename Scalar>
 ElboTerms ConditionalVae<Scalar>::elbo_gradient(const Matrix& states, const Matrix& actions,
                                                 const Matrix& noise) {
   // every parameter gets exactly one backward pass of one network, so each is written once
-  const GradientStore overwrite = GradientStore::kOverwrite;
-  return elbo_terms(states, actions, noise, &overwrite);
+  return elbo_terms(states, actions, noise, GradientStore::kOverwrite);
 }
 
 template <typename Scalar>
 ElboTerms ConditionalVae<Scalar>::elbo_terms(const Matrix& states, const Matrix& actions,
-                                             const Matrix& noise, const GradientStore* store) {
+                                             const Matrix& noise,
+                                             std::optional<GradientStore> store) {
   const Eigen::Index batch = states.cols();
   encode(states, actions);
   latent_ = mean_ + std_.cwiseProduct(noise);
@@ -170,7 +170,7 @@ ElboTerms ConditionalVae<Scalar>::elbo_terms(const Matrix& states, const Matrix&
                                      .sum()) /
              latent_count;
   terms.loss = terms.reconstruction + config_.beta * terms.kl;
-  if (store == nullptr)
+  if (!store)
     return terms;
 
   // reconstruction: d/du mean((u - a)^2)

@@ -2,6 +2,7 @@
 // the importance-sampled log-density estimator and its gradient (used by ADE).
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -98,9 +99,9 @@ class ConditionalVae {
   void encode(const Matrix& states, const Matrix& actions);
   // dLoss/dmu and dLoss/dlog_std (clamped value) -> encoder parameter gradients
   void encoder_backward(GradientStore store = GradientStore::kAdd);
-  // the ELBO; its gradient stored as `store` says when not null
+  // the ELBO; its gradient stored as `store` says, when given
   ElboTerms elbo_terms(const Matrix& states, const Matrix& actions, const Matrix& noise,
-                       const GradientStore* store);
+                       std::optional<GradientStore> store);
 
   VaeConfig config_;
   int latent_dim_ = 0;
