@@ -91,6 +91,9 @@ if(CATKIN_ENABLE_TESTING)
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/documented_commands_test.sh)
   set_tests_properties(documented_commands_test PROPERTIES TIMEOUT 600
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+  # what the launch files set up (clear_params, no bonds, the template, rviz:=true)
+  add_test(NAME launch_files_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/launch_files_test.sh)
+  set_tests_properties(launch_files_test PROPERTIES ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # the multi-machine recipe on two network namespaces (root: ip netns)
   add_test(NAME multi_machine_test COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/multi_machine_test.sh)
   set_tests_properties(multi_machine_test PROPERTIES TIMEOUT 300

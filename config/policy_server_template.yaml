@@ -100,14 +100,17 @@ watchdog_rate: 50.0
 # second `rosbag play --clock` - clears the stored messages of the data-spec composer and the
 # fixed-rate mode's observation; the next complete observation is served by the policy again.
 # It is logged once per jump and counted in /diagnostics ("time jumps backward/forward",
-# "observation timeline restarts"). The clock is checked at every observation and at 20 Hz;
-# a forward step larger than this (seconds, beyond the wall time elapsed) counts as a jump too
-# (0 = only backward jumps). The stale watchdog and the rate limit run on the monotonic clock
+# "observation timeline restarts"). The clock is checked at every observation and at 20 Hz
+# (backward steps only). A forward step between two consecutive observations larger than this
+# (seconds, beyond the wall time elapsed between them) counts as a jump too (0 = only backward
+# jumps); normal progress is one control period per observation at any real-time factor, so a
+# lockstep simulator running hundreds of times faster than wall time never looks like a jump. The stale watchdog and the rate limit run on the monotonic clock
 # and are not reset: the last published action stays what the actuator was last sent.
 time_jump_forward_threshold: 10.0
 
 # Publish adr_imitation/Action on ~action_topic and std_msgs/Float64MultiArray on
-# ~command_topic. (The lockstep simulator accepts either; with both it takes the first.)
+# ~command_topic. (The lockstep simulator accepts either; once it has an Action it ignores the
+# commands, which carry no stamp to say which observation they answer.)
 action_topic: adr/action
 command_topic: adr/command
 publish_action: true

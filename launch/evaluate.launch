@@ -8,7 +8,15 @@
        roslaunch adr_imitation evaluate.launch policy_server:=false &
        rosrun adr_imitation python_policy_node.py
      (with policy_server true, `model` is required; without one the evaluator gives up after
-     its timeout, 120 s without an episode) -->
+     its timeout, 120 s without an episode)
+     Every node starts from its documented defaults: the parameters an earlier session left
+     under its name on the master are deleted first (clear_params), and the server loads
+     config/policy_server_template.yaml (`server_params` overrides it) with one answer per
+     observation.
+     Watching: rviz:=true runs the simulator in real time (realtime:=false keeps lockstep),
+     publishes tf and markers, and keeps the launch up until rviz is closed; the scores are
+     printed when the episodes end. Lockstep, not real time, is what gives the same returns as
+     `adr_evaluate`. -->
 <launch>
   <arg name="model" default=""/>
   <arg name="policy_server" default="true"/>
@@ -18,9 +26,11 @@
   <arg name="output" default=""/>
   <arg name="label" default="policy"/>
   <!-- tf and markers for rviz cost throughput; turn them on to watch (tf_every:=1) -->
-  <arg name="tf_every" default="0"/>
-  <arg name="markers_every" default="0"/>
   <arg name="rviz" default="false"/>
+  <arg name="tf_every" default="$(eval 1 if arg('rviz') else 0)"/>
+  <arg name="markers_every" default="$(eval 1 if arg('rviz') else 0)"/>
+  <arg name="realtime" default="$(arg rviz)"/>
+  <arg name="server_params" default="$(find adr_imitation)/config/policy_server_template.yaml"/>
   <!-- use_nodelets: the simulator, the server and the evaluator as nodelets in one process
        (docs/nodelets.md); manager: load them into that running manager instead of starting
        one -->
@@ -35,7 +45,7 @@
   <group ns="adr_sim">
     <rosparam command="load" file="$(find adr_imitation)/config/sim_node.yaml"/>
     <param name="task" value="$(arg task)"/>
-    <param name="mode" value="lockstep"/>
+    <param name="mode" value="$(eval 'realtime' if arg('realtime') else 'lockstep')"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="max_episodes" value="$(arg episodes)"/>
     <!-- the first episode waits for the evaluator's subscription: no result is lost -->
@@ -45,7 +55,10 @@
     <param name="markers_every" value="$(arg markers_every)"/>
   </group>
   <group ns="policy_server" if="$(arg policy_server)">
+    <rosparam command="load" file="$(arg server_params)"/>
     <param name="model_path" value="$(arg model)"/>
+    <!-- the score is the named model's: a trainer's announcement does not replace it -->
+    <param name="follow_model_updates" value="false"/>
     <!-- one answer per observation: the Action message (the simulator matches its stamp) -->
     <param name="publish_command" value="false"/>
   </group>
@@ -54,8 +67,9 @@
     <param name="output" value="$(arg output)"/>
     <param name="label" value="$(arg label)"/>
     <!-- a success ends the launch like Ctrl-C (no "REQUIRED process has died" banner); not in
-         a manager of the user's (manager:=), whose roslaunch is not this one -->
-    <param name="end_launch" value="$(eval not arg('manager'))"/>
+         a manager of the user's (manager:=), whose roslaunch is not this one, nor while rviz
+         shows the run -->
+    <param name="end_launch" value="$(eval not arg('manager') and not arg('rviz'))"/>
   </group>
 
   <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
@@ -67,6 +81,7 @@
     <arg name="use_nodelets" value="$(arg use_nodelets)"/>
     <arg name="manager" value="$(arg manager_name)"/>
     <arg name="output" value="log"/>
+    <arg name="clear_params" value="true"/>
   </include>
   <include if="$(arg policy_server)" file="$(find adr_imitation)/launch/include/runtime_node.launch">
     <arg name="name" value="policy_server"/>
@@ -75,6 +90,7 @@
     <arg name="use_nodelets" value="$(arg use_nodelets)"/>
     <arg name="manager" value="$(arg manager_name)"/>
     <arg name="output" value="log"/>
+    <arg name="clear_params" value="true"/>
   </include>
   <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
     <arg name="name" value="adr_evaluator"/>
@@ -83,9 +99,11 @@
     <arg name="use_nodelets" value="$(arg use_nodelets)"/>
     <arg name="manager" value="$(arg manager_name)"/>
     <arg name="output" value="screen"/>
-    <arg name="required" value="true"/>
+    <arg name="required" value="$(eval not arg('rviz'))"/>
     <arg name="inline_callbacks" value="false"/>
+    <arg name="clear_params" value="true"/>
   </include>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+  <!-- closing rviz ends the launch -->
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" required="true"
         args="-d $(find adr_imitation)/config/sim.rviz"/>
 </launch>

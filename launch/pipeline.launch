@@ -6,7 +6,10 @@
        roslaunch adr_imitation pipeline.launch task:=cartpole output_dir:=/tmp/cartpole
      For several algorithms and seeds with a score table and plots use scripts/run_pipeline.sh.
      use_nodelets:=true runs the simulator, the server and the evaluator as nodelets in one
-     manager (docs/nodelets.md); the trainer and the pipeline node stay nodes. -->
+     manager (docs/nodelets.md); the trainer and the pipeline node stay nodes.
+     Every node starts from its documented defaults: parameters an earlier session left under
+     its name on the master are deleted first (clear_params), and the server loads
+     config/policy_server_template.yaml. -->
 <launch>
   <arg name="task" default="pendulum"/>
   <arg name="output_dir" default="/tmp/adr_pipeline"/>
@@ -25,13 +28,15 @@
   <arg name="use_nodelets" default="false"/>
 
   <param name="/use_sim_time" value="true"/>
-  <node pkg="adr_imitation" type="trainer_node" name="adr_trainer" output="screen">
+  <node pkg="adr_imitation" type="trainer_node" name="adr_trainer" output="screen"
+        clear_params="true">
     <param name="preset" value="$(arg preset)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
   </node>
   <!-- the parameters of the server, the simulator and the evaluator, read the same by the
        nodes and by the nodelets -->
   <group ns="policy_server">
+    <rosparam command="load" file="$(find adr_imitation)/config/policy_server_template.yaml"/>
     <param name="model_updates_topic" value="/adr_trainer/model_updates"/>
     <param name="publish_command" value="false"/>
   </group>
@@ -65,6 +70,7 @@
     <arg name="use_nodelets" value="$(arg use_nodelets)"/>
     <arg name="manager" value="adr_nodelet_manager"/>
     <arg name="output" value="screen"/>
+    <arg name="clear_params" value="true"/>
   </include>
   <include file="$(find adr_imitation)/launch/include/runtime_node.launch">
     <arg name="name" value="adr_sim"/>
@@ -73,6 +79,7 @@
     <arg name="use_nodelets" value="$(arg use_nodelets)"/>
     <arg name="manager" value="adr_nodelet_manager"/>
     <arg name="output" value="log"/>
+    <arg name="clear_params" value="true"/>
   </include>
   <include if="$(arg evaluator)" file="$(find adr_imitation)/launch/include/runtime_node.launch">
     <arg name="name" value="adr_evaluator"/>
@@ -83,9 +90,10 @@
     <arg name="output" value="screen"/>
     <arg name="required" value="true"/>
     <arg name="inline_callbacks" value="false"/>
+    <arg name="clear_params" value="true"/>
   </include>
   <node pkg="adr_imitation" type="pipeline_node" name="adr_pipeline" output="screen"
-        required="true">
+        required="true" clear_params="true">
     <param name="task" value="$(arg task)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="demo_episodes" value="$(arg demo_episodes)"/>

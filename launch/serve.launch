@@ -11,6 +11,8 @@
      latched /policy_server/active_model instead.
      Nodelets:    use_nodelets:=true runs the server as a nodelet in a manager of its own;
                   add manager:=/my_driver_manager to load it into a running one (docs/nodelets.md).
+     Your robot:  command_topic:=/joint_group_position_controller/command publishes the
+                  commands (std_msgs/Float64MultiArray) where your controller reads them.
      Parameters:  config/policy_server_template.yaml (the manual). -->
 <launch>
   <arg name="model" default=""/>
@@ -18,6 +20,10 @@
   <!-- also start the simulator (lockstep, sim time) for closed-loop runs -->
   <arg name="sim" default="false"/>
   <arg name="task" default="pendulum"/>
+  <!-- the server's outputs on your controller's topics (empty: the template's adr/command and
+       adr/action), e.g. command_topic:=/joint_group_position_controller/command -->
+  <arg name="command_topic" default=""/>
+  <arg name="action_topic" default=""/>
   <arg name="use_nodelets" default="false"/>
   <arg name="manager" default=""/>
   <arg name="own_manager"
@@ -27,6 +33,9 @@
   <group ns="policy_server">
     <rosparam command="load" file="$(arg params)"/>
     <param name="model_path" value="$(arg model)"/>
+    <param if="$(eval arg('command_topic') != '')" name="command_topic"
+           value="$(arg command_topic)"/>
+    <param if="$(eval arg('action_topic') != '')" name="action_topic" value="$(arg action_topic)"/>
   </group>
   <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
         args="manager" output="screen" required="true"/>
@@ -38,6 +47,8 @@
     <arg name="manager" value="$(arg manager_name)"/>
     <arg name="output" value="screen"/>
     <arg name="required" value="true"/>
+    <!-- nothing an earlier session left under the node's name applies -->
+    <arg name="clear_params" value="true"/>
   </include>
   <include if="$(arg sim)" file="$(find adr_imitation)/launch/sim.launch">
     <arg name="task" value="$(arg task)"/>

@@ -29,6 +29,8 @@
     <arg name="manager" value="$(arg manager_name)"/>
     <arg name="output" value="screen"/>
     <arg name="required" value="true"/>
+    <!-- nothing an earlier session left under the node's name applies -->
+    <arg name="clear_params" value="true"/>
   </include>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find adr_imitation)/config/sim.rviz"/>

@@ -6,6 +6,7 @@
 #   scripts/install_deps.sh --test     also what only the test suite needs: Slurm and munge,
 #                                      for the cluster-sweep test's private single-node Slurm
 #                                      (on a systemd machine Debian enables munge's service)
+#                                      and stress-ng, which loads every core in the nodelet test
 set -euo pipefail
 
 packages=(
@@ -19,6 +20,7 @@ packages=(
   python3-rostopic python3-rosservice
   python3-std-srvs python3-diagnostic-msgs python3-sensor-msgs python3-visualization-msgs
   python3-geometry-msgs libactionlib-dev libactionlib-msgs-dev python3-actionlib-msgs
+  python3-actionlib
   libnodeletlib-dev libnodeletlib-tools libnodelet-dev pluginlib-dev
   clang-format gnuplot-nox clang-14 libclang-rt-14-dev catkin-lint catkin-tools
   python3-rosdep2 iproute2
@@ -26,7 +28,7 @@ packages=(
 for option in "$@"; do
   case "$option" in
     --bench) packages+=(python3-torch libopenblas0-openmp stress-ng) ;;
-    --test) packages+=(slurmctld slurmd slurm-client munge) ;;
+    --test) packages+=(slurmctld slurmd slurm-client munge stress-ng) ;;
   esac
 done
 

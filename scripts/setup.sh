@@ -51,6 +51,22 @@ adr_setup_main() {
   fi
   export ROS_HOME="${ROS_HOME:-$ws/.ros_home}"
   export ADR_WS="$ws" ADR_REPO="$repo"
+  adr_offline_rosdep_view "$repo" "$ws"
   echo "setup: built in $ws"
+}
+# Without a rosdep view (`rosdep init && rosdep update` need the network) every Python ROS tool
+# that reads a package manifest (dynparam, declared_nodelets, ...) prints "the rosdep view is
+# empty". Where ROS_HOME has no view yet, one is built offline from the package's own rule
+# file (an empty distribution index): no network, nothing outside ROS_HOME and the workspace.
+# A view of the user's own (`rosdep update`) is left as it is.
+adr_offline_rosdep_view() {
+  local repo="$1" ws="$2" view="$2/rosdep_view"
+  [[ -e "$ROS_HOME/rosdep/sources.cache/index" || ! -x /usr/bin/rosdep ]] && return 0
+  mkdir -p "$view/sources"
+  echo "yaml file://$repo/rosdep/adr_imitation.yaml" > "$view/sources/50-adr_imitation.list"
+  printf '%%YAML 1.1\n---\ndistributions: {}\ntype: index\nversion: 4\n' > "$view/index-v4.yaml"
+  ROSDEP_SOURCE_PATH="$view/sources" ROSDISTRO_INDEX_URL="file://$view/index-v4.yaml" \
+    /usr/bin/python3 /usr/bin/rosdep update > "$view/update.log" 2>&1 ||
+    echo "setup: could not build an offline rosdep view (see $view/update.log)" >&2
 }
 adr_setup_main "$@"

@@ -11,6 +11,11 @@
 
 namespace adr_imitation::ros_pipeline {
 
+namespace {
+// how long the server's active-model topic may have no publisher before the run fails
+constexpr double kServerAbsentSeconds = 15.0;
+}  // namespace
+
 PipelineNode::PipelineNode(ros::NodeHandle node, ros::NodeHandle private_node) : node_(node) {
   private_node.param<std::string>("task", task_, "pendulum");
   private_node.param<std::string>("output_dir", output_dir_, "/tmp/adr_pipeline");
@@ -85,7 +90,11 @@ bool PipelineNode::wait_for_active_model(const std::string& model_path) {
         std::lock_guard<std::mutex> lock(mutex);
         active = message->data;
       });
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_);
+  const ros::WallTime start = ros::WallTime::now();
+  const ros::WallTime deadline = start + ros::WallDuration(timeout_);
+  // a server that failed to start (a refused parameter or model) publishes nothing: say so
+  // instead of waiting for the whole timeout
+  ros::WallTime last_publisher = start;
   while (ros::ok() && ros::WallTime::now() < deadline) {
     ros::spinOnce();
     {
@@ -95,10 +104,23 @@ bool PipelineNode::wait_for_active_model(const std::string& model_path) {
         return true;
       }
     }
+    const ros::WallTime now = ros::WallTime::now();
+    if (subscriber.getNumPublishers() > 0)
+      last_publisher = now;
+    else if ((now - last_publisher).toSec() > kServerAbsentSeconds) {
+      ROS_ERROR(
+          "adr pipeline: no policy server publishes %s (for %.0f s): it failed to start or "
+          "has stopped; see its log",
+          subscriber.getTopic().c_str(), kServerAbsentSeconds);
+      return false;
+    }
     ros::WallDuration(0.05).sleep();
   }
-  ROS_ERROR("adr pipeline: the policy server did not report %s on %s within %.0f s",
-            model_path.c_str(), active_model_topic_.c_str(), timeout_);
+  std::lock_guard<std::mutex> lock(mutex);
+  ROS_ERROR(
+      "adr pipeline: the policy server did not report %s on %s within %.0f s (it serves "
+      "'%s'; it may have refused the model, see its log)",
+      model_path.c_str(), active_model_topic_.c_str(), timeout_, active.c_str());
   return false;
 }
 

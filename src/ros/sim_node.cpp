@@ -367,13 +367,27 @@ void SimNode::on_action(const adr_imitation::Action::ConstPtr& msg) {
   answer_ = Eigen::Map<const Eigen::VectorXd>(msg->data.data(), msg->data.size());
   answer_ready_ = true;
   awaiting_answer_ = false;
+  if (!stamped_answers_) {
+    stamped_answers_ = true;
+    if (mode_ == Mode::kLockstep && commands_taken_ > 0) {
+      ROS_WARN(
+          "adr sim: the policy answers with stamped actions on %s; unstamped commands on %s "
+          "are ignored from now on (%lu were taken as answers before)",
+          action_sub_.getTopic().c_str(), command_sub_.getTopic().c_str(),
+          static_cast<unsigned long>(commands_taken_));
+    }
+  }
   wake_.notify_all();
 }
 
 void SimNode::on_command(const std_msgs::Float64MultiArray::ConstPtr& msg) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
-  if (mode_ == Mode::kLockstep && !awaiting_answer_)
+  // In lockstep an unstamped command cannot say which observation it answers: once the policy
+  // has sent a stamped Action it is ignored, or a server publishing both (Action and command
+  // for each observation) would have its command for observation k taken as the answer to k+1.
+  if (mode_ == Mode::kLockstep && (!awaiting_answer_ || stamped_answers_))
     return;
+  ++commands_taken_;
   answer_ = Eigen::Map<const Eigen::VectorXd>(msg->data.data(), msg->data.size());
   answer_ready_ = true;
   awaiting_answer_ = false;

@@ -93,6 +93,41 @@ wait "$listener" || fail "rostopic echo -n 1 /adr_trainer/train/result: $(tail -
 exercised+=(/adr_trainer/train/result)
 grep -q "success: True" result.txt || fail "the action's result: $(cat result.txt)"
 check /adr_trainer/train/cancel rostopic pub -1 /adr_trainer/train/cancel actionlib_msgs/GoalID "{}"
+# every Python snippet of the README and docs/ (```python blocks), under Debian's python, with
+# /data/ standing for a folder holding the test's bags
+mkdir -p "$work/snippets/data"
+cp "$work/demo.bag" "$work/logs.bag" "$work/snippets/data/"
+/usr/bin/python3 - "$repo" "$work/snippets" <<'PY' || fail "cannot extract the Python snippets"
+import pathlib, sys, textwrap
+repo, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+count = 0
+for doc in [repo / "README.md", *sorted((repo / "docs").glob("*.md"))]:
+    block = None
+    for line in doc.read_text().splitlines():
+        if block is None and line.strip() == "```python":
+            block = []
+        elif block is not None and line.strip() == "```":
+            count += 1
+            code = textwrap.dedent("\n".join(block)).replace("/data/", str(out / "data") + "/")
+            (out / f"{count:02d}_{doc.stem}.py").write_text(code + "\n")
+            block = None
+        elif block is not None:
+            block.append(line)
+PY
+snippets=("$work"/snippets/*.py)
+[[ -e "${snippets[0]}" ]] || fail "the documents show no Python snippet (docs/training.md has one)"
+for snippet in "${snippets[@]}"; do
+  [[ -e "$snippet" ]] || continue
+  if ! out=$(cd "$work/snippets" && timeout 180 /usr/bin/python3 "$snippet" 2>&1); then
+    fail "the Python snippet $(basename "$snippet") exited non-zero: $(tail -5 <<< "$out")"
+  elif grep -qiE "error|traceback" <<< "$out"; then
+    fail "the Python snippet $(basename "$snippet") printed an error: $(tail -5 <<< "$out")"
+  else
+    echo "ok: Python snippet $(basename "$snippet"): $(tail -1 <<< "$out")"
+  fi
+done
+[[ -f "$work/snippets/data/model.adr" ]] || fail "the action client snippet wrote no model"
+
 check rosparam rosparam get /adr_sim/mode
 check rosbag rosbag info "$work/demo.bag"
 

@@ -30,4 +30,14 @@ loop_output=$(env -i HOME="$HOME" PATH=/usr/sbin:/usr/bin:/sbin:/bin bash -c \
   "source '$ADR_WS/devel/setup.bash' && rosrun adr_imitation adr_train --help &&
    roslaunch --files adr_imitation sim.launch" 2>&1 | grep -c "loop detected" || true)
 expect "rosrun and roslaunch without 'File system loop detected'" "0" "$loop_output"
+# a Python ROS tool after setup.sh, in a fresh ROS_HOME: no "the rosdep view is empty" (the
+# README never asks for `rosdep init`, which needs the network)
+fresh_home=$(mktemp -d /tmp/adr_setup_home.XXXXXX)
+rosdep_output=$(env -i PATH=/usr/bin:/bin HOME="$HOME" ADR_SKIP_BUILD=1 ROS_HOME="$fresh_home" \
+  ${ADR_WS:+ADR_WS="$ADR_WS"} bash -c "source '$repo/scripts/setup.sh' > /dev/null &&
+    rosrun nodelet declared_nodelets" 2>&1)
+rm -rf "$fresh_home"
+expect "no empty rosdep view after setup" "0" "$(grep -c "rosdep view is empty" <<< "$rosdep_output")"
+expect "declared_nodelets lists the package's nodelets" "3" \
+  "$(grep -c "^adr_imitation/" <<< "$rosdep_output")"
 exit $((failures > 0))

@@ -131,4 +131,32 @@ TEST(InlineCallbackQueue, RemovesQueuedCallbacksByOwner) {
   EXPECT_EQ(other->calls, 1);
 }
 
+// The policy server's data-spec input: /joint_states arrives while the control path is busy and
+// is queued; the observation that follows must not overtake it by running inline once the path
+// is free, or it would be composed with the previous step's joint states.
+TEST(InlineCallbackQueue, KeepsTheOrderAcrossSubscriptionsWhileACallbackWaits) {
+  std::recursive_mutex serial;
+  ros::CallbackQueue ordinary;
+  InlineCallbackQueue queue(serial, &ordinary);
+  auto joint_states = boost::make_shared<RecordingCallback>(serial);
+  auto observation = boost::make_shared<RecordingCallback>(serial);
+  HeldElsewhere owner(serial);
+  queue.addCallback(joint_states, 1);
+  owner.release();  // the control path is free again
+  queue.addCallback(observation, 2);
+  EXPECT_EQ(observation->calls, 0);  // waits behind the queued message
+  EXPECT_EQ(queue.queued_calls(), 2u);
+  ordinary.callOne();
+  EXPECT_EQ(joint_states->calls, 1);
+  EXPECT_EQ(observation->calls, 0);
+  ordinary.callOne();
+  EXPECT_EQ(observation->calls, 1);
+  // nothing waits any more: the next message runs inline again
+  auto next = boost::make_shared<RecordingCallback>(serial);
+  queue.addCallback(next, 2);
+  EXPECT_EQ(next->calls, 1);
+  EXPECT_EQ(next->thread, std::this_thread::get_id());
+  EXPECT_EQ(queue.inline_calls(), 1u);
+}
+
 }  // namespace

@@ -339,10 +339,35 @@ TEST(TimeJumpDetector, BackwardStepsAlwaysForwardStepsBeyondTheThreshold) {
   EXPECT_EQ(detector.update(40.0, 16.64), TimeJump::kForward);  // 16 s in 10 ms
   EXPECT_EQ(detector.backward_jumps(), 1u);
   EXPECT_EQ(detector.forward_jumps(), 1u);
+  // a timer's check never reports forward progress, however fast the clock runs
+  EXPECT_EQ(detector.update(500.0, 16.65, false), TimeJump::kNone);
+  EXPECT_EQ(detector.update(499.0, 16.66, false), TimeJump::kBackward);
   TimeJumpDetector backward_only(0.0);
   backward_only.update(1.0, 0.0);
   EXPECT_EQ(backward_only.update(1000.0, 0.001), TimeJump::kNone);
   EXPECT_EQ(backward_only.update(999.0, 0.002), TimeJump::kBackward);
+}
+
+// A lockstep simulator runs sim time about 575 times faster than wall time: a 20 Hz wall timer
+// sees about 29 s of sim time between its checks, observations see one control period.
+TEST(TimeJumpDetector, NormalProgressIsNeverAJumpAtAnyRealTimeFactor) {
+  for (const double real_time_factor : {1.0, 10.0, 575.0, 1e5}) {
+    TimeJumpDetector detector(10.0);
+    const double period = 0.05;  // sim seconds per observation
+    double sim = 1.0, wall = 0.0, next_timer = 0.0;
+    for (int step = 0; step < 20000; ++step) {
+      sim += period;
+      wall += period / real_time_factor;
+      ASSERT_EQ(detector.update(sim, wall, true), TimeJump::kNone) << real_time_factor;
+      if (wall >= next_timer) {
+        ASSERT_EQ(detector.update(sim, wall, false), TimeJump::kNone) << real_time_factor;
+        next_timer = wall + 0.05;
+      }
+    }
+    EXPECT_EQ(detector.forward_jumps(), 0u);
+    // a skipped bag section between two observations is still a jump
+    EXPECT_EQ(detector.update(sim + 60.0, wall + 0.001, true), TimeJump::kForward);
+  }
 }
 
 TEST(OodWorker, ScoresOnItsOwnThreadLikeTheInlineMonitorAndTheNewestStepWins) {

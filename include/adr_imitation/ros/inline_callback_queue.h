@@ -14,7 +14,9 @@
 //   instead takes it, waiting, on the spinner thread, which holds nothing else. Every other
 //   callback of the owner (timers, services) must take the same mutex, so the owner still
 //   runs one callback at a time.
-// - A subscription's messages stay in order: each call takes the oldest message waiting.
+// - Messages stay in the order they were delivered, within a subscription (each call takes the
+//   oldest message waiting) and across the owner's subscriptions: while any callback waits on
+//   the ordinary queue, a new one is queued behind it instead of running inline.
 // - A callback run inline runs under roscpp's locks of the delivering publication: it must not
 //   wait for a lock whose holder may publish, and must not publish on a topic whose delivery
 //   leads back to the same subscription.
@@ -26,6 +28,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 
 namespace adr_imitation::ros_common {
@@ -50,6 +53,9 @@ class InlineCallbackQueue : public ros::CallbackQueueInterface {
   std::recursive_mutex& serial_;
   ros::CallbackQueueInterface* ordinary_;
   std::atomic<std::uint64_t> inline_calls_{0}, queued_calls_{0};
+  // callbacks handed to the ordinary queue and not yet dropped by it (shared with them: the
+  // ordinary queue may drop one after this queue is gone)
+  std::shared_ptr<std::atomic<std::int64_t>> waiting_;
 };
 
 }  // namespace adr_imitation::ros_common

@@ -43,6 +43,7 @@
 #include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/ros/policy_server_input.h"
 #include "adr_imitation/ros/policy_server_params.h"
+#include "adr_imitation/serve/input_monitor.h"
 #include "adr_imitation/serve/ood_worker.h"
 #include "adr_imitation/serve/serving_core.h"
 #include "adr_imitation/serve/statistics.h"
@@ -76,7 +77,10 @@ class PolicyServerNode {
   void on_sample(const ObservationSample& sample);
   void on_rate_tick(const ros::SteadyTimerEvent&);
   void on_watchdog(const ros::SteadyTimerEvent&);
-  void check_clock(const ros::Time& now);
+  // the input monitor's periodic check: logs each change of its state once
+  void on_input_check(const ros::SteadyTimerEvent&);
+  // at_observation false: a timer's check, which detects backward jumps only
+  void check_clock(const ros::Time& now, bool at_observation = true);
   void after_publish(const serve::StepResult& result, const ros::Time& stamp);
   void publish(const serve::StepResult& result, const ros::Time& stamp);
   void report(const serve::StepResult& result, const ros::Time& stamp,
@@ -89,6 +93,9 @@ class PolicyServerNode {
   bool on_load_policy(adr_imitation::LoadPolicy::Request& request,
                       adr_imitation::LoadPolicy::Response& response);
   void on_model_update(const std_msgs::String::ConstPtr& msg);
+  // a change of the live limits (policy_server_reconfigure.cpp): checked by the start-up rules;
+  // refused as a whole (`config` reset to the values in force) or applied between two
+  // observations
   void on_reconfigure(adr_imitation::PolicyServerConfig& config, std::uint32_t level);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
@@ -119,7 +126,9 @@ class PolicyServerNode {
   adr_imitation::PolicyServerConfig reconfigure_state_;
   std::mutex info_mutex_;  // held briefly; guards the fields below (read by diagnostics)
   std::string active_summary_, last_load_message_, last_reconfigure_message_;
+  std::string last_refused_reconfiguration_;  // why, as the start-up check words it
   std::uint64_t loads_ok_ = 0, loads_failed_ = 0, reconfigurations_ = 0;
+  std::uint64_t reconfigurations_refused_ = 0;
   std::uint64_t ignored_announcements_ = 0;
 
   // control side: every callback under control_mutex_ (one at a time)
@@ -135,6 +144,8 @@ class PolicyServerNode {
   ros::Time newest_stamp_;
   serve::LatencyStatistics latency_;
   serve::RateMeter observation_rate_;
+  serve::InputMonitor input_monitor_;  // a dead or slow input; started once a policy serves
+  ros::SteadyTimer input_timer_;
   double observation_rate_value_ = 0.0;
   diagnostic_updater::Updater updater_;
   ros::WallTime last_warning_[static_cast<int>(serve::GuardEvent::kCount)];

@@ -55,6 +55,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <condition_variable>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -135,9 +136,11 @@ class SimNode {
   // state, guarded by mutex_
   std::condition_variable_any wake_;
   bool stop_ = false, paused_ = false;
-  bool waiting_reset_ = false;    // episode ended without auto reset
-  bool answer_ready_ = false;     // answer_ holds an action to step with
-  bool awaiting_answer_ = false;  // lockstep: the last observation is not answered yet
+  bool waiting_reset_ = false;        // episode ended without auto reset
+  bool answer_ready_ = false;         // answer_ holds an action to step with
+  bool awaiting_answer_ = false;      // lockstep: the last observation is not answered yet
+  bool stamped_answers_ = false;      // an adr_imitation/Action has arrived: commands are ignored
+  std::uint64_t commands_taken_ = 0;  // unstamped commands used as answers
   Eigen::VectorXd answer_, held_action_;
   ros::Time sim_time_, last_observation_stamp_;
   long control_steps_ = 0, episodes_done_ = 0, rejected_total_ = 0, episode_index_ = 0;
