@@ -5,6 +5,7 @@ add_library(adr_sim
   src/sim/mujoco_handles.cpp
   src/sim/task_spec.cpp
   src/sim/environment.cpp
+  src/sim/environment_resolve.cpp
   src/sim/behaviour.cpp
   src/sim/rollout.cpp
   src/sim/builtin_tasks.cpp)
