@@ -7,6 +7,11 @@ add_library(adr_sim
   src/sim/environment.cpp
   src/sim/environment_resolve.cpp
   src/sim/behaviour.cpp
+  src/sim/experts/expert_helpers.cpp
+  src/sim/experts/pendulum_swingup.cpp
+  src/sim/experts/cartpole_swingup.cpp
+  src/sim/experts/reacher_jacobian_pd.cpp
+  src/sim/experts/registry.cpp
   src/sim/rollout.cpp
   src/sim/builtin_tasks.cpp)
 target_include_directories(adr_sim PUBLIC include)

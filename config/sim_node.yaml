@@ -1,7 +1,8 @@
 # Parameters of the simulator node (sim_node), loaded into its private namespace by
 # launch/sim.launch. Every value shown is the default.
 
-# Task: a built-in name (pendulum, cartpole, reacher) or the path of a task YAML, which names
+# Task: a built-in name (a folder of the package's tasks/; `rosrun adr_imitation collect --help`
+# lists them) or the path of a task YAML, which names
 # its MJCF (see tasks/*/task.yaml and config/sim_task_template.yaml).
 task: pendulum
 

@@ -93,7 +93,7 @@ struct Options {
 // 0 on success, otherwise the exit code (the message is printed)
 int parse_arguments(int argc, char** argv, Options& options) {
   eval::SweepSpec& spec = options.spec;
-  spec.tasks = {"pendulum", "cartpole", "reacher"};
+  spec.tasks = sim::builtin_task_names();
   spec.regimes = eval::regime_names();
   spec.demos = {1, 5};
   spec.algorithms = {"adr:stable_clipped",

@@ -9,19 +9,29 @@
 #include <iostream>
 #include <string>
 
+#include <vector>
+
 #include "adr_imitation/ros/sim_bag_writer.h"
+#include "adr_imitation/sim/behaviour.h"
+#include "adr_imitation/sim/builtin_tasks.h"
 
 namespace {
 
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names)
+    out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
 void usage(const char* program) {
-  std::fprintf(
-      stderr,
-      "usage: %s --task <name|task.yaml> --output <file.bag> [--behaviour <name>]\n"
-      "          [--episodes N] [--seed S] [--max-episode-steps N] [--no-tf]\n"
-      "  behaviours: expert, noisy_expert, imperfect_expert, degraded, random, mixture (default\n"
-      "  expert)\n"
-      "  built-in tasks: pendulum, cartpole, reacher\n",
-      program);
+  std::fprintf(stderr,
+               "usage: %s --task <name|task.yaml> --output <file.bag> [--behaviour <name>]\n"
+               "          [--episodes N] [--seed S] [--max-episode-steps N] [--no-tf]\n"
+               "  behaviours: %s (default expert)\n"
+               "  built-in tasks: %s\n",
+               program, joined(adr_imitation::sim::behaviour_names()).c_str(),
+               joined(adr_imitation::sim::builtin_task_names()).c_str());
 }
 
 bool parse_number(const std::string& text, long long& value) {

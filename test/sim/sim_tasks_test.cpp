@@ -105,7 +105,8 @@ TEST_P(BuiltinTask, SameSeedSameTrajectoryBitForBit) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Tasks, BuiltinTask, ::testing::Values("pendulum", "cartpole", "reacher"));
+// every registered task (sim/builtin_tasks.h): a new task is tested without editing this file
+INSTANTIATE_TEST_SUITE_P(Tasks, BuiltinTask, ::testing::ValuesIn(builtin_task_names()));
 
 TEST(SimRollout, PolicyFunctionMatchesBehaviourAndSeedsAreConsecutive) {
   auto env = load("pendulum");

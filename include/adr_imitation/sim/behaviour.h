@@ -40,6 +40,9 @@ class Expert : public Behaviour {
 // task names none, an unknown one, or the model lacks the joints/sites it needs.
 std::unique_ptr<Expert> make_expert(const Environment& env, std::string& error);
 
+// The expert names make_expert() knows (the registry in src/sim/experts/registry.cpp).
+const std::vector<std::string>& expert_names();
+
 // Dataset behaviours by name:
 //   "expert"        the scripted expert, no noise
 //   "noisy_expert"  expert + Gaussian action noise (std 0.05 of the half range): demonstrations

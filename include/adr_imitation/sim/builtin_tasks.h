@@ -1,4 +1,7 @@
-// The built-in tasks shipped in tasks/<name>/task.yaml (pendulum, cartpole, reacher).
+// The built-in tasks shipped in tasks/<name>/task.yaml, and the one list of their names that
+// every tool, usage text, sweep check and test reads. Adding a task: its folder in tasks/
+// (task.yaml + model), its scripted expert (one file in src/sim/experts/ plus a line in its
+// registry.cpp), and its name in builtin_task_names().
 #pragma once
 
 #include <string>
@@ -11,7 +14,7 @@ namespace adr_imitation::sim {
 // space a link to the package's tasks/).
 std::string builtin_tasks_dir();
 
-// Names of the built-in tasks.
+// Names of the built-in tasks, in the order of the benchmark's tables.
 const std::vector<std::string>& builtin_task_names();
 
 // `name_or_path` if it names an existing file, else <tasks dir>/<name>/task.yaml (which may not
