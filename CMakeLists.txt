@@ -105,6 +105,12 @@ if(CATKIN_ENABLE_TESTING)
            COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/setup_environment_test.sh)
   set_tests_properties(setup_environment_test PROPERTIES
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+  # every node's --help names real parameters: each `_name:=` it shows starts the node, and
+  # none is reported unknown
+  add_test(NAME node_help_params_test
+           COMMAND ${PROJECT_SOURCE_DIR}/test/scripts/node_help_params_test.sh)
+  set_tests_properties(node_help_params_test PROPERTIES TIMEOUT 120
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # Formatting is part of the test suite: a file that clang-format would change fails CI.
   add_test(NAME clang_format_check
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh

@@ -7,6 +7,7 @@ add_library(adr_serve
   src/serve/ood_worker.cpp
   src/serve/policy_slot.cpp
   src/serve/statistics.cpp
+  src/serve/input_monitor.cpp
   src/serve/serving_core.cpp)
 target_include_directories(adr_serve PUBLIC include)
 target_link_libraries(adr_serve PUBLIC adr_core)
@@ -19,11 +20,14 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(serve_allocation_test test/serve/test_serve_allocation.cpp
                    test/common/allocation_counter.cpp)
   target_link_libraries(serve_allocation_test adr_serve GTest::gtest_main)
+  catkin_add_gtest(serve_input_monitor_test test/serve/test_input_monitor.cpp)
+  target_link_libraries(serve_input_monitor_test adr_serve GTest::gtest_main)
 endif()
 
 # --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
 add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp
-            src/ros/policy_server_params.cpp src/ros/parameter_reader.cpp)
+            src/ros/policy_server_params.cpp src/ros/policy_server_reconfigure.cpp
+            src/ros/parameter_reader.cpp)
 target_include_directories(adr_serve_ros PUBLIC include)
 target_link_libraries(adr_serve_ros adr_serve adr_ingest adr_ros_common ${catkin_LIBRARIES})
 add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
@@ -44,7 +48,7 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 
   # the conditions of a robot's computer: threads, time jumps, model precedence, namespaces,
-  # parameter mistakes, failed starts, dynamic_reconfigure
+  # parameter mistakes, failed starts, dynamic_reconfigure, a dead input
   add_rostest_gtest(serve_field_rostest test/serve/serve_threads.test
                     test/serve/serve_field_rostest.cpp)
   target_link_libraries(serve_field_rostest adr_core ${catkin_LIBRARIES} GTest::gtest
@@ -54,7 +58,7 @@ if(CATKIN_ENABLE_TESTING)
                              PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
   add_dependencies(serve_field_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   foreach(name time_jump model_precedence namespaces param_type param_range param_unknown
-          failed_start reconfigure)
+          failed_start reconfigure dead_input)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_field_rostest)
   endforeach()
   # the message pool of the zero-copy publications and the inline callback queue
@@ -62,6 +66,10 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(message_pool_test PRIVATE include)
   target_link_libraries(message_pool_test ${catkin_LIBRARIES} GTest::gtest_main)
   add_dependencies(message_pool_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # the observation source of a data spec: its refusals (no roscore)
+  catkin_add_gtest(policy_server_input_test test/serve/test_policy_server_input.cpp)
+  target_link_libraries(policy_server_input_test adr_serve_ros GTest::gtest_main)
+  add_dependencies(policy_server_input_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
   catkin_add_gtest(inline_callback_queue_test test/serve/test_inline_callback_queue.cpp)
   target_link_libraries(inline_callback_queue_test adr_ros_common GTest::gtest_main
                         Threads::Threads)

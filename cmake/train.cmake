@@ -7,6 +7,7 @@ add_library(adr_ingest
   src/ingest/observation_composer.cpp
   src/ingest/bag_check.cpp
   src/ingest/bag_ingest.cpp
+  src/ingest/drop_limits.cpp
   src/ingest/training_job.cpp)
 target_include_directories(adr_ingest PUBLIC include)
 target_link_libraries(adr_ingest PUBLIC adr_core yaml-cpp ${catkin_LIBRARIES} roslz4 bz2)
@@ -25,6 +26,15 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(ingest_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>"
                              SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(ingest_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # faults that used to pass as others: a wrong index time, a `dim` that does not fit the bag
+  catkin_add_gtest(ingest_index_test test/ingest/ingest_index_test.cpp)
+  target_link_libraries(ingest_index_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_index_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # one training job from bags: absolute paths in the answer, the model's CRC-32 in the report
+  # and the CSVs, unique metric names, the checks run before ingestion
+  catkin_add_gtest(training_job_test test/trainer/training_job_test.cpp)
+  target_link_libraries(training_job_test adr_ingest GTest::gtest_main)
+  add_dependencies(training_job_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()
 
 if(CATKIN_ENABLE_TESTING)

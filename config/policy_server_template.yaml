@@ -17,7 +17,8 @@
 #   out  adr/command               std_msgs/Float64MultiArray (ros_control group command)
 #   out  ~ood                      adr_imitation/OodScore, one per OOD evaluation
 #   out  ~active_model             std_msgs/String (latched): path of the last accepted model
-#   out  /diagnostics              model identity and training summary, observation rate,
+#   out  /diagnostics              model identity and training summary, observation rate (a
+#                                  WARN for a dead or slow input: observation_grace_period),
 #                                  latency, counts of every guard event, OOD state
 #   in   adr_trainer/model_updates  std_msgs/String: a new model's path (~model_updates_topic)
 # Services:
@@ -29,7 +30,13 @@
 #                 rosrun dynamic_reconfigure dynparam set /policy_server max_action_change 0.05
 #                 A change is applied between two observations: the running model is rebuilt
 #                 with the new limits on the loader thread and swapped in like a hot reload
-#                 (no lock on the act path).
+#                 (no lock on the act path). It is checked by the start-up rules below: a bad
+#                 value (stale_timeout -1, max_action_change nan, ood_threshold inf) refuses
+#                 the whole request with the start-up message ("~stale_timeout must be >= 0 s
+#                 (0 = no watchdog), got -1"), in the log and in /diagnostics ("last refused
+#                 reconfiguration"), and the values in force stay and are published back
+#                 (dynparam get shows them). The numbers have no range of their own: nothing
+#                 is clamped silently.
 #
 # Threads: observations, the action, the timers and diagnostics run on one control thread; the
 # action is computed on it without any thread team (Eigen's products are limited to the
@@ -75,6 +82,14 @@ data_spec_file: ""
 # = the first source). A source without a message within the spec's max_slop of that time
 # makes the observation "incomplete" (the safe action is published).
 trigger_topic: ""
+# Sources stamped exactly like the trigger (a simulator's or a driver's topics of one step, e.g.
+# /joint_states and adr/observation) arrive on separate connections in no fixed order. Once a
+# source has carried a trigger's stamp, a trigger waits up to this long (seconds, steady time)
+# for that source to reach its stamp, so the observation is composed from one step's messages
+# and never from the previous step's. A source without any message yet holds the trigger until
+# its first message or the next trigger. Sources with stamps of their own never delay it.
+# 0 = compose at once.
+source_wait: 0.1
 # Subscriber and publisher queue sizes. Subscribers use TCP_NODELAY.
 queue_size: 10
 # Handle an observation in the thread that delivers it whenever the control path is free, else
@@ -185,3 +200,18 @@ ood_seed: 0
 
 # Seconds (wall) between /diagnostics updates.
 diagnostic_period: 1.0
+
+# A dead or slow input turns /diagnostics WARN, the reason as its message, and the log says so
+# once (a warning when it starts, "input back: ..." when observations arrive again). Checked
+# 4 times a second, from the moment the server has a model to serve (at start-up with
+# ~model_path, else from the first load).
+# Seconds in which the first observation must arrive (0 = never warn of a dead input). A server
+# whose topic is remapped to one nobody publishes says "no observation from
+# adr_imitation/Observation on /adr/nobody in the 5 s since start (observation_grace_period)".
+observation_grace_period: 5.0
+# Observations per second the input should deliver (0 = no rate band). After the grace period
+# a rate below expected_observation_rate * (1 - observation_rate_tolerance), measured over 1 s
+# (or over 10 expected observations when that is longer), is a warning; it ends once the rate
+# is back within half the tolerance of the expected rate (no flapping at the edge).
+expected_observation_rate: 0.0
+observation_rate_tolerance: 0.25

@@ -39,7 +39,8 @@ add_library(fuzz_ingest STATIC
   ${ROOT}/src/ingest/data_spec.cpp
   ${ROOT}/src/ingest/observation_composer.cpp
   ${ROOT}/src/ingest/bag_check.cpp
-  ${ROOT}/src/ingest/bag_ingest.cpp)
+  ${ROOT}/src/ingest/bag_ingest.cpp
+  ${ROOT}/src/ingest/drop_limits.cpp)
 # Debian's ROS headers: rosbag's include pluginlib's and class_loader's from their own folders
 target_include_directories(fuzz_ingest PUBLIC ${ROOT}/include ${ADR_MESSAGE_INCLUDE}
                            /usr/include/pluginlib /usr/include/class_loader

@@ -30,6 +30,14 @@ if [[ -z "$compiler" ]]; then
   exit 2
 fi
 
+if [[ ! -f "$devel/include/adr_imitation/Observation.h" ]]; then
+  echo "fuzz.sh: no generated messages in '$devel/include' (build the workspace first," \
+       "scripts/setup.sh, or give its devel space with --devel)" >&2
+  exit 2
+fi
+# the build folder and the folder of its logs (<build>.configure.log beside it): a fresh clone
+# has neither
+mkdir -p "$build"
 cmake -S "$here/fuzz" -B "$build" -DCMAKE_CXX_COMPILER="$compiler" \
   -DADR_MESSAGE_INCLUDE="$devel/include" > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log" >&2; exit 2; }

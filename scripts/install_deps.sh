@@ -21,7 +21,7 @@ packages=(
   python3-std-srvs python3-diagnostic-msgs python3-sensor-msgs python3-visualization-msgs
   python3-geometry-msgs libactionlib-dev libactionlib-msgs-dev python3-actionlib-msgs
   python3-actionlib
-  libnodeletlib-dev libnodeletlib-tools libnodelet-dev pluginlib-dev
+  libnodeletlib-dev libnodeletlib-tools libnodelet-dev python3-nodelet pluginlib-dev
   clang-format gnuplot-nox clang-14 libclang-rt-14-dev catkin-lint catkin-tools
   python3-rosdep2 iproute2
 )

@@ -1,8 +1,10 @@
 #include "adr_imitation/core/model_file.h"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -265,6 +267,20 @@ std::uint32_t crc32(const void* data, std::size_t size) {
   return crc ^ 0xFFFFFFFFu;
 }
 
+std::string format_crc32(std::uint32_t crc) {
+  char text[16];
+  std::snprintf(text, sizeof(text), "%08x", crc);
+  return text;
+}
+
+void add_new_metrics(Metrics& metrics, const Metrics& more) {
+  for (const auto& metric : more) {
+    const auto same = [&](const auto& held) { return held.first == metric.first; };
+    if (std::none_of(metrics.begin(), metrics.end(), same))
+      metrics.push_back(metric);
+  }
+}
+
 double Model::metric(const std::string& name, double fallback) const {
   for (const auto& [key, value] : metrics) {
     if (key == name)
@@ -500,14 +516,17 @@ FileStatus deserialize_model(const std::string& bytes, const std::string& source
   return {};
 }
 
-FileStatus save_model(const std::string& path, const Model& model) {
+FileStatus save_model(const std::string& path, const Model& model, std::uint32_t* file_crc32) {
   const std::string inconsistency = model.check_consistency();
   if (!inconsistency.empty()) {
     return FileStatus::failure("refusing to write an inconsistent model: " + inconsistency);
   }
-  const std::string error = write_file_atomically(path, serialize_model(model));
+  const std::string bytes = serialize_model(model);
+  const std::string error = write_file_atomically(path, bytes);
   if (!error.empty())
     return FileStatus::failure(error);
+  if (file_crc32 != nullptr)
+    *file_crc32 = crc32(bytes.data(), bytes.size());
   return {};
 }
 

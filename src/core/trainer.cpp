@@ -125,13 +125,9 @@ class PhaseRunner {
     last_means_ = means;
     result_.history.push_back({phase_, step, means});
     if (progress_) {
-      Progress report;
-      report.phase = phase_;
-      report.step = step;
-      report.total = total_;
-      report.losses = means;
-      report.elapsed_seconds = std::chrono::duration<double>(Clock::now() - start_).count();
-      progress_(report);
+      const Clock::time_point now = Clock::now();
+      progress_({phase_, step, total_, means, std::chrono::duration<double>(now - start_).count(),
+                 std::chrono::duration<double>(now - phase_start_).count()});
     }
   }
 
@@ -928,16 +924,16 @@ class Pipeline {
     }
     if (result_.has_weight_statistics) {
       const WeightStatistics& w = result_.weights;
-      model.metrics.insert(model.metrics.end(),
-                           {{"weights/mean", w.mean},
-                            {"weights/std", w.std},
-                            {"weights/min", w.min},
-                            {"weights/max", w.max},
-                            {"weights/fraction_clipped_low", w.fraction_clipped_low},
-                            {"weights/fraction_clipped_high", w.fraction_clipped_high},
-                            {"weights/demonstration_mean", w.demonstration_mean},
-                            {"weights/suboptimal_mean", w.suboptimal_mean},
-                            {"weights/separation_auc", w.separation_auc}});
+      // the weights phase's final figures already hold some of them (separation_auc)
+      add_new_metrics(model.metrics, {{"weights/mean", w.mean},
+                                      {"weights/std", w.std},
+                                      {"weights/min", w.min},
+                                      {"weights/max", w.max},
+                                      {"weights/fraction_clipped_low", w.fraction_clipped_low},
+                                      {"weights/fraction_clipped_high", w.fraction_clipped_high},
+                                      {"weights/demonstration_mean", w.demonstration_mean},
+                                      {"weights/suboptimal_mean", w.suboptimal_mean},
+                                      {"weights/separation_auc", w.separation_auc}});
     }
     if (model.has_density_models) {
       // calibration of the out-of-distribution monitor, on the quantity it watches:

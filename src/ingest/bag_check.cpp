@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -168,16 +169,33 @@ void check_connection_header(const std::uint8_t* data, std::size_t length,
   field(fields, "md5sum", 0, where + " (connection header)");
 }
 
+// a message record of a chunk: its connection and its time (the 8 bytes of its "time" field:
+// seconds, then nanoseconds, as an index entry holds them)
+struct ChunkMessage {
+  std::uint32_t connection = 0;
+  std::uint64_t time = 0;
+};
+
 struct Chunk {
   std::uint64_t position = 0;
-  // offsets (in the uncompressed data) of message records -> connection id
-  std::unordered_map<std::uint32_t, std::uint32_t> messages;
+  // offsets (in the uncompressed data) of message records -> connection and time
+  std::unordered_map<std::uint32_t, ChunkMessage> messages;
   std::set<std::uint32_t> connections_used;
 };
 
-// the records nested in a chunk's (uncompressed or decompressed) data
+// "12.000000345" of a time field's 8 bytes (seconds, then nanoseconds)
+std::string time_text(std::uint64_t time) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%u.%09u", static_cast<unsigned>(time & 0xFFFFFFFFu),
+                static_cast<unsigned>(time >> 32));
+  return text;
+}
+
+// the records nested in a chunk's (uncompressed or decompressed) data; the topic of each
+// connection record goes to `topics`
 void check_chunk_data(const std::uint8_t* data, std::size_t length, Chunk& chunk,
-                      std::set<std::uint32_t>& chunk_connections) {
+                      std::set<std::uint32_t>& chunk_connections,
+                      std::map<std::uint32_t, std::string>& topics) {
   std::size_t pos = 0;
   while (pos < length) {
     const std::string where = "record at offset " + std::to_string(pos) + " of the chunk at byte " +
@@ -199,12 +217,13 @@ void check_chunk_data(const std::uint8_t* data, std::size_t length, Chunk& chunk
     const std::uint8_t op = record_op(fields, where);
     if (op == kOpMessage) {
       const std::uint32_t connection = field_u32(fields, "conn", where);
-      field_u64(fields, "time", where);
-      chunk.messages[static_cast<std::uint32_t>(pos)] = connection;
+      chunk.messages[static_cast<std::uint32_t>(pos)] = {connection,
+                                                         field_u64(fields, "time", where)};
       chunk.connections_used.insert(connection);
     } else if (op == kOpConnection) {
-      chunk_connections.insert(field_u32(fields, "conn", where));
-      field(fields, "topic", 0, where);
+      const std::uint32_t connection = field_u32(fields, "conn", where);
+      chunk_connections.insert(connection);
+      topics[connection] = field(fields, "topic", 0, where);
       check_connection_header(data + length_pos + 4, data_length, where);
     } else {
       fail("corrupted: " + where + " has op " + std::to_string(op) +
@@ -214,6 +233,44 @@ void check_chunk_data(const std::uint8_t* data, std::size_t length, Chunk& chunk
   }
 }
 
+// the "#ROSBAG V2.0" line at the start of the file
+void check_version(const File& file, std::vector<std::uint8_t>& buffer) {
+  if (file.size() < kVersionLength)
+    fail("not a rosbag (the file has only " + std::to_string(file.size()) + " bytes)");
+  file.read(0, kVersionLength, buffer);
+  const std::string version(buffer.begin(), buffer.end());
+  if (version == kVersionLine)
+    return;
+  if (version.rfind("#ROSBAG V", 0) == 0)
+    fail("unsupported bag format '" + version.substr(1, version.find('\n') - 1) +
+         "' (only V2.0 is supported)");
+  fail("not a rosbag (no '#ROSBAG V2.0' line at the start)");
+}
+
+// Opens the bag at `path` and runs `check` on it: "" or the problem, prefixed with
+// "bag '<path>': ".
+template <typename Check>
+std::string with_bag_file(const std::string& path, Check&& check) {
+  const std::string prefix = "bag '" + path + "': ";
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    return prefix + "cannot open: " + std::strerror(errno);
+  struct stat info;
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
+    ::close(fd);
+    return prefix + "not a regular file";
+  }
+  File file(fd, static_cast<std::uint64_t>(info.st_size));
+  try {
+    check(file);
+  } catch (const Problem& problem) {
+    return prefix + problem.text;
+  } catch (const std::exception& e) {
+    return prefix + "cannot check the file: " + e.what();
+  }
+  return "";
+}
+
 // The walk over a bag's records: each record checked as it comes (check_record() dispatches
 // on its op), then the counts and cross-references of the whole file (check_totals()).
 class StructureCheck {
@@ -221,7 +278,7 @@ class StructureCheck {
   explicit StructureCheck(const File& file) : file_(file) {}
 
   void run() {
-    check_version();
+    check_version(file_, buffer_);
     std::uint64_t position = kVersionLength;
     while (position < file_.size()) {
       const Record record = read_record(file_, position, buffer_);
@@ -234,19 +291,6 @@ class StructureCheck {
   }
 
  private:
-  void check_version() {
-    if (file_.size() < kVersionLength)
-      fail("not a rosbag (the file has only " + std::to_string(file_.size()) + " bytes)");
-    file_.read(0, kVersionLength, buffer_);
-    const std::string version(buffer_.begin(), buffer_.end());
-    if (version == kVersionLine)
-      return;
-    if (version.rfind("#ROSBAG V", 0) == 0)
-      fail("unsupported bag format '" + version.substr(1, version.find('\n') - 1) +
-           "' (only V2.0 is supported)");
-    fail("not a rosbag (no '#ROSBAG V2.0' line at the start)");
-  }
-
   void check_record(const Record& record) {
     const std::string where = "record at byte " + std::to_string(record.position);
     const std::uint8_t op = record_op(record.fields, where);
@@ -261,10 +305,7 @@ class StructureCheck {
       case kOpIndex:
         return index(record, where);
       case kOpConnection:
-        connections_.insert(field_u32(record.fields, "conn", where));
-        field(record.fields, "topic", 0, where);
-        file_.read(record.data_position, record.data_length, buffer_);
-        return check_connection_header(buffer_.data(), record.data_length, where);
+        return connection(record, where);
       case kOpChunkInfo:
         return chunk_info(record, where);
       case kOpMessage:
@@ -293,6 +334,15 @@ class StructureCheck {
            " but the file has " + std::to_string(file_.size()) + " bytes");
   }
 
+  // A connection record of the index section: its id, topic and connection header.
+  void connection(const Record& record, const std::string& where) {
+    const std::uint32_t id = field_u32(record.fields, "conn", where);
+    connections_.insert(id);
+    topics_[id] = field(record.fields, "topic", 0, where);
+    file_.read(record.data_position, record.data_length, buffer_);
+    check_connection_header(buffer_.data(), record.data_length, where);
+  }
+
   // A chunk: its records checked in the plain data. A compressed chunk is decompressed here,
   // into a buffer of the declared size, and checked the same way: the rosbag API trusts both
   // the size and the records.
@@ -307,7 +357,7 @@ class StructureCheck {
         fail("corrupted: uncompressed" + at + " declares " + std::to_string(size) +
              " bytes but holds " + std::to_string(record.data_length));
       file_.read(record.data_position, record.data_length, buffer_);
-      check_chunk_data(buffer_.data(), record.data_length, *chunk, chunk_connections_);
+      check_chunk_data(buffer_.data(), record.data_length, *chunk, chunk_connections_, topics_);
     } else if (compression == "bz2" || compression == "lz4") {
       const bool lz4 = compression == "lz4";
       const std::uint64_t limit = lz4 ? 256ull * record.data_length + 1024 : std::uint64_t{1} << 30;
@@ -327,16 +377,22 @@ class StructureCheck {
       if (status != (lz4 ? ROSLZ4_OK : BZ_OK) || produced != size)
         fail("corrupted: " + compression + at + " does not decompress to its declared " +
              std::to_string(size) + " bytes");
-      check_chunk_data(plain_.data(), size, *chunk, chunk_connections_);
+      check_chunk_data(plain_.data(), size, *chunk, chunk_connections_, topics_);
     } else {
       fail("corrupted:" + at + " has unknown compression '" + compression + "'");
     }
+    // index records refer to the chunk before them only: the previous chunk's messages are
+    // not needed any more (a long bag would otherwise keep every message's entry)
+    if (current_chunk_ != nullptr)
+      std::unordered_map<std::uint32_t, ChunkMessage>().swap(current_chunk_->messages);
     current_chunk_ = chunk.get();
     chunks_[record.position] = std::move(chunk);
   }
 
   // An index record of the chunk before it: every entry must point at a message record of its
-  // connection.
+  // connection and give that record's time. A wrong time is not harmless: the rosbag API orders
+  // messages by the index, so ingestion would get the message out of order and skip the ones
+  // after it as non-monotonic.
   void index(const Record& record, const std::string& where) {
     const std::string at = "index record at byte " + std::to_string(record.position);
     if (current_chunk_ == nullptr)
@@ -351,12 +407,22 @@ class StructureCheck {
            std::to_string(record.data_length) + " bytes");
     file_.read(record.data_position, record.data_length, buffer_);
     for (std::uint32_t k = 0; k < count; ++k) {
-      const std::uint32_t offset = read_u32(buffer_.data() + 12 * k + 8);
+      const std::uint8_t* entry = buffer_.data() + 12 * k;
+      const std::uint32_t offset = read_u32(entry + 8);
       auto it = current_chunk_->messages.find(offset);
-      if (it == current_chunk_->messages.end() || it->second != connection)
+      if (it == current_chunk_->messages.end() || it->second.connection != connection)
         fail("corrupted: " + at + " points at offset " + std::to_string(offset) +
              ", which is not a message of connection " + std::to_string(connection) +
              " in the chunk at byte " + std::to_string(current_chunk_->position));
+      if (const std::uint64_t time = read_u64(entry); time != it->second.time) {
+        auto topic = topics_.find(connection);
+        fail("index corrupted: run rosbag reindex (" + at + ", topic '" +
+             (topic == topics_.end() ? std::string("?") : topic->second) + "' (connection " +
+             std::to_string(connection) + "), gives time " + time_text(time) +
+             " for the message at offset " + std::to_string(offset) + " of the chunk at byte " +
+             std::to_string(current_chunk_->position) + ", whose record has time " +
+             time_text(it->second.time) + ")");
+      }
     }
     current_chunk_->connections_used.insert(connection);
   }
@@ -421,6 +487,7 @@ class StructureCheck {
   std::map<std::uint64_t, std::unique_ptr<Chunk>> chunks_;
   Chunk* current_chunk_ = nullptr;
   std::set<std::uint32_t> connections_, chunk_connections_;
+  std::map<std::uint32_t, std::string> topics_;  // connection id -> topic
 };
 
 // bounds-checked walk over serialized bytes
@@ -470,24 +537,14 @@ class Wire {
 }  // namespace
 
 std::string check_bag_structure(const std::string& path) {
-  const std::string prefix = "bag '" + path + "': ";
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0)
-    return prefix + "cannot open: " + std::strerror(errno);
-  struct stat info;
-  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
-    ::close(fd);
-    return prefix + "not a regular file";
-  }
-  File file(fd, static_cast<std::uint64_t>(info.st_size));
-  try {
-    StructureCheck(file).run();
-  } catch (const Problem& problem) {
-    return prefix + problem.text;
-  } catch (const std::exception& e) {
-    return prefix + "cannot check the file: " + e.what();
-  }
-  return "";
+  return with_bag_file(path, [](const File& file) { StructureCheck(file).run(); });
+}
+
+std::string check_bag_opens(const std::string& path) {
+  return with_bag_file(path, [](const File& file) {
+    std::vector<std::uint8_t> buffer;
+    check_version(file, buffer);
+  });
 }
 
 WireType wire_type_of(MessageType type) {

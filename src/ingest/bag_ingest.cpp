@@ -20,6 +20,7 @@
 #include <unordered_map>
 
 #include "adr_imitation/ingest/bag_check.h"
+#include "adr_imitation/ingest/drop_limits.h"
 #include "adr_imitation/ingest/message_types.h"
 
 namespace adr_imitation::ingest {
@@ -197,7 +198,6 @@ class Ingestion {
   void assign_episodes(BagPairs& pairs);
   void find_gaps(BagPairs& pairs, BagReport& report);
   void select_episodes(BagPairs& pairs, BagReport& report);
-  std::string check_drops(const std::string& prefix, BagReport& report) const;
   std::vector<double> pair_rewards(const BagPairs& pairs) const;
   const DataSpec& spec_;
   ObservationComposer composer_;
@@ -214,7 +214,7 @@ class Ingestion {
   std_msgs::Float64 reward_;
 
   // per bag
-  std::set<int> reported_sources_;  // sources whose first mismatch is in report.problems
+  std::set<int> reported_sources_;  // sources (-1: the action) whose first mismatch is reported
   std::vector<Stream> streams_;
   ActionStream action_stream_;
   std::vector<double> marker_times_, marker_returns_;
@@ -391,6 +391,10 @@ std::string Ingestion::read_action(const Message& message, const MessagePlace& p
   }
   if (action_.dimension() == 0)
     return place.text() + " is an empty action";
+  if (status == PairStatus::kWrongDimension && reported_sources_.insert(-1).second) {
+    if (const std::string why = action_.describe_mismatch(message); !why.empty())
+      report.problems.push_back(place.text() + ": " + why);
+  }
   if (status != PairStatus::kNonMonotonic || action_stream_.times.empty())
     action_stream_.times.push_back(time);
   else
@@ -431,12 +435,10 @@ std::string Ingestion::read_observation(const Message& message, const TopicRole&
       return dimension_changed(place, array_length, known, !stream.times.empty());
     scratch_.resize(std::max<std::size_t>(array_length, known) + 16);
     const ValueStatus status = composer_.extract(s, message, scratch_.data());
-    if constexpr (std::is_same_v<Message, sensor_msgs::JointState>) {
-      if (status == ValueStatus::kWrongDimension && reported_sources_.insert(s).second) {
-        const std::string why = composer_.describe_mismatch(s, message);
-        if (!why.empty())
-          report.problems.push_back(place.text() + ": " + why);
-      }
+    if (status == ValueStatus::kWrongDimension && reported_sources_.insert(s).second) {
+      const std::string why = composer_.describe_mismatch(s, message);
+      if (!why.empty())
+        report.problems.push_back(place.text() + ": " + why);
     }
     const int dim = composer_.source_dimension(s);
     if (dim == 0)
@@ -705,45 +707,6 @@ void Ingestion::select_episodes(BagPairs& pairs, BagReport& report) {
   }
 }
 
-// "slop_exceeded 3, no_episode_return 2" of a bag's dropped pairs (and its left-out episodes)
-std::string drop_reasons(const BagReport& report, bool with_episodes) {
-  std::string reasons;
-  auto add = [&](const std::string& name, std::int64_t count) {
-    if (count > 0)
-      reasons += (reasons.empty() ? "" : ", ") + name + " " + std::to_string(count);
-  };
-  for (int r = 1; r < kReasons; ++r)
-    add(pair_status_name(static_cast<PairStatus>(r)), report.dropped[r]);
-  add("no_episode_return", report.dropped_no_episode_return);
-  if (with_episodes) {
-    add("short_episodes", report.dropped_short_episodes);
-    add("gap_episodes", report.dropped_gap_episodes);
-  }
-  return reasons;
-}
-
-// Step 5: a bag that lost all its pairs, or more than max_dropped_fraction of them, fails.
-std::string Ingestion::check_drops(const std::string& prefix, BagReport& report) const {
-  const std::int64_t action_count = report.actions;
-  const std::int64_t dropped = report.total_dropped();
-  if (dropped >= action_count || report.episode_lengths.empty()) {
-    std::string first_problems;
-    for (const auto& problem : report.problems)
-      first_problems += "; first mismatch: " + problem;
-    return prefix + ": all " + std::to_string(action_count) + " pairs dropped (" +
-           drop_reasons(report, true) + ")" + first_problems +
-           (first_problems.empty()
-                ? "; check the topics' stamps, max_slop and time offsets in the data spec"
-                : "");
-  }
-  const double fraction = static_cast<double>(dropped) / static_cast<double>(action_count);
-  if (fraction > spec_.max_dropped_fraction)
-    return prefix + ": " + std::to_string(dropped) + " of " + std::to_string(action_count) +
-           " pairs dropped (" + percent(fraction) + ": " + drop_reasons(report, false) +
-           "), more than max_dropped_fraction " + short_number(spec_.max_dropped_fraction);
-  return "";
-}
-
 // Step 6: per-pair rewards of this bag (empty without a reward source).
 std::vector<double> Ingestion::pair_rewards(const BagPairs& pairs) const {
   std::vector<double> rewards;
@@ -782,7 +745,7 @@ std::string Ingestion::pair_and_split(const std::string& path, core::Source sour
   assign_episodes(pairs);
   find_gaps(pairs, report);
   select_episodes(pairs, report);
-  const std::string error = check_drops(prefix, report);
+  const std::string error = check_bag_drops(prefix, report, spec_.max_dropped_fraction);
   if (!error.empty())
     return error;
   const std::vector<double> bag_rewards = pair_rewards(pairs);
@@ -1022,15 +985,9 @@ IngestionResult ingest_bags(const DataSpec& spec,
       return result;
     }
   }
-  const std::int64_t actions = result.report.actions();
-  const std::int64_t dropped = result.report.dropped();
-  if (actions > 0 &&
-      static_cast<double>(dropped) / static_cast<double>(actions) > spec.max_dropped_fraction) {
-    result.error = "overall " + std::to_string(dropped) + " of " + std::to_string(actions) +
-                   " pairs dropped (" + percent(static_cast<double>(dropped) / actions) +
-                   "), more than max_dropped_fraction " + short_number(spec.max_dropped_fraction);
+  result.error = check_overall_drops(result.report, spec.max_dropped_fraction);
+  if (!result.error.empty())
     return result;
-  }
 
   // the dataset
   ObservationComposer& composer = ingestion.composer();

@@ -46,6 +46,27 @@ ValueStatus finite_status(const double* values, int count) {
   return all_finite(values, count) ? ValueStatus::kOk : ValueStatus::kNonFinite;
 }
 
+// Why an array of `length` values does not fit a source of `type` with the spec's `dim` and
+// `indices` (`known`: the length fixed so far, 0 = none); "" when it fits.
+std::string describe_array_mismatch(MessageType type, int dim, const std::vector<int>& indices,
+                                    int known, std::size_t length) {
+  const std::string found = std::string(message_type_name(type)) + " message has " +
+                            std::to_string(length) + (length == 1 ? " value" : " values");
+  if (dim > 0 && length != static_cast<std::size_t>(dim))
+    return found + "; the data spec's dim is " + std::to_string(dim);
+  if (!indices.empty()) {
+    const int need = *std::max_element(indices.begin(), indices.end()) + 1;
+    if (length < static_cast<std::size_t>(need))
+      return found + "; the data spec's indices need " + std::to_string(need);
+    return "";
+  }
+  if (length == 0)
+    return found;
+  if (known > 0 && length != static_cast<std::size_t>(known))
+    return found + "; earlier messages had " + std::to_string(known);
+  return "";
+}
+
 }  // namespace
 
 const char* pair_status_name(PairStatus status) {
@@ -234,6 +255,20 @@ std::string ObservationComposer::describe_mismatch(int index,
   return {};
 }
 
+std::string ObservationComposer::describe_mismatch(int index,
+                                                   const adr_imitation::Observation& msg) const {
+  const Slot& slot = sources_[index];
+  return describe_array_mismatch(slot.spec.type, slot.spec.dim, slot.spec.indices, slot.dim,
+                                 msg.data.size());
+}
+
+std::string ObservationComposer::describe_mismatch(int index,
+                                                   const std_msgs::Float64MultiArray& msg) const {
+  const Slot& slot = sources_[index];
+  return describe_array_mismatch(slot.spec.type, slot.spec.dim, slot.spec.indices, slot.dim,
+                                 msg.data.size());
+}
+
 ValueStatus ObservationComposer::extract(int index, const adr_imitation::Observation& msg,
                                          double* out) {
   Slot& slot = sources_[index];
@@ -408,6 +443,14 @@ ValueStatus ActionExtractor::extract(const std_msgs::Float64MultiArray& msg, dou
   if (spec_.type != MessageType::kFloat64MultiArray)
     return ValueStatus::kWrongDimension;
   return values(msg.data, out);
+}
+
+std::string ActionExtractor::describe_mismatch(const adr_imitation::Action& msg) const {
+  return describe_array_mismatch(spec_.type, spec_.dim, spec_.indices, dim_, msg.data.size());
+}
+
+std::string ActionExtractor::describe_mismatch(const std_msgs::Float64MultiArray& msg) const {
+  return describe_array_mismatch(spec_.type, spec_.dim, spec_.indices, dim_, msg.data.size());
 }
 
 double ActionExtractor::message_time(const adr_imitation::Action& msg,

@@ -16,6 +16,7 @@
 #include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/thread_pool.h"
+#include "adr_imitation/ingest/bag_check.h"
 
 namespace adr_imitation::ingest {
 
@@ -51,7 +52,9 @@ std::string format(const char* pattern, double value) {
   return text;
 }
 
-std::string csv_of_phase(const core::TrainingResult& result, const std::string& phase) {
+// the loss history of `phase`, each row ending with the CRC-32 of the model it belongs to
+std::string csv_of_phase(const core::TrainingResult& result, const std::string& phase,
+                         const std::string& model_crc32) {
   // columns: step, then every metric name seen in this phase, in first-seen order
   std::vector<std::string> names;
   std::set<std::string> seen;
@@ -68,7 +71,7 @@ std::string csv_of_phase(const core::TrainingResult& result, const std::string& 
   out << "step";
   for (const std::string& name : names)
     out << "," << name;
-  out << "\n";
+  out << ",model_crc32\n";
   for (const core::LossRecord& record : result.history) {
     if (record.phase != phase)
       continue;
@@ -82,7 +85,7 @@ std::string csv_of_phase(const core::TrainingResult& result, const std::string& 
         }
       }
     }
-    out << "\n";
+    out << "," << model_crc32 << "\n";
   }
   return out.str();
 }
@@ -139,7 +142,8 @@ std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConf
       << core::product_pool().threads() << " threads, products "
       << core::gemm_kernel_name(core::gemm_kernel()) << ")\n";
   if (!outcome.model_path.empty())
-    out << "  model " << outcome.model_path << "\n  report " << outcome.report_path << "\n";
+    out << "  model " << outcome.model_path << " (crc32 " << outcome.model_crc32 << ")\n  report "
+        << outcome.report_path << "\n";
   return out.str();
 }
 
@@ -204,6 +208,36 @@ std::string apply_overrides(const std::vector<std::string>& overrides,
   return "";
 }
 
+std::string check_output_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty())
+    return "no output path given for the model";
+  const fs::path output(path);
+  std::error_code ec;
+  const fs::path directory = output.has_parent_path() ? output.parent_path() : fs::path(".");
+  if (!fs::is_directory(directory, ec))
+    return "output directory '" + directory.string() + "' does not exist";
+  if (::access(directory.c_str(), W_OK) != 0)
+    return "output directory '" + directory.string() + "' is not writable";
+  if (fs::is_directory(output, ec))
+    return "output path '" + path + "' is a directory, not a file";
+  return "";
+}
+
+std::string check_training_request(const TrainingRequest& request) {
+  if (std::string problem = check_output_path(request.output_path); !problem.empty())
+    return problem;
+  if (std::string problem = request.config.validate(); !problem.empty())
+    return "training config: " + problem;
+  for (const auto* bags : {&request.demonstration_bags, &request.suboptimal_bags}) {
+    for (const std::string& bag : *bags) {
+      if (std::string problem = check_bag_opens(bag); !problem.empty())
+        return problem;
+    }
+  }
+  return "";
+}
+
 const char* job_status_name(JobStatus status) {
   switch (status) {
     case JobStatus::kSucceeded:
@@ -233,25 +267,13 @@ TrainingOutcome run_training_job(const TrainingRequest& request,
       log(line);
   };
 
-  // the output path first: a typo there must not cost a training run
-  namespace fs = std::filesystem;
-  if (request.output_path.empty())
-    return fail(JobStatus::kBadInput, "no output path given for the model");
-  const fs::path output(request.output_path);
+  // the output path and the bags first: a typo there must not cost a training run
+  if (const std::string problem = check_training_request(request); !problem.empty())
+    return fail(JobStatus::kBadInput, problem);
+  // every path in the answer absolute: a relative one says nothing to a caller elsewhere
   std::error_code ec;
-  const fs::path directory = output.has_parent_path() ? output.parent_path() : fs::path(".");
-  if (!fs::is_directory(directory, ec))
-    return fail(JobStatus::kBadInput,
-                "output directory '" + directory.string() + "' does not exist");
-  if (::access(directory.c_str(), W_OK) != 0)
-    return fail(JobStatus::kBadInput,
-                "output directory '" + directory.string() + "' is not writable");
-  if (fs::is_directory(output, ec))
-    return fail(JobStatus::kBadInput,
-                "output path '" + request.output_path + "' is a directory, not a file");
-  const std::string config_error = request.config.validate();
-  if (!config_error.empty())
-    return fail(JobStatus::kBadInput, "training config: " + config_error);
+  const std::string output_path =
+      std::filesystem::absolute(request.output_path, ec).lexically_normal().string();
 
   say("ingesting " + std::to_string(request.demonstration_bags.size()) + " demonstration and " +
       std::to_string(request.suboptimal_bags.size()) + " suboptimal bags");
@@ -301,28 +323,34 @@ TrainingOutcome run_training_job(const TrainingRequest& request,
   if (cancel != nullptr && cancel->load())
     return fail(JobStatus::kCancelled, "cancelled before saving");
 
-  say("saving " + request.output_path);
-  const core::FileStatus saved = core::save_model(request.output_path, model);
+  say("saving " + output_path);
+  std::uint32_t crc = 0;
+  const core::FileStatus saved = core::save_model(output_path, model, &crc);
   if (!saved.ok)
     return fail(JobStatus::kTrainingFailed, "cannot write the model: " + saved.message);
-  outcome.model_path = request.output_path;
+  outcome.model_path = output_path;
+  outcome.model_crc32 = core::format_crc32(crc);
 
-  // the report and the metrics beside the model
+  // The report and the metrics beside the model, each naming the model by its CRC-32: a kill
+  // after the model's rename leaves the previous model's files, and they must not pass for the
+  // new model's.
   std::string error;
-  outcome.report_path = request.output_path + ".report.txt";
+  outcome.report_path = output_path + ".report.txt";
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   outcome.summary = make_summary(outcome, request.config, seconds);
-  if (!write_file(outcome.report_path, ingested.report.to_text() + outcome.summary, &error))
+  const std::string report = "model crc32 " + outcome.model_crc32 + " " + output_path + "\n" +
+                             ingested.report.to_text() + outcome.summary;
+  if (!write_file(outcome.report_path, report, &error))
     say("warning: " + error);
   for (const core::PhaseMetrics& phase : outcome.training.phases) {
-    const std::string path = request.output_path + "." + phase.phase + ".csv";
-    if (write_file(path, csv_of_phase(outcome.training, phase.phase), &error))
+    const std::string path = output_path + "." + phase.phase + ".csv";
+    if (write_file(path, csv_of_phase(outcome.training, phase.phase, outcome.model_crc32), &error))
       outcome.csv_paths.push_back(path);
     else
       say("warning: " + error);
   }
-  outcome.message = "wrote " + request.output_path;
+  outcome.message = "wrote " + output_path;
   return outcome;
 }
 

@@ -5,11 +5,14 @@
 #include "adr_imitation/ros/node_help.h"
 
 namespace {
-const char* const kUsage = R"(usage: rosrun adr_imitation evaluator_node [_param:=value ...]
+const char* const kUsage =
+    R"(usage: rosrun adr_imitation evaluator_node [_episodes:=10] [_output:=SCORES.csv]
+                                             [_NAME:=VALUE ...]
 The evaluator node: collects the simulator's episode results, prints and writes the score
 table, and exits when the episodes are done (launch/evaluate.launch starts it).
   topics:     adr/episode_result (in)
-  parameters: see launch/evaluate.launch
+  parameters: ~episodes, ~output (the CSV written at the end; "" = none), ~label, ~timeout,
+              ~end_launch (launch/evaluate.launch shows each)
 )";
 }  // namespace
 

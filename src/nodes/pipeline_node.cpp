@@ -7,10 +7,14 @@
 #include "adr_imitation/ros/pipeline_node.h"
 
 namespace {
-const char* const kUsage = R"(usage: rosrun adr_imitation pipeline_node [_param:=value ...]
+const char* const kUsage =
+    R"(usage: rosrun adr_imitation pipeline_node [_task:=pendulum] [_output_dir:=DIR]
+                                            [_NAME:=VALUE ...]
 The pipeline node of launch/pipeline.launch: collects bags, calls the trainer's ~retrain,
 waits until the policy server serves the new model, then starts the simulator.
-  parameters: see launch/pipeline.launch
+  parameters: ~task, ~output_dir, ~demo_episodes, ~suboptimal_behaviour, ~suboptimal_episodes,
+              ~seed, ~config_overrides, ~trainer_service, ~active_model_topic,
+              ~sim_unpause_service, ~timeout (launch/pipeline.launch shows each)
 )";
 }  // namespace
 

@@ -7,14 +7,18 @@
 
 namespace {
 const char* const kUsage =
-    R"(usage: rosrun adr_imitation policy_server_node _model:=MODEL.adr [_param:=value ...]
+    R"(usage: rosrun adr_imitation policy_server_node _model_path:=MODEL.adr [_NAME:=VALUE ...]
 The policy server: loads a model file, composes observations by the model's data spec and
 publishes actions; hot-reloads announced models; guards against NaN, stale and out-of-range
 input; diagnostics and dynamic_reconfigure.
   services:   ~load_policy (adr_imitation/LoadPolicy)
   topics:     the data spec's observation topics (in), adr/action or adr/command (out),
               adr_trainer/model_updates (in), ~active_model (latched), ~ood, /diagnostics
-  parameters: config/policy_server_template.yaml documents every one
+  parameters: ~model_path (the model served from the start; without it the server waits for
+              ~load_policy or an announcement), and every other one documented in
+              config/policy_server_template.yaml, e.g. _stale_timeout:=0.5
+              _observation_grace_period:=5.0; an unknown name is reported with the nearest
+              known one
 )";
 }  // namespace
 

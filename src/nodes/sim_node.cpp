@@ -6,7 +6,8 @@
 
 namespace {
 const char* const kUsage =
-    R"(usage: rosrun adr_imitation sim_node [__name:=NAME] [_param:=value ...]
+    R"(usage: rosrun adr_imitation sim_node [__name:=NAME] [_task:=pendulum] [_mode:=lockstep]
+                                       [_NAME:=VALUE ...]
 The MuJoCo simulator node: a built-in task or an MJCF model with a YAML task, in lockstep (one
 step per answered observation) or real time; publishes /clock (with /use_sim_time), tf, joint
 states, markers and episode results.
@@ -15,7 +16,8 @@ states, markers and episode results.
   services:   ~reset, ~pause, ~unpause, ~step
   parameters: ~task, ~mode (lockstep|realtime), ~lockstep_timeout, ~real_time_factor,
               ~auto_reset, ~seed, ~max_episode_steps, ~max_episodes, ~max_control_steps,
-              ~start_paused, ~tf_every, ~markers_every, ~behaviour_label
+              ~start_paused, ~tf_every, ~markers_every, ~behaviour_label,
+              ~inline_callbacks, ~wait_for_result_subscribers
               (config/sim_node.yaml documents each)
 )";
 }  // namespace

@@ -6,7 +6,9 @@
 #include "adr_imitation/ros/trainer_node.h"
 
 namespace {
-const char* const kUsage = R"(usage: rosrun adr_imitation trainer_node [_param:=value ...]
+const char* const kUsage =
+    R"(usage: rosrun adr_imitation trainer_node [_output_dir:=DIR] [_preset:=quick]
+                                           [_NAME:=VALUE ...]
 The offline trainer node: ingests demonstration and suboptimal bags by a data spec, trains the
 density models and the policy, writes one model file and announces it.
   services:   ~retrain (adr_imitation/Retrain), ~cancel (std_srvs/Trigger)

@@ -81,6 +81,15 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 std::string nearest_name(const std::string& name, const std::set<std::string>& candidates) {
   std::string best;
+  // a name cut short at a word ("model" for "model_path") first, the shortest such
+  for (const auto& candidate : candidates) {
+    if (candidate.size() > name.size() + 1 && candidate.compare(0, name.size(), name) == 0 &&
+        candidate[name.size()] == '_' && (best.empty() || candidate.size() < best.size())) {
+      best = candidate;
+    }
+  }
+  if (!best.empty())
+    return best;
   std::size_t best_distance = 4;
   for (const auto& candidate : candidates) {
     const std::size_t distance = edit_distance(name, candidate);
@@ -180,17 +189,22 @@ bool ParameterReader::get_list(const std::string& name, std::vector<double>* val
   return true;
 }
 
+std::string at_least_error(const std::string& name, double value, double bound, bool strict,
+                           const std::string& note) {
+  if (std::isfinite(value) && (strict ? value > bound : value >= bound))
+    return {};
+  std::ostringstream out;
+  out << "~" << name << " must be " << (strict ? "> " : ">= ") << bound << note << ", got "
+      << value;
+  return out.str();
+}
+
 bool ParameterReader::require_at_least(const std::string& name, double value, double bound,
                                        bool strict, const std::string& note) {
   if (!ok())
     return false;
-  const bool good = std::isfinite(value) && (strict ? value > bound : value >= bound);
-  if (!good) {
-    std::ostringstream out;
-    out << "~" << name << " must be " << (strict ? "> " : ">= ") << bound << note << ", got "
-        << value;
-    fail(out.str());
-  }
+  if (const std::string error = at_least_error(name, value, bound, strict, note); !error.empty())
+    fail(error);
   return ok();
 }
 

@@ -68,18 +68,6 @@ double modification_time(const std::string& path) {
          1e-9 * static_cast<double>(info.st_mtim.tv_nsec);
 }
 
-std::string describe_limits(const serve::SafetyConfig& c) {
-  char text[256];
-  std::snprintf(
-      text, sizeof(text),
-      "max_action_change %g, stale_timeout %g s, clamp %s, ood_threshold %s, "
-      "ood_safe_action %s",
-      c.max_action_change, c.stale_timeout, c.clamp ? "on" : "off",
-      std::isfinite(c.ood_threshold) ? std::to_string(c.ood_threshold).c_str() : "calibrated",
-      c.ood_safe_action ? "on" : "off");
-  return text;
-}
-
 }  // namespace
 
 PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private_node,
@@ -91,6 +79,7 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
       input_(std::move(input)),
       core_(params_.safety),
       time_jumps_(params_.time_jump_forward_threshold),
+      input_monitor_(params_.input),
       // named after the private namespace: the node name, also for a nodelet (whose process is
       // the manager)
       updater_(node, private_node, private_node.getNamespace()) {
@@ -164,7 +153,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
   clock_timer_ =
       node_.createSteadyTimer(ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) {
         std::lock_guard<std::recursive_mutex> control(control_mutex_);
-        check_clock(ros::Time::now());
+        check_clock(ros::Time::now(), false);  // backward steps only: see time_jump.h
+        input_->poll(steady_seconds());
       });
   updater_.setHardwareID("adr_policy_server");
   updater_.add("policy server", this, &PolicyServerNode::diagnose);
@@ -175,6 +165,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
           updater_.force_update();
         });
   }
+  input_timer_ =
+      node_.createSteadyTimer(ros::WallDuration(0.25), &PolicyServerNode::on_input_check, this);
   ROS_INFO("adr policy server: %s, observations: %s, actions: %s%s%s%s",
            params_.mode == ServeMode::kFixedRate ? "fixed rate" : "every observation",
            input_->describe().c_str(), params_.publish_action ? action_pub_.getTopic().c_str() : "",
@@ -212,30 +204,9 @@ bool PolicyServerNode::make_input() {
         "carries a data spec";
     return false;
   }
-  input_ = make_data_spec_input(spec_text, params_.trigger_topic, params_.queue_size, &error_);
+  input_ = make_data_spec_input(spec_text, params_.trigger_topic, params_.queue_size, &error_,
+                                params_.source_wait);
   return input_ != nullptr;
-}
-
-void PolicyServerNode::start_reconfigure_server() {
-  ros::NodeHandle loader_private(private_node_);
-  loader_private.setCallbackQueue(&loader_queue_);
-  reconfigure_ = std::make_unique<dynamic_reconfigure::Server<adr_imitation::PolicyServerConfig>>(
-      reconfigure_mutex_, loader_private);
-  // show the start-up values (already validated and applied), then listen for changes
-  const serve::SafetyConfig& safety = params_.safety;
-  reconfigure_state_ = adr_imitation::PolicyServerConfig::__getDefault__();
-  reconfigure_state_.max_action_change = safety.max_action_change;
-  reconfigure_state_.stale_timeout = safety.stale_timeout;
-  reconfigure_state_.clamp = safety.clamp;
-  reconfigure_state_.ood_threshold_calibrated = !std::isfinite(safety.ood_threshold);
-  reconfigure_state_.ood_threshold =
-      std::isfinite(safety.ood_threshold) ? safety.ood_threshold : 0.0;
-  reconfigure_state_.ood_safe_action = safety.ood_safe_action;
-  adr_imitation::PolicyServerConfig shown = reconfigure_state_;
-  reconfigure_->updateConfig(shown);
-  reconfigure_->setCallback([this](adr_imitation::PolicyServerConfig& config, std::uint32_t level) {
-    on_reconfigure(config, level);
-  });
 }
 
 PolicyServerNode::~PolicyServerNode() {
@@ -333,62 +304,8 @@ void PolicyServerNode::on_model_update(const std_msgs::String::ConstPtr& msg) {
   load(msg->data, &message);
 }
 
-void PolicyServerNode::on_reconfigure(adr_imitation::PolicyServerConfig& config,
-                                      std::uint32_t /*level*/) {
-  std::lock_guard<std::mutex> lock(load_mutex_);
-  adr_imitation::PolicyServerConfig& was = reconfigure_state_;
-  serve::SafetyConfig next = live_safety_;
-  // only what changed: a per-dimension rate limit or an unchanged value stays as it is
-  if (config.max_action_change != was.max_action_change)
-    next.max_action_change = config.max_action_change;
-  if (config.stale_timeout != was.stale_timeout)
-    next.stale_timeout = config.stale_timeout;
-  if (config.clamp != was.clamp)
-    next.clamp = config.clamp;
-  if (config.ood_threshold_calibrated != was.ood_threshold_calibrated ||
-      config.ood_threshold != was.ood_threshold) {
-    next.ood_threshold = config.ood_threshold_calibrated ? std::numeric_limits<double>::quiet_NaN()
-                                                         : config.ood_threshold;
-  }
-  if (config.ood_safe_action != was.ood_safe_action)
-    next.ood_safe_action = config.ood_safe_action;
-  was = config;
-  const serve::SafetyConfig& now = live_safety_;
-  const bool same_threshold = std::isnan(next.ood_threshold)
-                                  ? std::isnan(now.ood_threshold)
-                                  : next.ood_threshold == now.ood_threshold;
-  if (next.max_action_change == now.max_action_change && next.stale_timeout == now.stale_timeout &&
-      next.clamp == now.clamp && same_threshold && next.ood_safe_action == now.ood_safe_action) {
-    return;  // the start-up call, or nothing changed
-  }
-  const std::string after = describe_limits(next);
-  if (const std::string check = next.check(); !check.empty()) {
-    ROS_WARN("adr policy server: reconfiguration refused: %s", check.c_str());
-    return;
-  }
-  if (active_model_) {
-    // the running model, rebuilt with the new settings on this thread; the control path adopts
-    // it between two observations like a hot reload (no lock, no allocation there)
-    serve::LoadResult rebuilt =
-        serve::make_served_policy(*active_model_, active_path_, active_checksum_, next, {});
-    if (!rebuilt.ok) {
-      ROS_WARN("adr policy server: reconfiguration refused: %s", rebuilt.message.c_str());
-      return;
-    }
-    rebuilt.policy->settings_update = true;
-    core_.slot().publish(std::move(rebuilt.policy));
-  }
-  live_safety_ = next;
-  {
-    std::lock_guard<std::mutex> info(info_mutex_);
-    ++reconfigurations_;
-    last_reconfigure_message_ = after;
-  }
-  ROS_INFO("adr policy server: reconfigured: %s", after.c_str());
-}
-
-void PolicyServerNode::check_clock(const ros::Time& now) {
-  const serve::TimeJump jump = time_jumps_.update(now.toSec(), steady_seconds());
+void PolicyServerNode::check_clock(const ros::Time& now, bool at_observation) {
+  const serve::TimeJump jump = time_jumps_.update(now.toSec(), steady_seconds(), at_observation);
   if (jump == serve::TimeJump::kNone)
     return;
   input_->reset();
@@ -414,6 +331,7 @@ void PolicyServerNode::on_sample(const ObservationSample& sample) {
         sample.stamp.toSec());
   }
   observation_rate_.tick();
+  input_monitor_.tick(start);
   newest_stamp_ = sample.stamp;
   if (params_.mode == ServeMode::kEveryObservation) {
     const serve::StepResult& result = sample.failure == serve::GuardEvent::kNone
@@ -453,6 +371,23 @@ void PolicyServerNode::on_watchdog(const ros::SteadyTimerEvent&) {
   const serve::StepResult& result = core_.on_watchdog(steady_seconds());
   publish(result, newest_stamp_);
   report(result, newest_stamp_, nullptr);
+}
+
+void PolicyServerNode::on_input_check(const ros::SteadyTimerEvent&) {
+  std::lock_guard<std::recursive_mutex> control(control_mutex_);
+  const double now = steady_seconds();
+  if (core_.policy() != nullptr)
+    input_monitor_.start(now);  // the grace period runs from the first policy on
+  const bool was_warning = input_monitor_.warning();
+  if (!input_monitor_.update(now))
+    return;
+  const std::string source = input_->describe();
+  if (input_monitor_.warning()) {
+    ROS_WARN("adr policy server: %s", input_monitor_.describe(source).c_str());
+  } else if (was_warning) {
+    ROS_INFO("adr policy server: input back: %s from %s", input_monitor_.describe(source).c_str(),
+             source.c_str());
+  }
 }
 
 // the OOD score of the step, now that its action is out
@@ -602,6 +537,8 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
     status.summary(DiagnosticStatus::ERROR, "no policy loaded (call ~load_policy)");
   } else if (stale) {
     status.summary(DiagnosticStatus::WARN, "input stale: publishing the safe action");
+  } else if (input_monitor_.warning()) {
+    status.summary(DiagnosticStatus::WARN, input_monitor_.describe(input_->describe()));
   } else if (policy->config.ood_safe_action ? core_.out_of_distribution()
                                             : ood_worker_->out_of_distribution()) {
     status.summary(DiagnosticStatus::WARN, "state out of distribution");
@@ -615,6 +552,8 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
     status.add("loads failed", loads_failed_);
     status.add("ignored model announcements (older than ~model_path)", ignored_announcements_);
     status.add("reconfigurations", reconfigurations_);
+    status.add("reconfigurations refused", reconfigurations_refused_);
+    status.add("last refused reconfiguration", last_refused_reconfiguration_);
     status.add("limits", last_reconfigure_message_.empty() ? describe_limits(params_.safety)
                                                            : last_reconfigure_message_);
   }
@@ -653,6 +592,8 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
       status.add("metric " + name, value);
   }
   status.add("observation rate (Hz)", observation_rate_value_);
+  status.add("input", input_monitor_.describe(input_ ? input_->describe() : std::string()));
+  status.add("expected observation rate (Hz)", params_.input.expected_rate);
   const serve::LatencySummary latency = latency_.summary();
   status.add("latency p50 (observation in -> action out)", format_us(latency.p50));
   status.add("latency p99", format_us(latency.p99));

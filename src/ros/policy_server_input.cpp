@@ -3,6 +3,7 @@
 #include <adr_imitation/Observation.h>
 #include <ros/ros.h>
 
+#include <chrono>
 #include <vector>
 
 #include "adr_imitation/ingest/data_spec.h"
@@ -12,6 +13,10 @@
 namespace adr_imitation::ros_serve {
 
 namespace {
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 // the observation part of a spec in normal form: sources and max_slop
 std::string observation_part(const ingest::DataSpec& spec) {
@@ -82,14 +87,25 @@ class ObservationMessageInput : public ObservationInput {
 };
 
 // the data spec's sources through the ingestion composer
+//
+// Sources stamped with the trigger's own stamps (a simulator's or a driver's topics of one
+// step) arrive on separate connections, in no guaranteed order. A source is "synchronous" once
+// one of its messages has had exactly a trigger message's time; a trigger whose synchronous
+// sources have not reached its time yet waits for them (at most `source_wait` seconds of
+// steady time, checked by poll(), or until the next trigger), so that each observation is composed
+// with the same step's messages whatever order they arrive in. Other sources delay a trigger only
+// until their first message (or the next trigger).
 class DataSpecInput : public ObservationInput {
  public:
-  DataSpecInput(const ingest::DataSpec& spec, int trigger_source, int queue_size)
+  DataSpecInput(const ingest::DataSpec& spec, int trigger_source, int queue_size,
+                double source_wait)
       : spec_(spec),
         composer_(spec),
         trigger_source_(trigger_source),
         queue_size_(static_cast<std::uint32_t>(queue_size)),
-        normal_form_(observation_part(spec)) {}
+        normal_form_(observation_part(spec)),
+        source_wait_(source_wait),
+        synchronous_(spec.observation.size(), 0) {}
 
   void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler,
              ClockCheck clock_check) override {
@@ -120,10 +136,20 @@ class DataSpecInput : public ObservationInput {
     }
   }
 
-  void reset() override { composer_.clear(); }
+  void reset() override {
+    composer_.clear();
+    pending_ = false;
+  }
   void stop() override {
     for (ros::Subscriber& subscriber : subscribers_)
       subscriber.shutdown();
+  }
+  void poll(double steady_now) override {
+    // a trigger waiting for a synchronous source past source_wait is composed as it is; one
+    // waiting for a source that never sent anything keeps waiting for the next trigger
+    if (pending_ && pending_deadline_ > 0.0 && steady_now >= pending_deadline_ &&
+        wait_for_sources(pending_time_) != Wait::kUnseen)
+      finish_pending();
   }
 
   std::string check_model(const core::Model& model) const override {
@@ -171,23 +197,79 @@ class DataSpecInput : public ObservationInput {
   void on_message(const Message& msg, const std::vector<int>& sources, bool triggers) {
     const ros::Time receive = ros::Time::now();
     clock_check_(receive);  // a jump of the ROS clock resets the composer first
+    const std_msgs::Header* header = ingest::header_of(msg);
+    const double time = composer_.message_time(sources.front(), header, receive);
+    // a pending trigger is composed before a message that cannot belong to it: the next
+    // trigger, or a message stamped after it (its source has nothing newer at or before it)
+    if (pending_ && (triggers || time > pending_time_))
+      finish_pending();
     for (int s : sources) {
       if (!composer_.update(s, msg, receive)) {
         // older than this source's newest message: its timeline restarted (a bag replayed
         // again without --clock, a driver restarted with other stamps)
         composer_.clear();
+        pending_ = false;
         timeline_restarted_ = true;
         for (int again : sources)
           composer_.update(again, msg, receive);
         break;
       }
+      if (s != trigger_source_ && composer_.message_time(s, header, receive) == last_trigger_time_)
+        synchronous_[s] = 1;
+    }
+    if (pending_ && wait_for_sources(pending_time_) == Wait::kNone) {
+      finish_pending();
+      return;
     }
     if (!triggers)
       return;
-    const std_msgs::Header* header = ingest::header_of(msg);
-    const double time = composer_.message_time(trigger_source_, header, receive);
+    const double trigger_time = composer_.message_time(trigger_source_, header, receive);
+    last_trigger_time_ = trigger_time;
+    for (int s = 0; s < composer_.num_sources(); ++s) {
+      if (s != trigger_source_ && composer_.has_message(s) &&
+          composer_.latest_time(s) == trigger_time)
+        synchronous_[s] = 1;
+    }
+    pending_time_ = trigger_time;
+    pending_stamp_ = header != nullptr ? header->stamp : receive;
+    const Wait wait = source_wait_ > 0.0 ? wait_for_sources(trigger_time) : Wait::kNone;
+    if (wait != Wait::kNone) {
+      pending_ = true;
+      pending_deadline_ = wait == Wait::kSynchronous ? steady_seconds() + source_wait_ : 0.0;
+      return;
+    }
+    compose_and_hand_over();
+  }
+
+  // What a trigger at `time` waits for: a synchronous source behind it (at most source_wait),
+  // or a source without any message yet (until its first message or the next trigger: at a
+  // start a simulator's first state message can precede the subscription; it publishes both
+  // again with the same stamp when the observation stays unanswered).
+  enum class Wait : std::uint8_t { kNone, kUnseen, kSynchronous };
+  Wait wait_for_sources(double time) const {
+    Wait wait = Wait::kNone;
+    for (int s = 0; s < composer_.num_sources(); ++s) {
+      if (s == trigger_source_)
+        continue;
+      if (!composer_.has_message(s))
+        wait = Wait::kUnseen;
+      else if (synchronous_[s] && composer_.latest_time(s) < time)
+        return Wait::kSynchronous;
+    }
+    return wait;
+  }
+
+  void finish_pending() {
+    if (!pending_)
+      return;
+    pending_ = false;
+    compose_and_hand_over();
+  }
+
+  // composes the observation of the trigger at pending_time_ and hands it to the server
+  void compose_and_hand_over() {
     ObservationSample sample;
-    sample.stamp = header != nullptr ? header->stamp : receive;
+    sample.stamp = pending_stamp_;
     sample.timeline_restarted = timeline_restarted_;
     timeline_restarted_ = false;
     if (!composer_.dimensions_known()) {
@@ -198,7 +280,7 @@ class DataSpecInput : public ObservationInput {
     const std::size_t dim = static_cast<std::size_t>(composer_.dimension());
     if (buffer_.size() != dim)
       buffer_.resize(dim);  // once, when the dimensions become known
-    switch (composer_.compose(time, buffer_.data())) {
+    switch (composer_.compose(pending_time_, buffer_.data())) {
       case ingest::PairStatus::kOk:
         sample.values = buffer_.data();
         sample.size = dim;
@@ -232,6 +314,13 @@ class DataSpecInput : public ObservationInput {
   std::vector<std::string> source_names_;
   std::vector<double> buffer_;
   bool timeline_restarted_ = false;
+  double source_wait_;
+  std::vector<char> synchronous_;  // per source: stamped like the trigger
+  double last_trigger_time_ = -1.0;
+  bool pending_ = false;  // a trigger waits for its synchronous sources
+  double pending_time_ = 0.0;
+  ros::Time pending_stamp_;
+  double pending_deadline_ = 0.0;  // steady seconds; 0: no deadline
 };
 
 }  // namespace
@@ -250,10 +339,11 @@ std::unique_ptr<ObservationInput> make_observation_message_input(const std::stri
 
 std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_spec_yaml,
                                                        const std::string& trigger_topic,
-                                                       int queue_size, std::string* error) {
+                                                       int queue_size, std::string* error,
+                                                       double source_wait) {
   const ingest::DataSpecResult parsed = ingest::parse_data_spec(data_spec_yaml);
   if (!parsed.ok) {
-    *error = "data spec: " + parsed.error;
+    *error = parsed.error;  // "data spec: ..." already
     return nullptr;
   }
   if (parsed.spec.observation.empty()) {
@@ -275,7 +365,7 @@ std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_s
       return nullptr;
     }
   }
-  return std::make_unique<DataSpecInput>(parsed.spec, trigger, queue_size);
+  return std::make_unique<DataSpecInput>(parsed.spec, trigger, queue_size, source_wait);
 }
 
 }  // namespace adr_imitation::ros_serve

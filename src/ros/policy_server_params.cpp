@@ -1,10 +1,42 @@
 #include "adr_imitation/ros/policy_server_params.h"
 
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 
 #include "adr_imitation/ros/parameter_reader.h"
 
 namespace adr_imitation::ros_serve {
+
+std::string check_live_limits(const serve::SafetyConfig& safety, bool ood_threshold_calibrated) {
+  std::string error = ros_params::at_least_error("stale_timeout", safety.stale_timeout, 0.0, false,
+                                                 " s (0 = no watchdog)");
+  if (error.empty()) {
+    error = ros_params::at_least_error("max_action_change", safety.max_action_change, 0.0, false,
+                                       " (0 = off)");
+  }
+  const double threshold = safety.ood_threshold;
+  if (error.empty() &&
+      (std::isinf(threshold) || (!ood_threshold_calibrated && std::isnan(threshold)))) {
+    error = "~ood_threshold must be finite (or ~ood_threshold_calibrated true), got " +
+            std::string(std::isnan(threshold) ? "nan"
+                        : threshold > 0       ? "inf"
+                                              : "-inf");
+  }
+  return error;
+}
+
+std::string describe_limits(const serve::SafetyConfig& c) {
+  char text[256];
+  std::snprintf(
+      text, sizeof(text),
+      "max_action_change %g, stale_timeout %g s, clamp %s, ood_threshold %s, "
+      "ood_safe_action %s",
+      c.max_action_change, c.stale_timeout, c.clamp ? "on" : "off",
+      std::isfinite(c.ood_threshold) ? std::to_string(c.ood_threshold).c_str() : "calibrated",
+      c.ood_safe_action ? "on" : "off");
+  return text;
+}
 
 ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams* params) {
   PolicyServerParams& out = *params;
@@ -34,6 +66,8 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
   }
   p.get("data_spec_file", &out.data_spec_file);
   p.get("trigger_topic", &out.trigger_topic);
+  p.get("source_wait", &out.source_wait);
+  p.require_at_least("source_wait", out.source_wait, 0.0, false, " s (0 = never wait)");
   p.get("observation_topic", &out.observation_topic);
   p.get("action_topic", &out.action_topic);
   p.get("command_topic", &out.command_topic);
@@ -51,10 +85,25 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
   p.get("time_jump_forward_threshold", &out.time_jump_forward_threshold);
   p.require_at_least("time_jump_forward_threshold", out.time_jump_forward_threshold, 0.0, false,
                      " s (0 = only backward jumps)");
+  serve::InputExpectation& input = out.input;
+  p.get("observation_grace_period", &input.grace_period);
+  p.require_at_least("observation_grace_period", input.grace_period, 0.0, false,
+                     " s (0 = never warn of a dead input)");
+  p.get("expected_observation_rate", &input.expected_rate);
+  p.require_at_least("expected_observation_rate", input.expected_rate, 0.0, false,
+                     " Hz (0 = no rate band)");
+  p.get("observation_rate_tolerance", &input.tolerance);
+  p.require_at_least("observation_rate_tolerance", input.tolerance, 0.0, false);
+  if (p.ok() && !(input.tolerance < 1.0)) {
+    std::ostringstream text;
+    text << "~observation_rate_tolerance must be < 1 (a fraction of ~expected_observation_rate), "
+            "got "
+         << input.tolerance;
+    p.fail(text.str());
+  }
 
   serve::SafetyConfig& safety = out.safety;
   p.get("stale_timeout", &safety.stale_timeout);
-  p.require_at_least("stale_timeout", safety.stale_timeout, 0.0, false, " s (0 = no watchdog)");
   std::string safe_action = serve::safe_action_mode_name(safety.safe_action);
   p.get("safe_action", &safe_action);
   if (p.ok() && !serve::parse_safe_action_mode(safe_action, &safety.safe_action))
@@ -74,7 +123,6 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
     }
   }
   p.get("max_action_change", &safety.max_action_change);
-  p.require_at_least("max_action_change", safety.max_action_change, 0.0, false, " (0 = off)");
   p.get_list("max_action_change_per_dimension", &safety.max_change);
   p.get("clamp", &safety.clamp);
   p.get("ood_enabled", &safety.ood_enabled);
@@ -82,8 +130,13 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
   bool calibrated = !std::isfinite(safety.ood_threshold);
   if (p.get("ood_threshold_calibrated", &calibrated) && calibrated)
     safety.ood_threshold = std::numeric_limits<double>::quiet_NaN();
-  if (p.ok() && !calibrated && !std::isfinite(safety.ood_threshold))
+  if (p.ok() && !calibrated && std::isnan(safety.ood_threshold))
     p.fail("~ood_threshold_calibrated is false but ~ood_threshold is not set");
+  // the live-tunable limits: the rules dynamic_reconfigure applies too
+  if (p.ok()) {
+    if (const std::string error = check_live_limits(safety, calibrated); !error.empty())
+      p.fail(error);
+  }
   p.get("ood_margin", &safety.ood_margin);
   p.get("ood_max_state_support", &safety.ood_max_state_support);
   p.get("ood_samples", &safety.ood_samples);

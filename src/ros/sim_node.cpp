@@ -228,7 +228,11 @@ void SimNode::run_lockstep(std::unique_lock<std::recursive_mutex>& lock) {
             last_observation_stamp_.toSec(), lockstep_timeout_, action_sub_.getTopic().c_str(),
             command_sub_.getTopic().c_str(), timeouts_);
       }
-      observation_pub_.publish(observation_);  // the same observation, same stamp
+      // the same observation, same stamp, after the joint states of the same stamp (a policy
+      // that composes them may have subscribed after their first publication); tf is not
+      // repeated (a listener warns about a repeated stamp)
+      joint_pub_.publish(joint_msg_);
+      observation_pub_.publish(observation_);
     }
   }
 }
@@ -425,7 +429,8 @@ bool SimNode::on_unpause(std_srvs::Trigger::Request&, std_srvs::Trigger::Respons
   response.message = paused_ ? "unpaused" : "was not paused";
   paused_ = false;
   if (mode_ == Mode::kLockstep && !waiting_reset_) {
-    observation_pub_.publish(observation_);  // the policy may have missed it
+    joint_pub_.publish(joint_msg_);  // the policy may have missed them
+    observation_pub_.publish(observation_);
   }
   wake_.notify_all();
   return true;

@@ -2,10 +2,13 @@
 
 #include <std_msgs/String.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+
+#include "adr_imitation/core/progress_reporter.h"
 
 namespace adr_imitation::ros_trainer {
 
@@ -181,12 +184,19 @@ std::string TrainerNode::build_job(const Fields& fields, ingest::TrainingRequest
   if (job->demonstration_bags.empty())
     return "bad request: no demonstration bags (demonstration_bags is empty and so is "
            "~demonstration_bags)";
-  job->output_path = fields.output_path;
-  if (job->output_path.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(output_dir_, ec);
-    job->output_path = default_output_path();
-  }
+  // no path: a new file in ~output_dir; a relative path: from ~output_dir (not from the node's
+  // working directory, which the caller does not know); the job gets it absolute
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fields.output_path.empty() || fs::path(fields.output_path).is_relative())
+    fs::create_directories(output_dir_, ec);
+  job->output_path = fields.output_path.empty()
+                         ? default_output_path()
+                         : (fs::path(output_dir_) / fields.output_path).string();
+  job->output_path = fs::absolute(job->output_path, ec).lexically_normal().string();
+  // what can be checked before accepting: output path, config, that the bags open
+  if (const std::string problem = ingest::check_training_request(*job); !problem.empty())
+    return "bad request: " + problem;
   return "";
 }
 
@@ -282,9 +292,8 @@ void TrainerNode::work(ingest::TrainingRequest request) {
   const auto on_progress = [this](const core::Progress& p) {
     std::lock_guard<std::mutex> lock(mutex_);
     state_ = State::kTraining;
-    if (p.phase != progress_.phase)
-      phase_start_ = now_seconds();
     progress_ = p;
+    progress_time_ = now_seconds();
     if (p.phase == core::kPhaseWeights) {
       for (const auto& [name, value] : p.losses) {
         if (name == "weight_mean")
@@ -316,6 +325,10 @@ void TrainerNode::work(ingest::TrainingRequest request) {
     std_msgs::String path;
     path.data = outcome.model_path;
     model_pub_.publish(path);
+  } else if (outcome.status == ingest::JobStatus::kCancelled) {
+    // asked for by the user: not an error
+    ROS_INFO("adr trainer: %s: %s", ingest::job_status_name(outcome.status),
+             outcome.message.c_str());
   } else {
     ROS_ERROR("adr trainer: %s: %s", ingest::job_status_name(outcome.status),
               outcome.message.c_str());
@@ -367,11 +380,11 @@ adr_imitation::TrainingProgress TrainerNode::progress_locked() {
       msg.loss_names.push_back(name);
       msg.loss_values.push_back(value);
     }
-    if (busy_ && progress_.step > 0) {
-      const double in_phase = now_seconds() - phase_start_;
-      msg.eta = in_phase / static_cast<double>(progress_.step) *
-                static_cast<double>(progress_.total - progress_.step);
-    }
+    // the report's ETA from its phase's own rate (phases may report alternately), less the
+    // time since the report arrived
+    if (busy_ && progress_.step > 0)
+      msg.eta =
+          std::max(0.0, core::phase_eta_seconds(progress_) - (now_seconds() - progress_time_));
   }
   if (busy_ || state_ != State::kIdle)
     msg.elapsed = (busy_ ? ros::WallTime::now() - started_ : ros::WallDuration(0)).toSec();

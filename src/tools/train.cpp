@@ -4,7 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "adr_imitation/core/progress_reporter.h"
 #include "adr_imitation/ingest/training_job.h"
 
 namespace {
@@ -69,55 +70,43 @@ void usage(std::FILE* out) {
       "  4  cancelled (SIGINT/SIGTERM); nothing is written\n");
 }
 
-// progress display: a bar on a terminal, plain lines otherwise
+// Progress display: a bar on a terminal (redrawn at most every 0.1 s), otherwise a line per
+// phase every 5 s of steady time plus its first and last report (core/progress_reporter.h).
 class ProgressPrinter {
  public:
   enum class Mode { kBar, kLines, kNone };
-  explicit ProgressPrinter(Mode mode) : mode_(mode) {}
+  explicit ProgressPrinter(Mode mode) : mode_(mode), throttle_(mode == Mode::kBar ? 0.1 : 5.0) {}
 
   void operator()(const core::Progress& p) {
-    if (mode_ == Mode::kNone)
+    if (mode_ == Mode::kNone || !throttle_.due(p))
       return;
-    const auto now = std::chrono::steady_clock::now();
-    if (p.phase != phase_) {
-      finish_bar();
-      phase_ = p.phase;
-      phase_start_ = now;
-      last_print_ = now - std::chrono::hours(1);
+    if (mode_ == Mode::kLines) {
+      std::fprintf(stderr, "%s\n", core::progress_line(p).c_str());
+      std::fflush(stderr);
+      return;
     }
-    const bool end = p.step >= p.total;
-    const double since = std::chrono::duration<double>(now - last_print_).count();
-    const double interval = mode_ == Mode::kBar ? 0.1 : 5.0;
-    if (!end && since < interval)
-      return;
-    last_print_ = now;
-    const double elapsed = std::chrono::duration<double>(now - phase_start_).count();
-    const double eta =
-        p.step > 0 ? elapsed / static_cast<double>(p.step) * static_cast<double>(p.total - p.step)
-                   : 0.0;
     std::string losses;
     for (const auto& [name, value] : p.losses) {
       char item[96];
       std::snprintf(item, sizeof(item), " %s %.4g", name.c_str(), value);
       losses += item;
     }
-    if (mode_ == Mode::kBar) {
-      const int width = 24;
-      const int filled =
-          p.total > 0 ? static_cast<int>(width * static_cast<double>(p.step) / p.total) : width;
-      std::string bar(filled, '#');
-      bar += std::string(width - filled, '-');
-      std::fprintf(stderr, "\r%-14s [%s] %7lld/%-7lld%s  ETA %4.0fs   ", p.phase.c_str(),
-                   bar.c_str(), static_cast<long long>(p.step), static_cast<long long>(p.total),
-                   losses.c_str(), eta);
-      bar_open_ = true;
-      if (end)
-        finish_bar();
-    } else {
-      std::fprintf(stderr, "progress: phase %s step %lld/%lld%s eta %.0fs elapsed %.1fs\n",
-                   p.phase.c_str(), static_cast<long long>(p.step), static_cast<long long>(p.total),
-                   losses.c_str(), eta, p.elapsed_seconds);
-    }
+    const int width = 24;
+    const int filled =
+        p.total > 0 ? static_cast<int>(width * static_cast<double>(p.step) / p.total) : width;
+    std::string bar(filled, '#');
+    bar += std::string(width - filled, '-');
+    const double eta = core::phase_eta_seconds(p);
+    char eta_text[32] = "   ?";
+    if (!std::isnan(eta))
+      std::snprintf(eta_text, sizeof(eta_text), "%4.0f", eta);
+    // phases that run side by side share the line; a phase's last report keeps its bar
+    std::fprintf(stderr, "\r%-14s [%s] %7lld/%-7lld%s  ETA %ss   ", p.phase.c_str(), bar.c_str(),
+                 static_cast<long long>(p.step), static_cast<long long>(p.total), losses.c_str(),
+                 eta_text);
+    bar_open_ = true;
+    if (p.step >= p.total)
+      finish_bar();
     std::fflush(stderr);
   }
 
@@ -129,8 +118,7 @@ class ProgressPrinter {
 
  private:
   Mode mode_;
-  std::string phase_;
-  std::chrono::steady_clock::time_point phase_start_, last_print_;
+  core::ProgressThrottle throttle_;
   bool bar_open_ = false;
 };
 

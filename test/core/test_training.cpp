@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "adr_imitation/core/gemm.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/policy_runtime.h"
+#include "adr_imitation/core/progress_reporter.h"
 #include "adr_imitation/core/random.h"
 #include "adr_imitation/core/synthetic.h"
 #include "adr_imitation/core/trainer.h"
@@ -464,6 +466,23 @@ TEST(Trainer, ReportsProgressForEveryPhase) {
   EXPECT_EQ(reports.front().losses.front().first, "elbo");
   EXPECT_EQ(result.phases.size(), 5u);
   EXPECT_GT(result.weights.count, 0);
+  // each report carries its phase's own time, so a phase's ETA (progress_reporter.h) does not
+  // depend on the other phase reporting in between
+  std::map<std::string, double> phase_seconds;
+  for (const auto& report : reports) {
+    EXPECT_GE(report.phase_seconds, phase_seconds[report.phase]) << report.phase;
+    EXPECT_LE(report.phase_seconds, report.elapsed_seconds) << report.phase;
+    phase_seconds[report.phase] = report.phase_seconds;
+    if (report.step < report.total) {
+      EXPECT_GT(phase_eta_seconds(report), 0.0) << report.phase << " step " << report.step;
+    }
+  }
+  // every metric of the model once (the weights phase and the weight statistics both have
+  // separation_auc)
+  std::set<std::string> names;
+  for (const auto& [name, value] : result.model.metrics)
+    EXPECT_TRUE(names.insert(name).second) << "metric " << name << " twice";
+  EXPECT_EQ(names.count("weights/separation_auc"), 1u);
 }
 
 TEST(Trainer, CancellationStopsWithoutAModel) {

@@ -48,9 +48,18 @@ done
 make_tiny_model "$work" || die "building the model: $(tail -3 "$work/tools.log")"
 start_private_master "$work/roscore.log"
 trap cleanup EXIT
+# parameters an earlier session left on the master (a live limit, another task's model): the
+# launches delete them first, or the returns below would differ from in-process
+stale_parameters() {
+  rosparam set /policy_server/max_action_change 0.05
+  rosparam set /policy_server/model_updates_topic /elsewhere/model_updates
+  rosparam set /adr_sim/max_episode_steps 7
+}
+stale_parameters
 for mode in false true; do
   why=$(cd "$work" && ADR_EVAL_EPISODES=3 check_evaluate_launch "$work" "$mode" seed:=4200 \
     use_nodelets:=$mode) || fail "$why"
+  stale_parameters
 done
 # same seeds, same returns and lengths (columns 4 seed, 5 return, 7 length)
 paste -d, "$work/scores_false.csv" "$work/scores_true.csv" | awk -F, 'NR > 1 {

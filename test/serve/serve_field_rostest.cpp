@@ -7,8 +7,10 @@
 //   - a start-up model wins over an older latched announcement; a newer one still hot-loads;
 //   - two servers in two namespaces, each on its own stream;
 //   - parameters of the wrong type, out of range or misspelt; a failed start's exit code;
-//   - dynamic_reconfigure of the limits while serving.
+//   - dynamic_reconfigure of the limits while serving, and the refusal of what start-up refuses;
+//   - a dead input (nothing published on the server's topic) on /diagnostics and in the log.
 // Cases that need a server started in a particular way start it themselves (POLICY_SERVER_BIN).
+#include <dynamic_reconfigure/Config.h>
 #include <fcntl.h>
 #include <ros/network.h>
 #include <rosgraph_msgs/Clock.h>
@@ -215,10 +217,11 @@ TEST(ServeField, TimeJumpsResetThePairingAndThePolicyServesAgain) {
     set_clock(0.04 + 0.02 * k);
     ask_at(0.04 + 0.02 * k, -0.1 * k);
   }
-  // forward by far more than the threshold (10 s)
+  // forward by far more than the threshold (10 s): seen at the next observation, which is
+  // served (the clock's progress between observations is what counts, never a timer's)
   set_clock(1000.0);
-  client.wait_for_diagnostic("time jumps forward", "1");
   ask_at(1000.0, 0.3);
+  client.wait_for_diagnostic("time jumps forward", "1");
   // the stamps go back while the clock does not (a bag replayed again, without --clock)
   ask_at(500.0, 0.2);
   ask_at(500.02, 0.1);
@@ -427,6 +430,132 @@ TEST(ServeField, DynamicReconfigureChangesTheLimitsBetweenObservations) {
   EXPECT_EQ(stale.back().data, std::vector<double>({0.0, 0.0}));
   EXPECT_NE(client.diagnostic("limits").find("stale_timeout 0.2 s"), std::string::npos)
       << client.diagnostic("limits");
+}
+
+// the reconfigure server's newest published configuration (latched; what dynparam get shows)
+double published_value(const std::string& name) {
+  const auto config = ros::topic::waitForMessage<dynamic_reconfigure::Config>(
+      "/policy_server/parameter_updates", ros::Duration(10.0));
+  EXPECT_TRUE(config != nullptr);
+  if (config == nullptr)
+    return std::nan("");
+  for (const auto& value : config->doubles) {
+    if (value.name == name)
+      return value.value;
+  }
+  ADD_FAILURE() << "no double " << name << " in the published configuration";
+  return std::nan("");
+}
+
+// launch: as above; values the start-up check refuses are refused live too, by the same rule,
+// and what the start-up check accepts is taken as given (not clamped to a range)
+TEST(ServeField, DynamicReconfigureRefusesWhatStartUpRefuses) {
+  Client client;
+  ASSERT_TRUE(client.load(models().a_path).success);
+  client.wait_for_diagnostic("loads failed", "0");
+  const std::string limits = client.diagnostic("limits");
+  const std::string reconfigurations = client.diagnostic("reconfigurations");
+  ASSERT_FALSE(client.diagnostic("reconfigurations refused").empty());
+  int refused = std::stoi(client.diagnostic("reconfigurations refused"));
+  const double stale_timeout = published_value("stale_timeout");
+  const double max_action_change = published_value("max_action_change");
+  struct Bad {
+    std::string change, refusal;
+  };
+  const std::vector<Bad> bad = {
+      {"stale_timeout -1", "~stale_timeout must be >= 0 s (0 = no watchdog), got -1"},
+      {"stale_timeout inf", "~stale_timeout must be >= 0 s (0 = no watchdog), got inf"},
+      {"max_action_change -1", "~max_action_change must be >= 0 (0 = off), got -1"},
+      {"max_action_change nan", "~max_action_change must be >= 0 (0 = off), got nan"},
+      // a request is refused as a whole: the valid stale_timeout in it does not apply either
+      {"'{stale_timeout: 0.3, max_action_change: -0.5}'",
+       "~max_action_change must be >= 0 (0 = off), got -0.5"},
+      {"'{ood_threshold_calibrated: false, ood_threshold: -.inf}'",
+       "~ood_threshold must be finite (or ~ood_threshold_calibrated true), got -inf"},
+      {"'{ood_threshold_calibrated: false, ood_threshold: .nan}'",
+       "~ood_threshold must be finite (or ~ood_threshold_calibrated true), got nan"},
+  };
+  for (const Bad& change : bad) {
+    SCOPED_TRACE(change.change);
+    ASSERT_EQ(run("rosrun dynamic_reconfigure dynparam set /policy_server " + change.change), 0);
+    client.wait_for_diagnostic("reconfigurations refused", std::to_string(++refused));
+    EXPECT_EQ(client.diagnostic("last refused reconfiguration"), change.refusal);
+    // the values in force stay, and the server publishes them back
+    EXPECT_EQ(client.diagnostic("limits"), limits);
+    EXPECT_EQ(client.diagnostic("reconfigurations"), reconfigurations);
+    EXPECT_EQ(published_value("stale_timeout"), stale_timeout);
+    EXPECT_EQ(published_value("max_action_change"), max_action_change);
+  }
+  // values beyond the old .cfg ranges that start-up accepts (1000, 1e6) are not clamped
+  ASSERT_EQ(run("rosrun dynamic_reconfigure dynparam set /policy_server max_action_change 5000"),
+            0);
+  client.wait_for_diagnostic("reconfigurations", std::to_string(std::stoi(reconfigurations) + 1));
+  EXPECT_NE(client.diagnostic("limits").find("max_action_change 5000,"), std::string::npos)
+      << client.diagnostic("limits");
+  EXPECT_EQ(published_value("max_action_change"), 5000.0);
+  ASSERT_EQ(run("rosrun dynamic_reconfigure dynparam set /policy_server "
+                "'{ood_threshold_calibrated: false, ood_threshold: 1.0e9}'"),
+            0);
+  client.wait_for_diagnostic("reconfigurations", std::to_string(std::stoi(reconfigurations) + 2));
+  EXPECT_NE(client.diagnostic("limits").find("ood_threshold 1000000000.000000,"), std::string::npos)
+      << client.diagnostic("limits");
+  EXPECT_EQ(published_value("ood_threshold"), 1e9);
+  // back to the launch's limits
+  char restore[160];
+  std::snprintf(restore, sizeof(restore),
+                "'{max_action_change: %.17g, ood_threshold_calibrated: true}'", max_action_change);
+  ASSERT_EQ(run(std::string("rosrun dynamic_reconfigure dynparam set /policy_server ") + restore),
+            0);
+  client.wait_for_diagnostic("limits", limits);
+  EXPECT_EQ(client.diagnostic("reconfigurations refused"), std::to_string(refused));
+}
+
+// --- a dead input ---
+
+// launch: no server (the case starts its own, its input remapped to a topic nobody publishes)
+TEST(ServeField, DeadInputWarnsOnceAndSaysWhenObservationsReturn) {
+  ServerProcess server({"__name:=dead_input", "adr/observation:=adr/nobody",
+                        "_model_path:=" + models().a_path, "_observation_grace_period:=1.0",
+                        "_diagnostic_period:=0.2"});
+  const ros::WallTime start = ros::WallTime::now();
+  Client client(false, "", "dead_input");
+  const std::string warning =
+      "no observation from adr_imitation/Observation on /adr/nobody in the 1 s since start "
+      "(observation_grace_period)";
+  // WARN within the grace period (and a diagnostics period or two)
+  EXPECT_TRUE(wait_for([&] { return client.diagnostic("message") == warning; }, 4.0))
+      << "message '" << client.diagnostic("message") << "' after "
+      << (ros::WallTime::now() - start).toSec() << " s";
+  EXPECT_EQ(client.diagnostic("level"), "1");
+  EXPECT_EQ(client.diagnostic("input"), warning);
+  // someone publishes: the warning ends
+  ros::NodeHandle node;
+  ros::Publisher publisher = node.advertise<adr_imitation::Observation>("adr/nobody", 10);
+  ASSERT_TRUE(wait_for([&] { return publisher.getNumSubscribers() > 0; }, 10.0));
+  const Eigen::VectorXd state = typical_state(models().a);
+  adr_imitation::Observation observation;
+  observation.data.assign(state.data(), state.data() + state.size());
+  EXPECT_TRUE(wait_for(
+      [&] {
+        observation.header.stamp = client.next_stamp();
+        publisher.publish(observation);
+        ros::WallDuration(0.02).sleep();
+        return client.diagnostic("message") == "serving";
+      },
+      5.0))
+      << client.diagnostic("message");
+  EXPECT_EQ(client.diagnostic("level"), "0");
+  server.stop();
+  // the log says each change once
+  const std::string log = server.output();
+  auto count = [&](const std::string& text) {
+    std::size_t n = 0;
+    for (std::size_t at = log.find(text); at != std::string::npos; at = log.find(text, at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count("adr policy server: " + warning), 1u) << log;
+  EXPECT_EQ(count("adr policy server: input back: observations arrive"), 1u) << log;
 }
 
 }  // namespace

@@ -361,6 +361,25 @@ TEST(Serve, DataSpecComposerBuildsTheObservationFromItsTopics) {
   expect_near(compose(t4, t4, {"j1", "j2"}),
               infer(model, (Eigen::VectorXd(5) << 0.1, -0.2, 1.0, 2.0, 0.5).finished()));
   EXPECT_TRUE(client.load(path).success);
+
+  // the extra source carries the trigger's stamps (as a simulator's topics of one step do):
+  // when its message of a step arrives after the trigger, the trigger waits for it and the
+  // observation holds this step's value, not the previous step's
+  const ros::Time t5(204.0);
+  sensor_msgs::JointState joints;
+  joints.header.stamp = t5;
+  joints.name = {"j1", "j2"};
+  joints.position = {0.1, -0.2};
+  joints.velocity = {1.0, 2.0};
+  joints_pub.publish(joints);
+  ros::WallDuration(0.05).sleep();
+  adr_imitation::Observation late_extra;
+  late_extra.header.stamp = t5;
+  late_extra.data = {0.7};
+  extra_pub.publish(late_extra);
+  std::vector<double> answer;
+  ASSERT_TRUE(wait_for([&] { return client.answer_of(t5, &answer); }, 5.0));
+  expect_near(answer, infer(model, (Eigen::VectorXd(5) << 0.1, -0.2, 1.0, 2.0, 0.7).finished()));
 }
 
 }  // namespace

@@ -84,7 +84,7 @@ TEST_F(TrainCli, TrainsAModelThatBeatsRandom) {
   for (const char* suffix :
        {".report.txt", ".vae_suboptimal.csv", ".vae_expert.csv", ".weights.csv", ".policy.csv"})
     EXPECT_TRUE(std::filesystem::exists(model_path + suffix)) << suffix;
-  EXPECT_EQ(read_bytes(model_path + ".policy.csv").rfind("step,loss\n", 0), 0u);
+  EXPECT_EQ(read_bytes(model_path + ".policy.csv").rfind("step,loss,model_crc32\n", 0), 0u);
   EXPECT_NE(read_bytes(model_path + ".report.txt").find("pairs 3000"), std::string::npos);
 
   core::Model model;

@@ -1,8 +1,10 @@
 // The trainer node through ROS: ~retrain produces a model and announces it on ~model_updates
 // while ~progress reports phases; a concurrent request is refused as busy; ~cancel stops a
 // training and leaves no file; a bad request is answered with the bag's error. The ~train
-// action: feedback, result, cancel, busy and bad goals. Corrupted compressed bags are answered
-// with their error while the node stays up.
+// action: feedback, result (unique metric names), cancel, busy, and bad goals REJECTED with
+// their exact cause (missing bag, not a bag, output folder unwritable or missing, a folder as
+// output, a data spec that does not parse). A relative output path is answered absolute.
+// Corrupted compressed bags are answered with their error while the node stays up.
 #include <actionlib/client/simple_action_client.h>
 #include <adr_imitation/Retrain.h>
 #include <adr_imitation/TrainAction.h>
@@ -11,6 +13,7 @@
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <rosgraph_msgs/Log.h>
 #include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
 #include <sys/wait.h>
@@ -20,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <set>
 #include <thread>
@@ -142,6 +146,16 @@ TEST(TrainerNode, CancelLeavesNoFile) {
   ASSERT_TRUE(ros::service::call("/adr_trainer/cancel", cancel));
   EXPECT_FALSE(cancel.response.success);  // nothing running
 
+  // the trainer's log lines: a cancel the user asked for is logged as INFO, not as an error
+  std::mutex log_mutex;
+  std::vector<rosgraph_msgs::Log> log;
+  auto log_sub = nh.subscribe<rosgraph_msgs::Log>("/rosout", 100,
+                                                  [&](const rosgraph_msgs::Log::ConstPtr& line) {
+                                                    std::lock_guard<std::mutex> lock(log_mutex);
+                                                    if (line->name == "/adr_trainer")
+                                                      log.push_back(*line);
+                                                  });
+
   const std::string model = g_dir + "/cancelled.adr";
   adr_imitation::Retrain srv = make_request(model, {"vae_steps=1000000"});
   srv.request.return_immediately = true;
@@ -153,6 +167,16 @@ TEST(TrainerNode, CancelLeavesNoFile) {
   EXPECT_TRUE(cancel.response.success) << cancel.response.message;
   ASSERT_TRUE(wait_for([&] { return watcher.last_state() == "cancelled"; }, 20));
   EXPECT_FALSE(std::filesystem::exists(model));
+  const auto cancel_line = [&]() -> std::optional<rosgraph_msgs::Log> {
+    std::lock_guard<std::mutex> lock(log_mutex);
+    for (const auto& line : log) {
+      if (line.msg.find("adr trainer: cancelled") == 0)
+        return line;
+    }
+    return std::nullopt;
+  };
+  ASSERT_TRUE(wait_for([&] { return cancel_line().has_value(); }, 10));
+  EXPECT_EQ(cancel_line()->level, rosgraph_msgs::Log::INFO) << cancel_line()->msg;
   for (const auto& entry : std::filesystem::directory_iterator(g_dir))
     EXPECT_EQ(entry.path().string().find("cancelled.adr"), std::string::npos) << entry.path();
 
@@ -196,6 +220,10 @@ TEST(TrainerNode, TrainActionGivesFeedbackAndTheModelInItsResult) {
   EXPECT_NE(result->summary.find("weights"), std::string::npos) << result->summary;
   EXPECT_EQ(result->metric_names.size(), result->metric_values.size());
   EXPECT_FALSE(result->metric_names.empty());
+  std::set<std::string> names;
+  for (const std::string& name : result->metric_names)
+    EXPECT_TRUE(names.insert(name).second) << "metric " << name << " twice in the result";
+  EXPECT_EQ(names.count("weights/separation_auc"), 1u);
   adr_imitation::core::Model loaded;
   EXPECT_TRUE(adr_imitation::core::load_model(goal.output_path, &loaded).ok);
   std::lock_guard<std::mutex> lock(mutex);
@@ -254,6 +282,86 @@ TEST(TrainerNode, TrainActionCancelBusyAndBadGoals) {
   EXPECT_NE(client.getResult()->message.find("vae_stepz"), std::string::npos)
       << client.getResult()->message;
   EXPECT_FALSE(std::filesystem::exists(g_dir + "/busy.adr"));
+}
+
+// What can be checked before a training starts is: a bad goal ends REJECTED (not accepted and
+// then ABORTED) and a bad ~retrain call is answered at once, both with the cause
+TEST(TrainerNode, BadGoalsAndRequestsAreRejectedWithTheirCause) {
+  actionlib::SimpleActionClient<adr_imitation::TrainAction> client("/adr_trainer/train", false);
+  ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
+  ASSERT_TRUE(ros::service::waitForService("/adr_trainer/retrain", ros::Duration(20)));
+  struct Bad {
+    std::vector<std::string> demonstration_bags;
+    std::string data_spec, output_path, message;
+  };
+  std::ofstream(g_dir + "/text.bag") << "this is not a bag, only some text\n";
+  const std::vector<Bad> cases = {
+      {{g_dir + "/missing.bag"},
+       "",
+       g_dir + "/rejected.adr",
+       "bad request: bag '" + g_dir + "/missing.bag': cannot open: No such file or directory"},
+      {{g_dir + "/text.bag"},
+       "",
+       g_dir + "/rejected.adr",
+       "bad request: bag '" + g_dir +
+           "/text.bag': not a rosbag (no '#ROSBAG V2.0' line at the start)"},
+      {{},
+       "",
+       "/proc/sys/rejected.adr",
+       "bad request: output directory '/proc/sys' is not writable"},
+      {{},
+       "",
+       g_dir + "/no_such_folder/rejected.adr",
+       "bad request: output directory '" + g_dir + "/no_such_folder' does not exist"},
+      {{}, "", g_dir, "bad request: output path '" + g_dir + "' is a directory, not a file"},
+      {{},
+       "observation: []\naction: {topic: /a, type: adr_imitation/Action}",
+       g_dir + "/rejected.adr",
+       "bad request: data spec: observation: must be a non-empty list of sources"},
+  };
+  for (const Bad& bad : cases) {
+    adr_imitation::TrainGoal goal;
+    goal.demonstration_bags = bad.demonstration_bags.empty()
+                                  ? std::vector<std::string>{g_dir + "/demo.bag"}
+                                  : bad.demonstration_bags;
+    goal.suboptimal_bags = {g_dir + "/sub.bag"};
+    goal.data_spec = bad.data_spec;
+    goal.output_path = bad.output_path;
+    goal.config_overrides = {"vae_steps=30", "policy_steps=30"};
+    client.sendGoal(goal);
+    ASSERT_TRUE(client.waitForResult(ros::Duration(30))) << bad.message;
+    EXPECT_EQ(client.getState(), actionlib::SimpleClientGoalState::REJECTED) << bad.message;
+    EXPECT_EQ(client.getState().getText(), bad.message);
+    ASSERT_TRUE(client.getResult());
+    EXPECT_EQ(client.getResult()->message, bad.message);
+    EXPECT_EQ(client.getResult()->status, "rejected");
+    EXPECT_FALSE(client.getResult()->success);
+
+    adr_imitation::Retrain srv = make_request(bad.output_path, goal.config_overrides);
+    srv.request.demonstration_bags = goal.demonstration_bags;
+    srv.request.data_spec = bad.data_spec;
+    srv.request.return_immediately = true;  // answered at once all the same, not "started"
+    ASSERT_TRUE(ros::service::call("/adr_trainer/retrain", srv));
+    EXPECT_FALSE(srv.response.success) << bad.message;
+    EXPECT_EQ(srv.response.message, bad.message);
+  }
+  EXPECT_FALSE(std::filesystem::exists(g_dir + "/rejected.adr"));
+}
+
+// a relative output_path is taken from ~output_dir, and the answer gives the absolute path
+TEST(TrainerNode, ARelativeOutputPathIsAnsweredAbsolute) {
+  ASSERT_TRUE(ros::service::waitForService("/adr_trainer/retrain", ros::Duration(20)));
+  std::string output_dir;
+  ASSERT_TRUE(ros::param::get("/adr_trainer/output_dir", output_dir));
+  const std::string model = output_dir + "/relative.adr";
+  adr_imitation::Retrain srv = make_request("relative.adr", {"vae_steps=30", "policy_steps=30"});
+  ASSERT_TRUE(ros::service::call("/adr_trainer/retrain", srv));
+  ASSERT_TRUE(srv.response.success) << srv.response.message;
+  EXPECT_EQ(srv.response.message, "wrote " + model);
+  EXPECT_EQ(srv.response.model_path, model);
+  adr_imitation::core::Model loaded;
+  EXPECT_TRUE(adr_imitation::core::load_model(model, &loaded).ok);
+  std::filesystem::remove_all(output_dir);
 }
 
 // corrupted copies of a compressed bag: each call is answered (with the bag's error, or a model

@@ -16,6 +16,10 @@ namespace adr_imitation::core {
 
 using Metrics = std::vector<std::pair<std::string, double>>;
 
+/// Appends each metric of `more` whose name `metrics` does not hold yet (the first value of a
+/// name wins), so that metric names stay unique.
+void add_new_metrics(Metrics& metrics, const Metrics& more);
+
 /// A trained model: policy and normaliser (enough to act), both density models when the
 /// algorithm trained them (for out-of-distribution monitoring), the training config, a dataset
 /// summary, metrics, and the data spec (how observations were composed, opaque text).

@@ -31,13 +31,20 @@ std::string serialize_model(const Model& model);
 FileStatus deserialize_model(const std::string& bytes, const std::string& source, Model* model);
 
 /// Writes `model` to `path` atomically: a temporary file in the same directory, fsync, rename,
-/// fsync of the directory. On failure the previous file at `path` is untouched.
-FileStatus save_model(const std::string& path, const Model& model);
+/// fsync of the directory. On failure the previous file at `path` is untouched. On success
+/// `file_crc32` (optional) receives the CRC-32 of the whole file written: the model's identity,
+/// as the policy server reports it ("model crc32") and as files written beside the model name
+/// it (format_crc32()).
+FileStatus save_model(const std::string& path, const Model& model,
+                      std::uint32_t* file_crc32 = nullptr);
 
 /// Reads and validates a model file.
 FileStatus load_model(const std::string& path, Model* model);
 
 /// CRC-32 (IEEE 802.3) of `size` bytes.
 std::uint32_t crc32(const void* data, std::size_t size);
+
+/// A CRC-32 as 8 lower-case hex digits ("0a1b2c3d"), the form the policy server shows.
+std::string format_crc32(std::uint32_t crc);
 
 }  // namespace adr_imitation::core

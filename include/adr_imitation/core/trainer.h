@@ -26,13 +26,17 @@ inline constexpr const char* kPhasePolicy = "policy";
 /// DemoDICE's discriminator and value networks (algorithm demodice only), before the policy.
 inline constexpr const char* kPhaseDemoDice = "demodice";
 
-/// A progress report: phase, step of total, the latest losses and the wall time so far.
+/// A progress report: phase, step of total, the latest losses and the wall times so far. Two
+/// phases may report alternately (the density models train side by side), so a phase's rate
+/// comes from its own phase_seconds (core/progress_reporter.h), not from the time between
+/// reports.
 struct Progress {
   std::string phase;
   std::int64_t step = 0;
   std::int64_t total = 0;
   Metrics losses;
-  double elapsed_seconds = 0.0;
+  double elapsed_seconds = 0.0;  ///< since the training started
+  double phase_seconds = 0.0;    ///< since this phase started
 };
 
 using ProgressCallback = std::function<void(const Progress&)>;

@@ -16,12 +16,20 @@ namespace adr_imitation::ingest {
 /// header and data lengths against the file size, the header fields each record kind needs, the
 /// records nested in every chunk (a bz2 or lz4 chunk is decompressed into a buffer of its
 /// declared size first), that every index entry points at a message record of its connection
-/// inside its chunk, that every chunk-info record points at a chunk, the
-/// connection records and the bag header's index position and counts. Returns "" when the
-/// structure is sound, otherwise a message starting with "bag '<path>': " that says what is
-/// wrong and where ("truncated: ...", "corrupted: ...", "not a rosbag ...", "cannot open ...",
-/// "unindexed ...").
+/// inside its chunk and gives that record's time, that every chunk-info record points at a
+/// chunk, the connection records and the bag header's index position and counts. Returns ""
+/// when the structure is sound, otherwise a message starting with "bag '<path>': " that says
+/// what is wrong and where ("truncated: ...", "corrupted: ...", "not a rosbag ...", "cannot
+/// open ...", "unindexed ...", "index corrupted: run rosbag reindex (... topic '<topic>'
+/// (connection <id>), gives time <index time> for the message at offset ... whose record has
+/// time <message time>)").
 std::string check_bag_structure(const std::string& path);
+
+/// The cheap part of check_bag_structure(), for checking a request before accepting it: the
+/// file opens for reading, is a regular file and starts with the "#ROSBAG V2.0" line. Returns
+/// "" or the same messages as check_bag_structure() ("bag '<path>': cannot open: No such file
+/// or directory", "bag '<path>': not a regular file", "bag '<path>': not a rosbag (...)").
+std::string check_bag_opens(const std::string& path);
 
 /// The message kinds whose serialized form check_message_bytes() understands: the observation
 /// and action types of MessageType plus std_msgs/Float64 and adr_imitation/EpisodeResult.

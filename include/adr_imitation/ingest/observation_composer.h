@@ -97,6 +97,17 @@ class ObservationComposer {
   /// names: shoulder, wrist)", "velocity has 2 values for 3 joints"); "" when it would not.
   /// For reports: it allocates.
   std::string describe_mismatch(int index, const sensor_msgs::JointState& msg) const;
+  /// Why extract() gave kWrongDimension for an array message: its type, the length found and
+  /// the one the data spec asks for ("adr_imitation/Observation message has 17 values; the data
+  /// spec's dim is 11", "... has 5 values; the data spec's indices need 8"); "" when it would
+  /// not. For reports: it allocates.
+  std::string describe_mismatch(int index, const adr_imitation::Observation& msg) const;
+  std::string describe_mismatch(int index, const std_msgs::Float64MultiArray& msg) const;
+  /// Geometry messages have a fixed layout: never a mismatch to describe.
+  template <typename Geometry>
+  std::string describe_mismatch(int, const Geometry&) const {
+    return {};
+  }
   ValueStatus extract(int index, const adr_imitation::Observation& msg, double* out);
   ValueStatus extract(int index, const std_msgs::Float64MultiArray& msg, double* out);
   ValueStatus extract(int index, const geometry_msgs::PoseStamped& msg, double* out);
@@ -121,6 +132,9 @@ class ObservationComposer {
   /// (dimension() values) and returns kOk, or why they do not pair (pair_rule() per source;
   /// the first failing source wins). `out` is written only on kOk.
   PairStatus compose(double action_time, double* out) const;
+  /// Live use: whether source `index` has a stored message, and its time (seconds; 0 without).
+  bool has_message(int index) const { return sources_[index].have; }
+  double latest_time(int index) const { return sources_[index].latest_time; }
   /// Index of the source that made the last compose() fail (-1 after success).
   int last_failed_source() const { return last_failed_source_; }
   /// Forgets every stored message (e.g. on an episode reset).
@@ -158,6 +172,10 @@ class ActionExtractor {
   const ActionSource& spec() const { return spec_; }
   ValueStatus extract(const adr_imitation::Action& msg, double* out);
   ValueStatus extract(const std_msgs::Float64MultiArray& msg, double* out);
+  /// Why extract() gave kWrongDimension for `msg`, as ObservationComposer::describe_mismatch()
+  /// says it for an array source; "" when it would not.
+  std::string describe_mismatch(const adr_imitation::Action& msg) const;
+  std::string describe_mismatch(const std_msgs::Float64MultiArray& msg) const;
   /// Time (seconds) of an action message per the spec (header, observation_stamp or receive)
   /// plus time_offset.
   double message_time(const adr_imitation::Action& msg, const ros::Time& receive) const;

@@ -30,8 +30,22 @@ struct TrainingRequest {
   std::vector<std::string> demonstration_bags;
   std::vector<std::string> suboptimal_bags;
   core::TrainerConfig config;
-  std::string output_path;  ///< the model file; report and CSVs are written beside it
+  /// The model file; report and CSVs are written beside it. A relative path is taken from the
+  /// process's working directory (the trainer node makes it absolute first, from ~output_dir).
+  std::string output_path;
 };
+
+/// "" when a model can be written at `path`, otherwise why not: "no output path given for the
+/// model", "output directory '<dir>' does not exist", "output directory '<dir>' is not
+/// writable", "output path '<path>' is a directory, not a file".
+std::string check_output_path(const std::string& path);
+
+/// The checks of a request that need neither ingestion nor training, in this order: the output
+/// path (check_output_path()), the training config (core::TrainerConfig::validate(), prefixed
+/// "training config: "), and that every bag opens as a rosbag (check_bag_opens(): "bag
+/// '<path>': cannot open: No such file or directory", ...). "" or the first problem.
+/// run_training_job() runs them first; the trainer node runs them before it accepts a goal.
+std::string check_training_request(const TrainingRequest& request);
 
 enum class JobStatus {
   kSucceeded,
@@ -42,10 +56,15 @@ enum class JobStatus {
 
 const char* job_status_name(JobStatus status);
 
+/// The report and every CSV beside a model name it by the CRC-32 of its file (the policy
+/// server's "model crc32"), so that one left from an earlier model is recognisable: the report
+/// starts with "model crc32 <8 hex digits> <model path>", each CSV has a last column
+/// "model_crc32" holding it.
 struct TrainingOutcome {
   JobStatus status = JobStatus::kSucceeded;
-  std::string message;  ///< the error, or "wrote <model path>"
-  std::string model_path;
+  std::string message;                 ///< the error, or "wrote <absolute model path>"
+  std::string model_path;              ///< absolute
+  std::string model_crc32;             ///< CRC-32 of the model file written (8 hex digits)
   std::string report_path;             ///< <model>.report.txt
   std::vector<std::string> csv_paths;  ///< <model>.<phase>.csv
   IngestionReport report;

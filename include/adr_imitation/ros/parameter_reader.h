@@ -61,7 +61,15 @@ class ParameterReader {
   std::string error_;
 };
 
-/// The closest of `candidates` to `name` by edit distance, or "" when none is within 3 edits.
+/// The rule of ParameterReader::require_at_least() for a value that comes from elsewhere (a
+/// dynamic_reconfigure request): "" when `value` is finite and >= `bound` (> with `strict`),
+/// else the same message, "~name must be >= bound<note>, got value".
+std::string at_least_error(const std::string& name, double value, double bound, bool strict,
+                           const std::string& note = "");
+
+/// The candidate `name` is cut short of at a word boundary ("model" -> "model_path"; the
+/// shortest when several), else the closest of `candidates` by edit distance, or "" when none
+/// is within 3 edits.
 std::string nearest_name(const std::string& name, const std::set<std::string>& candidates);
 
 }  // namespace adr_imitation::ros_params

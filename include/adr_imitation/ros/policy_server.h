@@ -21,6 +21,12 @@
 // Time: ROS time moving backwards (a simulator restart, a second `rosbag play --clock`), or
 // forwards by more than ~time_jump_forward_threshold, clears the stored messages and the
 // fixed-rate observation; the next complete observation is served by the policy again.
+//
+// Input: a serve::InputMonitor turns /diagnostics WARN, and logs each change once, when no
+// observation arrives within ~observation_grace_period of the server having a policy, or when
+// they arrive below the ~expected_observation_rate band.
+// dynamic_reconfigure: a change is checked by the start-up rules (check_live_limits()); a bad
+// one is refused as a whole, with the start-up message, and the values in force stay.
 // Parameters: config/policy_server_template.yaml.
 #pragma once
 

@@ -51,6 +51,9 @@ class ObservationInput {
                      ClockCheck clock_check) = 0;
   /// Forgets every stored message (ROS time jumped; control thread).
   virtual void reset() = 0;
+  /// Called by the server's periodic clock check (control thread, steady seconds): an input
+  /// that holds an observation back (waiting for a source) releases it when its wait is over.
+  virtual void poll(double /*steady_now*/) {}
   /// Unsubscribes; returns once no handler call runs any more (a call inline in a
   /// publisher's thread included).
   virtual void stop() = 0;
@@ -78,9 +81,15 @@ std::string relative_topic(const std::string& topic);
 /// topic) composes one observation at its time; a source without a message within max_slop
 /// gives kIncompleteObservation. A model is accepted when its data spec's observation part
 /// (sources and max_slop) equals this one's. Returns null with `error` set when the YAML does
-/// not parse or the trigger topic is not a source.
+/// not parse (ingest::parse_data_spec()'s error: "data spec: observation: must be a non-empty
+/// list of sources") or the trigger topic is not a source.
+/// `source_wait` (seconds of steady time, 0: never): how long a trigger waits for the sources
+/// stamped like it (a simulator's topics of one step) to reach its stamp, so that an
+/// observation is never composed with the previous step's message of a source whose message
+/// arrives after the trigger's.
 std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_spec_yaml,
                                                        const std::string& trigger_topic,
-                                                       int queue_size, std::string* error);
+                                                       int queue_size, std::string* error,
+                                                       double source_wait = 0.1);
 
 }  // namespace adr_imitation::ros_serve

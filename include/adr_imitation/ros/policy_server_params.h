@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "adr_imitation/serve/input_monitor.h"
 #include "adr_imitation/serve/safety.h"
 
 namespace adr_imitation::ros_serve {
@@ -25,6 +26,7 @@ struct PolicyServerParams {
   std::string observation_input = "auto";
   std::string data_spec_file;  ///< YAML data spec for "data_spec" without a start-up model
   std::string trigger_topic;   ///< data spec: the source whose messages trigger (first)
+  double source_wait = 0.1;    ///< data spec: wait for sources stamped like the trigger (s)
   std::string observation_topic = "adr/observation";
   std::string action_topic = "adr/action";
   std::string command_topic = "adr/command";
@@ -44,6 +46,10 @@ struct PolicyServerParams {
   /// ROS time moving forward by more than this between two checks (20 Hz, and every
   /// observation) counts as a jump, like a backward step always does; 0 disables.
   double time_jump_forward_threshold = 10.0;
+  /// What the observations should look like: /diagnostics turns WARN, and the log says so once,
+  /// when none arrives within ~observation_grace_period of the server having a model, or when
+  /// they arrive below the ~expected_observation_rate band (~observation_rate_tolerance).
+  serve::InputExpectation input;
   serve::SafetyConfig safety;
 };
 
@@ -57,5 +63,17 @@ struct ParamsReport {
 
 /// Reads and validates the parameters of `private_node` into `params`.
 ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams* params);
+
+/// The rules of the live-tunable limits (stale_timeout, max_action_change, ood_threshold): one
+/// copy, for the start-up parameters (read_params()) and for dynamic_reconfigure. "" when
+/// `safety` may serve; else the first rule broken, worded as at start-up: "~stale_timeout must
+/// be >= 0 s (0 = no watchdog), got -1", "~max_action_change must be >= 0 (0 = off), got nan",
+/// "~ood_threshold must be finite (or ~ood_threshold_calibrated true), got inf". With
+/// `ood_threshold_calibrated` a NaN ood_threshold (the calibrated one) is fine.
+std::string check_live_limits(const serve::SafetyConfig& safety, bool ood_threshold_calibrated);
+
+/// The live-tunable limits in force, for diagnostics and the log: "max_action_change 0,
+/// stale_timeout 0.5 s, clamp on, ood_threshold calibrated, ood_safe_action off".
+std::string describe_limits(const serve::SafetyConfig& safety);
 
 }  // namespace adr_imitation::ros_serve

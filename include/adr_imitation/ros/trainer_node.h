@@ -2,8 +2,9 @@
 // worker thread; ingestion and training live in ingest::run_training_job().
 //
 // Parameters (private; see launch/train.launch):
-//   ~output_dir          directory of models written without an explicit output_path
-//                        (default $ROS_HOME/adr_models, i.e. ~/.ros/adr_models)
+//   ~output_dir          directory of models written without an explicit output_path, and
+//                        the base of a relative one (default $ROS_HOME/adr_models, i.e.
+//                        ~/.ros/adr_models); answers always give absolute paths
 //   ~data_spec           data-spec file (config/data_spec_template.yaml); "" = the simulator's
 //                        bags as written by `collect`
 //   ~preset              default | reference | quick (default "default")
@@ -18,6 +19,9 @@
 // Action: ~train (adr_imitation/Train): goal = bags, spec, overrides, output; feedback = the
 //         progress fields at ~progress_rate; result = model path, summary and metrics;
 //         cancelling the goal cancels the training. One job at a time across both interfaces.
+//         A goal that fails the checks made before a job starts (data spec, overrides, bags
+//         that do not open as rosbags, an output path that cannot be written: build_job()) is
+//         REJECTED with the cause; ABORTED is left for failures during the job.
 // Topics: ~progress (adr_imitation/TrainingProgress, steady rate), ~model_updates
 //         (std_msgs/String, latched): the path of every model written, for the policy server.
 #pragma once
@@ -71,8 +75,9 @@ class TrainerNode {
   void on_progress_timer(const ros::WallTimerEvent& event);
   void work(ingest::TrainingRequest request);
   std::string default_output_path() const;
-  /// The job of a request or goal (same fields) from the node's defaults; "" or the problem
-  /// ("bad request: ...").
+  /// The job of a request or goal (same fields) from the node's defaults, with its output path
+  /// absolute (a relative one from ~output_dir), checked as far as it can be without ingesting
+  /// (ingest::check_training_request()); "" or the problem ("bad request: ...").
   template <typename Fields>
   std::string build_job(const Fields& fields, ingest::TrainingRequest* job);
   /// Starts `job` on the worker unless one runs; "" or the "busy: ..." text. Needs mutex_.
@@ -97,7 +102,7 @@ class TrainerNode {
   std::uint64_t job_id_ = 0, finished_id_ = 0;
   State state_ = State::kIdle;
   core::Progress progress_;
-  double phase_start_ = 0.0;
+  double progress_time_ = 0.0;  ///< wall seconds when progress_ arrived
   ros::WallTime started_;
   bool has_weights_ = false;
   core::WeightStatistics weights_;
