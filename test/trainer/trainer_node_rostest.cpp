@@ -28,9 +28,12 @@
 #include <set>
 #include <thread>
 
+#include "../common/wait_for.h"
 #include "adr_imitation/core/model_file.h"
 
 namespace {
+
+using adr_imitation::test_support::wait_for;
 
 std::string g_dir;
 
@@ -56,18 +59,6 @@ struct Watcher {
     return progress.empty() ? "" : progress.back().state;
   }
 };
-
-// waits (wall time) until `condition` holds
-template <typename Condition>
-bool wait_for(Condition condition, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (condition())
-      return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return condition();
-}
 
 adr_imitation::Retrain make_request(const std::string& output, std::vector<std::string> overrides) {
   adr_imitation::Retrain srv;
@@ -139,13 +130,6 @@ TEST(TrainerNode, RetrainProgressBusyAndModelUpdate) {
 
 TEST(TrainerNode, CancelLeavesNoFile) {
   ros::NodeHandle nh;
-  Watcher watcher;
-  auto progress_sub = nh.subscribe("/adr_trainer/progress", 100, &Watcher::on_progress, &watcher);
-  ASSERT_TRUE(ros::service::waitForService("/adr_trainer/retrain", ros::Duration(20)));
-  std_srvs::Trigger cancel;
-  ASSERT_TRUE(ros::service::call("/adr_trainer/cancel", cancel));
-  EXPECT_FALSE(cancel.response.success);  // nothing running
-
   // the trainer's log lines: a cancel the user asked for is logged as INFO, not as an error
   std::mutex log_mutex;
   std::vector<rosgraph_msgs::Log> log;
@@ -155,6 +139,16 @@ TEST(TrainerNode, CancelLeavesNoFile) {
                                                     if (line->name == "/adr_trainer")
                                                       log.push_back(*line);
                                                   });
+  // connected to the trainer's /rosout (and this process's own) before the training starts:
+  // log lines are not latched
+  ASSERT_TRUE(wait_for([&] { return log_sub.getNumPublishers() >= 2; }, 10));
+
+  Watcher watcher;
+  auto progress_sub = nh.subscribe("/adr_trainer/progress", 100, &Watcher::on_progress, &watcher);
+  ASSERT_TRUE(ros::service::waitForService("/adr_trainer/retrain", ros::Duration(20)));
+  std_srvs::Trigger cancel;
+  ASSERT_TRUE(ros::service::call("/adr_trainer/cancel", cancel));
+  EXPECT_FALSE(cancel.response.success);  // nothing running
 
   const std::string model = g_dir + "/cancelled.adr";
   adr_imitation::Retrain srv = make_request(model, {"vae_steps=1000000"});
