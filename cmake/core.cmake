@@ -1,6 +1,9 @@
 # Layer 1: the ROS-free learning core (Eigen and threads only; no ROS include anywhere).
 set(ADR_SOURCE_ROOT ${PROJECT_SOURCE_DIR})
 include(${PROJECT_SOURCE_DIR}/cmake/isa_sources.cmake)
+# the trainer's phases and algorithms: every file of src/core/training/, so that an algorithm is
+# one file there plus its line in include/adr_imitation/core/trainer_algorithms.h
+file(GLOB ADR_TRAINING_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/training/*.cpp)
 add_library(adr_core
   src/core/adam.cpp
   src/core/atomic_file.cpp
@@ -21,6 +24,7 @@ add_library(adr_core
   src/core/dwbc.cpp
   src/core/demodice.cpp
   src/core/scalar_network.cpp
+  ${ADR_TRAINING_SOURCES}
   ${ADR_ISA_SOURCES})
 target_include_directories(adr_core PUBLIC include)
 target_include_directories(adr_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})

@@ -12,7 +12,7 @@ target_link_libraries(adr_benchmark adr_eval)
 # class in a library of its own, shared by the executable and the nodelet)
 add_library(adr_eval_ros src/ros/evaluator_node.cpp)
 target_include_directories(adr_eval_ros PUBLIC include)
-target_link_libraries(adr_eval_ros adr_eval ${catkin_LIBRARIES})
+target_link_libraries(adr_eval_ros adr_eval adr_ros_common ${catkin_LIBRARIES})
 add_dependencies(adr_eval_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 add_executable(evaluator_node src/nodes/evaluator_node.cpp)
 target_link_libraries(evaluator_node adr_eval_ros)
@@ -72,4 +72,27 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(external_policy_rostest ${catkin_LIBRARIES} GTest::gtest)
   add_dependencies(external_policy_rostest sim_node evaluator_node
                    ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+# every node reads its private parameters with ros_params::ParameterReader (adr_ros_common); the
+# trainer's library is declared in train.cmake
+target_link_libraries(adr_trainer_ros adr_ros_common)
+
+if(CATKIN_ENABLE_TESTING)
+  # the parameter checks of the simulator, the trainer, the evaluator and the pipeline node (the
+  # server's are serve_param_*): one .test per node, each case starting its node itself
+  add_rostest_gtest(node_params_rostest test/sim/sim_params.test
+                    test/common/node_params_rostest.cpp)
+  target_link_libraries(node_params_rostest ${catkin_LIBRARIES} GTest::gtest)
+  target_compile_definitions(node_params_rostest PRIVATE
+                             SIM_NODE_BIN="$<TARGET_FILE:sim_node>"
+                             TRAINER_NODE_BIN="$<TARGET_FILE:trainer_node>"
+                             EVALUATOR_NODE_BIN="$<TARGET_FILE:evaluator_node>"
+                             PIPELINE_NODE_BIN="$<TARGET_FILE:pipeline_node>")
+  add_dependencies(node_params_rostest sim_node trainer_node evaluator_node pipeline_node
+                   ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  foreach(test test/trainer/trainer_params.test test/eval/evaluator_params.test
+          test/pipeline/pipeline_params.test)
+    add_rostest(${test} DEPENDENCIES node_params_rostest)
+  endforeach()
 endif()

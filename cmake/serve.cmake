@@ -7,6 +7,7 @@ add_library(adr_serve
   src/serve/ood_worker.cpp
   src/serve/policy_slot.cpp
   src/serve/statistics.cpp
+  src/serve/rate_band.cpp
   src/serve/input_monitor.cpp
   src/serve/serving_core.cpp)
 target_include_directories(adr_serve PUBLIC include)
@@ -22,12 +23,13 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(serve_allocation_test adr_serve GTest::gtest_main)
   catkin_add_gtest(serve_input_monitor_test test/serve/test_input_monitor.cpp)
   target_link_libraries(serve_input_monitor_test adr_serve GTest::gtest_main)
+  catkin_add_gtest(serve_rate_band_test test/serve/test_rate_band.cpp)
+  target_link_libraries(serve_rate_band_test adr_serve GTest::gtest_main)
 endif()
 
 # --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
 add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp
-            src/ros/policy_server_params.cpp src/ros/policy_server_reconfigure.cpp
-            src/ros/parameter_reader.cpp)
+            src/ros/policy_server_params.cpp src/ros/policy_server_reconfigure.cpp)
 target_include_directories(adr_serve_ros PUBLIC include)
 target_link_libraries(adr_serve_ros adr_serve adr_ingest adr_ros_common ${catkin_LIBRARIES})
 add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
@@ -48,7 +50,7 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 
   # the conditions of a robot's computer: threads, time jumps, model precedence, namespaces,
-  # parameter mistakes, failed starts, dynamic_reconfigure, a dead input
+  # parameter mistakes, failed starts, dynamic_reconfigure, a dead input, the action rate
   add_rostest_gtest(serve_field_rostest test/serve/serve_threads.test
                     test/serve/serve_field_rostest.cpp)
   target_link_libraries(serve_field_rostest adr_core ${catkin_LIBRARIES} GTest::gtest
@@ -58,7 +60,7 @@ if(CATKIN_ENABLE_TESTING)
                              PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
   add_dependencies(serve_field_rostest policy_server_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   foreach(name time_jump model_precedence namespaces param_type param_range param_unknown
-          failed_start reconfigure dead_input)
+          failed_start reconfigure dead_input action_rate)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_field_rostest)
   endforeach()
   # the message pool of the zero-copy publications and the inline callback queue

@@ -38,8 +38,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(sim_tasks_test adr_sim GTest::gtest_main)
 endif()
 
-# --- ROS plumbing shared by the runtime nodes: the inline callback queue ---
-add_library(adr_ros_common src/ros/inline_callback_queue.cpp)
+# --- ROS plumbing shared by the runtime nodes: the inline callback queue, the checked parameter
+# reader every node reads its private parameters with, the wall-clock warning throttle ---
+add_library(adr_ros_common src/ros/inline_callback_queue.cpp src/ros/parameter_reader.cpp
+            src/ros/throttle.cpp)
 target_include_directories(adr_ros_common PUBLIC include)
 target_link_libraries(adr_ros_common ${catkin_LIBRARIES})
 

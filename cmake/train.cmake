@@ -7,6 +7,10 @@ add_library(adr_ingest
   src/ingest/observation_composer.cpp
   src/ingest/bag_check.cpp
   src/ingest/bag_ingest.cpp
+  src/ingest/bag_ingest_read.cpp
+  src/ingest/bag_ingest_pairing.cpp
+  src/ingest/bag_ingest_episodes.cpp
+  src/ingest/bag_ingest_report.cpp
   src/ingest/drop_limits.cpp
   src/ingest/training_job.cpp)
 target_include_directories(adr_ingest PUBLIC include)
@@ -30,6 +34,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(ingest_index_test test/ingest/ingest_index_test.cpp)
   target_link_libraries(ingest_index_test adr_ingest GTest::gtest_main)
   add_dependencies(ingest_index_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # the geometry component table: every field name the data spec accepts, the composer extracts
+  catkin_add_gtest(ingest_message_fields_test test/ingest/message_fields_test.cpp)
+  target_link_libraries(ingest_message_fields_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_message_fields_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
   # one training job from bags: absolute paths in the answer, the model's CRC-32 in the report
   # and the CSVs, unique metric names, the checks run before ingestion
   catkin_add_gtest(training_job_test test/trainer/training_job_test.cpp)

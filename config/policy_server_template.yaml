@@ -210,8 +210,20 @@ diagnostic_period: 1.0
 # adr_imitation/Observation on /adr/nobody in the 5 s since start (observation_grace_period)".
 observation_grace_period: 5.0
 # Observations per second the input should deliver (0 = no rate band). After the grace period
-# a rate below expected_observation_rate * (1 - observation_rate_tolerance), measured over 1 s
-# (or over 10 expected observations when that is longer), is a warning; it ends once the rate
-# is back within half the tolerance of the expected rate (no flapping at the edge).
+# a rate outside the band, below expected_observation_rate * (1 - observation_rate_tolerance)
+# or above expected_observation_rate * (1 + observation_rate_tolerance), measured over 1 s (or
+# over 10 expected observations when that is longer), is a warning; it ends once the rate is
+# back within half the tolerance of the expected rate (no flapping at the edge).
 expected_observation_rate: 0.0
 observation_rate_tolerance: 0.25
+# Actions per second the server should publish (0 = no rate band): one per observation in
+# every_observation mode, ~rate in fixed_rate mode; safe actions count too. Judged like the
+# observation rate, from the first published action on: a rate below
+# expected_action_rate * (1 - action_rate_tolerance) (the input slowed down, observations
+# refused, the control thread overloaded, the output stopped) or above
+# expected_action_rate * (1 + action_rate_tolerance) turns /diagnostics WARN, e.g.
+# "published actions at 12.0 Hz, below the expected 100 Hz (the band starts at 75 Hz;
+# expected_action_rate, action_rate_tolerance)"; the log says so once, and once
+# ("action rate back in the band: ...") when it is back within half the tolerance.
+expected_action_rate: 0.0
+action_rate_tolerance: 0.25

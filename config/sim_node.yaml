@@ -1,5 +1,8 @@
 # Parameters of the simulator node (sim_node), loaded into its private namespace by
-# launch/sim.launch. Every value shown is the default.
+# launch/sim.launch. Every value shown is the default. A value of the wrong type or out of
+# range stops the node with a message naming the parameter; a name the node does not know is
+# logged with the nearest known one ("unknown parameter ~lockstep_timout (did you mean
+# ~lockstep_timeout?)").
 
 # Task: a built-in name (a folder of the package's tasks/; `rosrun adr_imitation collect --help`
 # lists them) or the path of a task YAML, which names

@@ -27,7 +27,7 @@ set(instrument -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover
                -fno-omit-frame-pointer)
 add_compile_options(-O1 -g -Wno-deprecated-declarations)
 
-file(GLOB core_sources ${ROOT}/src/core/*.cpp)
+file(GLOB core_sources ${ROOT}/src/core/*.cpp ${ROOT}/src/core/training/*.cpp)
 set(ADR_SOURCE_ROOT ${ROOT})
 include(${ROOT}/cmake/isa_sources.cmake)
 add_library(fuzz_core STATIC ${core_sources} ${ADR_ISA_SOURCES})
@@ -40,6 +40,10 @@ add_library(fuzz_ingest STATIC
   ${ROOT}/src/ingest/observation_composer.cpp
   ${ROOT}/src/ingest/bag_check.cpp
   ${ROOT}/src/ingest/bag_ingest.cpp
+  ${ROOT}/src/ingest/bag_ingest_read.cpp
+  ${ROOT}/src/ingest/bag_ingest_pairing.cpp
+  ${ROOT}/src/ingest/bag_ingest_episodes.cpp
+  ${ROOT}/src/ingest/bag_ingest_report.cpp
   ${ROOT}/src/ingest/drop_limits.cpp)
 # Debian's ROS headers: rosbag's include pluginlib's and class_loader's from their own folders
 target_include_directories(fuzz_ingest PUBLIC ${ROOT}/include ${ADR_MESSAGE_INCLUDE}

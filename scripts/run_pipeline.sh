@@ -5,7 +5,8 @@
 #   3. evaluate every model in closed loop THROUGH ROS: sim_node (lockstep, sim time) +
 #               policy_server_node + evaluator_node (launch/evaluate.launch), on a private master
 #   4. report   the score table (Markdown + CSV) and PNG plots (gnuplot), and check that one model's
-#               ROS-loop score equals its in-process score on the same seeds
+#               ROS-loop score equals its in-process score on the same seeds (to 1e-3, as the
+#               benchmark's check)
 # Settings (environment variables, defaults in brackets):
 #   ADR_TASK [pendulum]  ADR_DEMOS [5]  ADR_SUBOPTIMAL [40]  ADR_SUBOPTIMAL_BEHAVIOUR [mixture]
 #   ADR_SEEDS [3]  ADR_EPISODES [10]  ADR_PRESET [default]
@@ -67,12 +68,28 @@ done
 
 log "4/4 report"
 first_model="$(ls "$out"/models/*.adr | head -n 1)"
-ros_score=$(mean_score "$out/eval/$(basename "$first_model" .adr).csv")
-inprocess_score=$("$bin/adr_evaluate" --task "$task" --episodes "$episodes" --seed "$eval_seed" "$first_model" \
-  | awk '/normalised score/ { print $4 }')
-echo "  ROS loop vs in-process, $(basename "$first_model"): $ros_score vs $inprocess_score"
-# adr_evaluate prints one decimal
-if ! scores_agree "$ros_score" "$inprocess_score" 0.5; then
+first_name="$(basename "$first_model" .adr)"
+ros_csv="$out/eval/$first_name.csv"
+# the same model in-process on the same task, episodes and seeds, its episodes written like the
+# evaluator's (outside eval/, whose CSVs make the score table): both scores are the same mean
+# (mean_score) of rows of the same format, not a mean against a rounded printout
+mkdir -p "$out/inprocess"
+inprocess_csv="$out/inprocess/$first_name.csv"
+"$bin/adr_evaluate" --task "$task" --episodes "$episodes" --seed "$eval_seed" \
+  --csv "$inprocess_csv" "$first_model" > "$out/inprocess/$first_name.log" ||
+  { tail -n 5 "$out/inprocess/$first_name.log" >&2; exit 1; }
+seeds_of() { awk -F, 'NR > 1 { printf "%s%s", (NR > 2 ? " " : ""), $4 }' "$1"; }
+ros_seeds="$(seeds_of "$ros_csv")"
+inprocess_seeds="$(seeds_of "$inprocess_csv")"
+if [[ "$ros_seeds" != "$inprocess_seeds" ]]; then
+  echo "pipeline: the ROS loop ran the episode seeds [$ros_seeds], in-process [$inprocess_seeds]" >&2
+  exit 1
+fi
+ros_score=$(mean_score "$ros_csv")
+inprocess_score=$(mean_score "$inprocess_csv")
+echo "  ROS loop vs in-process, $first_name (seeds $ros_seeds): $ros_score vs $inprocess_score"
+# the tolerance of the benchmark's own check (scripts/run_benchmark.sh)
+if ! scores_agree "$ros_score" "$inprocess_score" 1e-3; then
   echo "pipeline: the ROS-loop score and the in-process score of the same model disagree" >&2
   exit 1
 fi

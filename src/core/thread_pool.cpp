@@ -45,12 +45,15 @@ ThreadPool::~ThreadPool() {
     worker.join();
 }
 
-int ThreadPool::claim(std::uint32_t generation) {
+int ThreadPool::claim(std::uint32_t generation, int count) {
   std::uint64_t cursor = cursor_.load(std::memory_order_acquire);
   for (;;) {
     const auto job = static_cast<std::uint32_t>(cursor >> 32);
     const auto next = static_cast<int>(cursor & 0xffffffffu);
-    if (job != generation || next >= count_)
+    // `count` is the job's own chunk count, copied with its body: count_ may already hold the
+    // next job's while the cursor still shows this one (run() sets count_ before the cursor),
+    // and a larger count would let a late worker claim a chunk past this job's end
+    if (job != generation || next >= count)
       return -1;
     if (cursor_.compare_exchange_weak(cursor, cursor + 1, std::memory_order_acq_rel))
       return next;
@@ -77,7 +80,7 @@ void ThreadPool::run(int count, Trampoline trampoline, void* body) {
     generation_.store(generation, std::memory_order_release);
   }
   wake_.notify_all();
-  for (int chunk = claim(generation); chunk >= 0; chunk = claim(generation)) {
+  for (int chunk = claim(generation, count); chunk >= 0; chunk = claim(generation, count)) {
     trampoline(body, chunk);
     finish_chunk();
   }
@@ -96,6 +99,7 @@ void ThreadPool::work() {
     Trampoline trampoline = nullptr;
     void* body = nullptr;
     std::uint32_t generation = 0;
+    int count = 0;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       wake_.wait(lock,
@@ -105,9 +109,10 @@ void ThreadPool::work() {
       generation = generation_.load(std::memory_order_acquire);
       trampoline = trampoline_;
       body = body_;
+      count = count_;
     }
     seen = generation;
-    for (int chunk = claim(generation); chunk >= 0; chunk = claim(generation)) {
+    for (int chunk = claim(generation, count); chunk >= 0; chunk = claim(generation, count)) {
       trampoline(body, chunk);
       finish_chunk();
     }

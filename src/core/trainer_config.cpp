@@ -8,41 +8,8 @@
 
 namespace adr_imitation::core {
 
-const char* algorithm_name(Algorithm algorithm) {
-  switch (algorithm) {
-    case Algorithm::kAdr:
-      return "adr";
-    case Algorithm::kAdrNoAde:
-      return "adr_no_ade";
-    case Algorithm::kBcDemo:
-      return "bc_demo";
-    case Algorithm::kBcAll:
-      return "bc_all";
-    case Algorithm::kBcTop:
-      return "bc_top";
-    case Algorithm::kDwbc:
-      return "dwbc";
-    case Algorithm::kDemoDice:
-      return "demodice";
-  }
-  return "unknown";
-}
-
-bool parse_algorithm(const std::string& name, Algorithm* algorithm) {
-  for (Algorithm candidate :
-       {Algorithm::kAdr, Algorithm::kAdrNoAde, Algorithm::kBcDemo, Algorithm::kBcAll,
-        Algorithm::kBcTop, Algorithm::kDwbc, Algorithm::kDemoDice}) {
-    if (name == algorithm_name(candidate)) {
-      *algorithm = candidate;
-      return true;
-    }
-  }
-  return false;
-}
-
-bool uses_density_models(Algorithm algorithm) {
-  return algorithm == Algorithm::kAdr || algorithm == Algorithm::kAdrNoAde;
-}
+// algorithm_name(), parse_algorithm() and uses_density_models() read the registry
+// (src/core/training/algorithm_registry.cpp).
 
 TrainerConfig TrainerConfig::reference() {
   TrainerConfig config;

@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "adr_imitation/ingest/message_fields.h"
+
 namespace adr_imitation::ingest {
 
 namespace {
@@ -29,49 +31,29 @@ constexpr TypeName kTypes[] = {
     {MessageType::kAction, "adr_imitation/Action", true},
 };
 
-// the components of the geometry types, grouped
-struct Group {
-  const char* name;
-  std::vector<const char*> axes;
-};
-
-std::vector<Group> groups_of(MessageType type) {
-  switch (type) {
-    case MessageType::kPoseStamped:
-      return {{"position", {"x", "y", "z"}}, {"orientation", {"x", "y", "z", "w"}}};
-    case MessageType::kPointStamped:
-      return {{"point", {"x", "y", "z"}}};
-    case MessageType::kTwistStamped:
-      return {{"linear", {"x", "y", "z"}}, {"angular", {"x", "y", "z"}}};
-    default:
-      return {};
-  }
-}
-
-bool is_geometry(MessageType type) {
-  return type == MessageType::kPoseStamped || type == MessageType::kPointStamped ||
-         type == MessageType::kTwistStamped;
-}
-
 bool is_array(MessageType type) {
   return type == MessageType::kObservation || type == MessageType::kFloat64MultiArray ||
          type == MessageType::kAction;
 }
 
-// expands "position" to position.x, .y, .z; keeps "position.x"; "" when unknown
+// expands "position" to position.x, .y, .z; keeps "position.x"; false when unknown (the names
+// are those of the component table, message_fields.h)
 bool expand_geometry_field(MessageType type, const std::string& field,
                            std::vector<std::string>* out) {
-  for (const Group& group : groups_of(type)) {
-    if (field == group.name) {
-      for (const char* axis : group.axes)
-        out->push_back(std::string(group.name) + "." + axis);
-      return true;
+  const std::vector<GeometryFieldName> components = geometry_fields(type);
+  bool group = false;
+  for (const GeometryFieldName& component : components) {
+    if (field == component.group) {
+      out->push_back(component.name);
+      group = true;
     }
-    for (const char* axis : group.axes) {
-      if (field == std::string(group.name) + "." + axis) {
-        out->push_back(field);
-        return true;
-      }
+  }
+  if (group)
+    return true;
+  for (const GeometryFieldName& component : components) {
+    if (field == component.name) {
+      out->push_back(field);
+      return true;
     }
   }
   return false;
@@ -247,17 +229,15 @@ ObservationSource parse_source(const YAML::Node& node, const std::string& where)
              "must be position, velocity or effort, got '" + field + "'");
       }
     }
-  } else if (is_geometry(source.type)) {
-    if (source.fields.empty()) {
-      for (const Group& group : groups_of(source.type))
-        source.fields.push_back(group.name);
-    }
+  } else if (is_geometry_type(source.type)) {
+    if (source.fields.empty())
+      source.fields = geometry_groups(source.type);
     for (std::size_t i = 0; i < source.fields.size(); ++i) {
       std::vector<std::string> expanded;
       if (!expand_geometry_field(source.type, source.fields[i], &expanded)) {
         std::string list;
-        for (const Group& group : groups_of(source.type))
-          list += (list.empty() ? "" : ", ") + std::string(group.name) + "[.x|.y|...]";
+        for (const std::string& group : geometry_groups(source.type))
+          list += (list.empty() ? "" : ", ") + group + "[.x|.y|...]";
         fail(where + ".fields[" + std::to_string(i) + "]",
              "unknown field '" + source.fields[i] + "' of " + message_type_name(source.type) +
                  " (" + list + ")");
@@ -531,7 +511,7 @@ std::vector<std::string> value_names(const ObservationSource& source) {
       for (const std::string& joint : source.joints)
         names.push_back(joint + "." + field);
     }
-  } else if (is_geometry(source.type)) {
+  } else if (is_geometry_type(source.type)) {
     for (const std::string& field : source.fields)
       expand_geometry_field(source.type, field, &names);
   } else if (!source.indices.empty()) {

@@ -3,36 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "adr_imitation/ingest/message_fields.h"
+
 namespace adr_imitation::ingest {
 
 namespace {
-
-// component code of a geometry value name ("position.x" -> 0, "orientation.w" -> 6, ...)
-int component_code(MessageType type, const std::string& name) {
-  static const char* const kPose[] = {"position.x",    "position.y",    "position.z",
-                                      "orientation.x", "orientation.y", "orientation.z",
-                                      "orientation.w"};
-  static const char* const kPoint[] = {"point.x", "point.y", "point.z"};
-  static const char* const kTwist[] = {"linear.x",  "linear.y",  "linear.z",
-                                       "angular.x", "angular.y", "angular.z"};
-  auto find = [&](const char* const* names, int count) {
-    for (int i = 0; i < count; ++i) {
-      if (name == names[i])
-        return i;
-    }
-    return -1;
-  };
-  switch (type) {
-    case MessageType::kPoseStamped:
-      return find(kPose, 7);
-    case MessageType::kPointStamped:
-      return find(kPoint, 3);
-    case MessageType::kTwistStamped:
-      return find(kTwist, 6);
-    default:
-      return -1;
-  }
-}
 
 bool all_finite(const double* values, int count) {
   for (int i = 0; i < count; ++i) {
@@ -44,6 +19,16 @@ bool all_finite(const double* values, int count) {
 
 ValueStatus finite_status(const double* values, int count) {
   return all_finite(values, count) ? ValueStatus::kOk : ValueStatus::kNonFinite;
+}
+
+// the components of a geometry message by their codes (message_fields.h)
+template <typename Geometry>
+ValueStatus geometry_values(const std::vector<int>& components, int dim, const Geometry& msg,
+                            double* out) {
+  const auto& fields = GeometryFields<Geometry>::kFields;
+  for (std::size_t k = 0; k < components.size(); ++k)
+    out[k] = fields[components[k]].read(msg);
+  return finite_status(out, dim);
 }
 
 // Why an array of `length` values does not fit a source of `type` with the spec's `dim` and
@@ -112,7 +97,7 @@ ObservationComposer::ObservationComposer(const DataSpec& spec) : max_slop_(spec.
     if (source.type == MessageType::kJointState)
       slot.joint_indices.assign(source.joints.size(), -1);
     for (const std::string& name : ingest::value_names(source)) {
-      const int code = component_code(source.type, name);
+      const int code = geometry_field_code(source.type, name);
       if (code >= 0)
         slot.components.push_back(code);
     }
@@ -290,12 +275,7 @@ ValueStatus ObservationComposer::extract(int index, const geometry_msgs::PoseSta
   Slot& slot = sources_[index];
   if (slot.spec.type != MessageType::kPoseStamped)
     return ValueStatus::kWrongDimension;
-  const auto& p = msg.pose.position;
-  const auto& q = msg.pose.orientation;
-  const double all[7] = {p.x, p.y, p.z, q.x, q.y, q.z, q.w};
-  for (std::size_t k = 0; k < slot.components.size(); ++k)
-    out[k] = all[slot.components[k]];
-  return finite_status(out, slot.dim);
+  return geometry_values(slot.components, slot.dim, msg, out);
 }
 
 ValueStatus ObservationComposer::extract(int index, const geometry_msgs::PointStamped& msg,
@@ -303,10 +283,7 @@ ValueStatus ObservationComposer::extract(int index, const geometry_msgs::PointSt
   Slot& slot = sources_[index];
   if (slot.spec.type != MessageType::kPointStamped)
     return ValueStatus::kWrongDimension;
-  const double all[3] = {msg.point.x, msg.point.y, msg.point.z};
-  for (std::size_t k = 0; k < slot.components.size(); ++k)
-    out[k] = all[slot.components[k]];
-  return finite_status(out, slot.dim);
+  return geometry_values(slot.components, slot.dim, msg, out);
 }
 
 ValueStatus ObservationComposer::extract(int index, const geometry_msgs::TwistStamped& msg,
@@ -314,12 +291,7 @@ ValueStatus ObservationComposer::extract(int index, const geometry_msgs::TwistSt
   Slot& slot = sources_[index];
   if (slot.spec.type != MessageType::kTwistStamped)
     return ValueStatus::kWrongDimension;
-  const auto& l = msg.twist.linear;
-  const auto& a = msg.twist.angular;
-  const double all[6] = {l.x, l.y, l.z, a.x, a.y, a.z};
-  for (std::size_t k = 0; k < slot.components.size(); ++k)
-    out[k] = all[slot.components[k]];
-  return finite_status(out, slot.dim);
+  return geometry_values(slot.components, slot.dim, msg, out);
 }
 
 double ObservationComposer::message_time(int index, const std_msgs::Header* header,

@@ -12,7 +12,9 @@ The evaluator node: collects the simulator's episode results, prints and writes 
 table, and exits when the episodes are done (launch/evaluate.launch starts it).
   topics:     adr/episode_result (in)
   parameters: ~episodes, ~output (the CSV written at the end; "" = none), ~label, ~timeout,
-              ~end_launch (launch/evaluate.launch shows each)
+              ~end_launch (launch/evaluate.launch shows each); a wrong type or range
+              stops the node naming the parameter, an unknown name is reported with the
+              nearest known one
 )";
 }  // namespace
 

@@ -14,7 +14,9 @@ The pipeline node of launch/pipeline.launch: collects bags, calls the trainer's 
 waits until the policy server serves the new model, then starts the simulator.
   parameters: ~task, ~output_dir, ~demo_episodes, ~suboptimal_behaviour, ~suboptimal_episodes,
               ~seed, ~config_overrides, ~trainer_service, ~active_model_topic,
-              ~sim_unpause_service, ~timeout (launch/pipeline.launch shows each)
+              ~sim_unpause_service, ~timeout (launch/pipeline.launch shows each); a wrong
+              type or range stops the node naming the parameter, an unknown name is
+              reported with the nearest known one
 )";
 }  // namespace
 
@@ -23,6 +25,10 @@ int main(int argc, char** argv) {
     return 0;
   ros::init(argc, argv, "adr_pipeline");
   adr_imitation::ros_pipeline::PipelineNode node(ros::NodeHandle(), ros::NodeHandle("~"));
+  if (!node.ok()) {
+    ROS_FATAL("adr pipeline: %s", node.error().c_str());
+    return 1;
+  }
   if (!node.run())
     return 1;
   ros::spin();

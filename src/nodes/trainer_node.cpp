@@ -15,7 +15,9 @@ density models and the policy, writes one model file and announces it.
   action:     ~train (adr_imitation/Train): feedback while training, cancel = stop
   topics:     ~progress (adr_imitation/TrainingProgress), ~model_updates (latched)
   parameters: ~output_dir, ~data_spec, ~preset, ~config, ~config_overrides,
-              ~demonstration_bags, ~suboptimal_bags, ~progress_rate (docs/training.md)
+              ~demonstration_bags, ~suboptimal_bags, ~progress_rate (docs/training.md);
+              a wrong type or range stops the node naming the parameter, an unknown name
+              is reported with the nearest known one
 )";
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "adr_imitation/eval/experiment.h"
+#include "adr_imitation/ros/parameter_reader.h"
 
 namespace adr_imitation::ros_eval {
 
@@ -57,15 +58,31 @@ bool is_roslaunch(pid_t pid) {
 EvaluatorNode::EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node) {
   // results on a queue of its own, served by run() (in a node and in a nodelet manager alike)
   node.setCallbackQueue(&callback_queue_);
-  private_node.param("episodes", episodes_, 10);
-  private_node.param<std::string>("output", output_, "");
-  private_node.param<std::string>("label", label_, "policy");
-  private_node.param("timeout", timeout_, 120.0);
-  private_node.param("end_launch", end_launch_, false);
-  if (episodes_ < 1) {
-    ROS_WARN("adr evaluator: ~episodes must be >= 1 (got %d); using 1", episodes_);
-    episodes_ = 1;
+  // parameters: each problem names its parameter; an unknown name is reported with the nearest
+  // known one
+  ros_params::ParameterReader p(private_node);
+  // first: a nodelet with ~end_launch ends the launch when a later parameter is refused
+  p.get("end_launch", &end_launch_);
+  p.get("episodes", &episodes_);
+  p.require_at_least("episodes", episodes_, 1);
+  p.get("output", &output_);
+  p.get("label", &label_);
+  p.get("timeout", &timeout_);
+  p.require_at_least("timeout", timeout_, 0.0, true, " s");
+  // set by launch/include/runtime_node.launch for every runtime node; the evaluator has no
+  // inline path (its results are handled on its own queue either way)
+  bool inline_callbacks = false;
+  p.get("inline_callbacks", &inline_callbacks);
+  if (!p.ok()) {
+    error_ = p.error();
+    // logged here, not by main() after run(): the node, and logging with it, shuts down once
+    // the caller's handles are gone, and this node keeps none without a subscription (the
+    // nodelet runs run() too)
+    ROS_FATAL("adr evaluator: %s", error_.c_str());
+    return;
   }
+  for (const auto& line : p.unknown_reports())
+    ROS_WARN("adr evaluator: %s", line.c_str());
   subscriber_ = node.subscribe("adr/episode_result", 100, &EvaluatorNode::on_result, this,
                                ros::TransportHints().tcpNoDelay());
 }
@@ -82,6 +99,8 @@ void EvaluatorNode::on_result(const adr_imitation::EpisodeResult& result) {
 }
 
 bool EvaluatorNode::run() {
+  if (!ok())
+    return false;  // a refused parameter, logged by the constructor
   last_result_ = ros::WallTime::now();
   while (ros::ok() && !stop_) {
     callback_queue_.callAvailable(ros::WallDuration(0.01));

@@ -189,6 +189,32 @@ bool ParameterReader::get_list(const std::string& name, std::vector<double>* val
   return true;
 }
 
+bool ParameterReader::get_list(const std::string& name, std::vector<std::string>* values) {
+  XmlRpc::XmlRpcValue raw;
+  if (!fetch(name, &raw))
+    return false;
+  if (raw.getType() == XmlRpc::XmlRpcValue::TypeString) {
+    values->assign(1, static_cast<std::string>(raw));
+    return true;
+  }
+  if (raw.getType() != XmlRpc::XmlRpcValue::TypeArray) {
+    fail("~" + name + " must be a string or a list of strings, got " + type_name(raw) + " (" +
+         shown(raw) + ")");
+    return false;
+  }
+  std::vector<std::string> out;
+  for (int i = 0; i < raw.size(); ++i) {
+    if (raw[i].getType() != XmlRpc::XmlRpcValue::TypeString) {
+      fail("~" + name + "[" + std::to_string(i) + "] must be a string, got " + type_name(raw[i]) +
+           " (" + shown(raw[i]) + ")");
+      return false;
+    }
+    out.push_back(static_cast<std::string>(raw[i]));
+  }
+  *values = std::move(out);
+  return true;
+}
+
 std::string at_least_error(const std::string& name, double value, double bound, bool strict,
                            const std::string& note) {
   if (std::isfinite(value) && (strict ? value > bound : value >= bound))
@@ -245,6 +271,13 @@ std::string ParameterReader::describe_unknown(const std::string& name) const {
   const std::string nearest = nearest_name(name, known_);
   return "unknown parameter ~" + name +
          (nearest.empty() ? std::string(" (ignored)") : " (did you mean ~" + nearest + "?)");
+}
+
+std::vector<std::string> ParameterReader::unknown_reports() const {
+  std::vector<std::string> lines;
+  for (const auto& name : unknown())
+    lines.push_back(describe_unknown(name));
+  return lines;
 }
 
 }  // namespace adr_imitation::ros_params

@@ -7,6 +7,7 @@
 
 #include <mutex>
 
+#include "adr_imitation/ros/parameter_reader.h"
 #include "adr_imitation/ros/sim_bag_writer.h"
 
 namespace adr_imitation::ros_pipeline {
@@ -17,18 +18,30 @@ constexpr double kServerAbsentSeconds = 15.0;
 }  // namespace
 
 PipelineNode::PipelineNode(ros::NodeHandle node, ros::NodeHandle private_node) : node_(node) {
-  private_node.param<std::string>("task", task_, "pendulum");
-  private_node.param<std::string>("output_dir", output_dir_, "/tmp/adr_pipeline");
-  private_node.param("demo_episodes", demo_episodes_, 5);
-  private_node.param<std::string>("suboptimal_behaviour", suboptimal_behaviour_, "mixture");
-  private_node.param("suboptimal_episodes", suboptimal_episodes_, 40);
-  private_node.param("seed", seed_, 1);
-  private_node.param("config_overrides", config_overrides_, std::vector<std::string>{});
-  private_node.param<std::string>("trainer_service", trainer_service_, "/adr_trainer/retrain");
-  private_node.param<std::string>("active_model_topic", active_model_topic_,
-                                  "/policy_server/active_model");
-  private_node.param<std::string>("sim_unpause_service", sim_unpause_service_, "/adr_sim/unpause");
-  private_node.param("timeout", timeout_, 60.0);
+  // parameters: each problem names its parameter; an unknown name is reported with the nearest
+  // known one
+  ros_params::ParameterReader p(private_node);
+  p.get("task", &task_);
+  p.get("output_dir", &output_dir_);
+  p.get("demo_episodes", &demo_episodes_);
+  p.require_at_least("demo_episodes", demo_episodes_, 1);
+  p.get("suboptimal_behaviour", &suboptimal_behaviour_);
+  p.get("suboptimal_episodes", &suboptimal_episodes_);
+  p.require_at_least("suboptimal_episodes", suboptimal_episodes_, 0);
+  p.get("seed", &seed_);
+  p.require_at_least("seed", seed_, 0);
+  p.get_list("config_overrides", &config_overrides_);
+  p.get("trainer_service", &trainer_service_);
+  p.get("active_model_topic", &active_model_topic_);
+  p.get("sim_unpause_service", &sim_unpause_service_);
+  p.get("timeout", &timeout_);
+  p.require_at_least("timeout", timeout_, 0.0, true, " s");
+  if (!p.ok()) {
+    error_ = p.error();
+    return;
+  }
+  for (const auto& line : p.unknown_reports())
+    ROS_WARN("adr pipeline: %s", line.c_str());
 }
 
 bool PipelineNode::run() {

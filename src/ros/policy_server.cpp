@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "adr_imitation/core/model_file.h"
+#include "adr_imitation/ros/throttle.h"
 
 namespace adr_imitation::ros_serve {
 
@@ -21,14 +22,7 @@ double steady_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Wall-clock throttling (ROS_*_THROTTLE follows /clock, which may stand still or race).
-bool throttle(ros::WallTime& last, double period) {
-  const ros::WallTime now = ros::WallTime::now();
-  if (!last.isZero() && (now - last).toSec() < period)
-    return false;
-  last = now;
-  return true;
-}
+using ros_common::throttle;
 
 std::string format_us(double seconds) {
   char text[32];
@@ -80,6 +74,7 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
       core_(params_.safety),
       time_jumps_(params_.time_jump_forward_threshold),
       input_monitor_(params_.input),
+      action_rate_(params_.expected_action_rate, params_.action_rate_tolerance),
       // named after the private namespace: the node name, also for a nodelet (whose process is
       // the manager)
       updater_(node, private_node, private_node.getNamespace()) {
@@ -376,7 +371,17 @@ void PolicyServerNode::on_watchdog(const ros::SteadyTimerEvent&) {
 void PolicyServerNode::on_input_check(const ros::SteadyTimerEvent&) {
   std::lock_guard<std::recursive_mutex> control(control_mutex_);
   const double now = steady_seconds();
-  if (core_.policy() != nullptr)
+  const bool serving = core_.policy() != nullptr;
+  const bool action_rate_was_outside = action_rate_.outside();
+  if (action_rate_.update(now, serving)) {
+    const std::string actions = describe_action_rate();
+    if (action_rate_.outside()) {
+      ROS_WARN("adr policy server: %s", actions.c_str());
+    } else if (action_rate_was_outside) {
+      ROS_INFO("adr policy server: action rate back in the band: %s", actions.c_str());
+    }
+  }
+  if (serving)
     input_monitor_.start(now);  // the grace period runs from the first policy on
   const bool was_warning = input_monitor_.warning();
   if (!input_monitor_.update(now))
@@ -409,9 +414,14 @@ void PolicyServerNode::after_publish(const serve::StepResult& result, const ros:
   }
 }
 
+std::string PolicyServerNode::describe_action_rate() const {
+  return action_rate_.describe("published actions", "expected_action_rate, action_rate_tolerance");
+}
+
 void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time& stamp) {
   if (!result.publish)
     return;
+  action_rate_.tick(steady_seconds());
   const ros::Time now = ros::Time::now();
   // messages of a pool, published by pointer (no serialisation to a simulator or controller
   // in the same nodelet manager; refilling a pooled message does not allocate)
@@ -539,6 +549,8 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
     status.summary(DiagnosticStatus::WARN, "input stale: publishing the safe action");
   } else if (input_monitor_.warning()) {
     status.summary(DiagnosticStatus::WARN, input_monitor_.describe(input_->describe()));
+  } else if (action_rate_.outside()) {
+    status.summary(DiagnosticStatus::WARN, describe_action_rate());
   } else if (policy->config.ood_safe_action ? core_.out_of_distribution()
                                             : ood_worker_->out_of_distribution()) {
     status.summary(DiagnosticStatus::WARN, "state out of distribution");
@@ -594,6 +606,9 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
   status.add("observation rate (Hz)", observation_rate_value_);
   status.add("input", input_monitor_.describe(input_ ? input_->describe() : std::string()));
   status.add("expected observation rate (Hz)", params_.input.expected_rate);
+  status.add("action rate (Hz)", action_rate_.rate());
+  status.add("actions", describe_action_rate());
+  status.add("expected action rate (Hz)", params_.expected_action_rate);
   const serve::LatencySummary latency = latency_.summary();
   status.add("latency p50 (observation in -> action out)", format_us(latency.p50));
   status.add("latency p99", format_us(latency.p99));

@@ -101,6 +101,17 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
          << input.tolerance;
     p.fail(text.str());
   }
+  p.get("expected_action_rate", &out.expected_action_rate);
+  p.require_at_least("expected_action_rate", out.expected_action_rate, 0.0, false,
+                     " Hz (0 = no rate band)");
+  p.get("action_rate_tolerance", &out.action_rate_tolerance);
+  p.require_at_least("action_rate_tolerance", out.action_rate_tolerance, 0.0, false);
+  if (p.ok() && !(out.action_rate_tolerance < 1.0)) {
+    std::ostringstream text;
+    text << "~action_rate_tolerance must be < 1 (a fraction of ~expected_action_rate), got "
+         << out.action_rate_tolerance;
+    p.fail(text.str());
+  }
 
   serve::SafetyConfig& safety = out.safety;
   p.get("stale_timeout", &safety.stale_timeout);
@@ -153,10 +164,8 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
       p.fail("~" + check);
   }
   report.error = p.error();
-  if (report.error.empty()) {
-    for (const auto& name : p.unknown())
-      report.unknown.push_back(p.describe_unknown(name));
-  }
+  if (report.error.empty())
+    report.unknown = p.unknown_reports();
   return report;
 }
 

@@ -6,21 +6,14 @@
 #include <chrono>
 #include <cmath>
 
+#include "adr_imitation/ros/parameter_reader.h"
 #include "adr_imitation/ros/sim_ros.h"
+#include "adr_imitation/ros/throttle.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 
 namespace adr_imitation::ros_sim {
 
-namespace {
-// Wall-clock throttling (ROS_*_THROTTLE follows /clock, which runs much faster in lockstep).
-bool throttle(ros::WallTime& last, double period) {
-  const ros::WallTime now = ros::WallTime::now();
-  if (!last.isZero() && (now - last).toSec() < period)
-    return false;
-  last = now;
-  return true;
-}
-}  // namespace
+using ros_common::throttle;
 
 SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
     : node_(node), private_node_(private_node) {
@@ -28,51 +21,50 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   // threads in a node and in a nodelet manager (whose own queues stay untouched)
   node_.setCallbackQueue(&callback_queue_);
   private_node_.setCallbackQueue(&callback_queue_);
-  // parameters
+  // parameters: each problem names its parameter; an unknown name is reported with the nearest
+  // known one
   std::string task = "pendulum", mode = "lockstep";
-  private_node_.param<std::string>("task", task, task);
-  private_node_.param<std::string>("mode", mode, mode);
-  private_node_.param("lockstep_timeout", lockstep_timeout_, lockstep_timeout_);
-  private_node_.param("real_time_factor", real_time_factor_, real_time_factor_);
-  private_node_.param("auto_reset", auto_reset_, auto_reset_);
   int seed = 0, max_episode_steps = 0, max_episodes = 0, max_control_steps = 0;
-  private_node_.param("seed", seed, seed);
-  private_node_.param("max_episode_steps", max_episode_steps, max_episode_steps);
-  private_node_.param("max_episodes", max_episodes, max_episodes);
-  private_node_.param("max_control_steps", max_control_steps, max_control_steps);
-  private_node_.param("tf_every", tf_every_, tf_every_);
-  private_node_.param("markers_every", markers_every_, markers_every_);
-  private_node_.param<std::string>("behaviour_label", behaviour_label_, behaviour_label_);
   bool start_paused = false;
-  private_node_.param("start_paused", start_paused, start_paused);
-  private_node_.param("inline_callbacks", inline_callbacks_, inline_callbacks_);
-  private_node_.param("wait_for_result_subscribers", wait_for_result_subscribers_,
-                      wait_for_result_subscribers_);
-  ros::param::param("/use_sim_time", use_sim_time_, false);
-
+  ros_params::ParameterReader p(private_node_);
+  p.get("task", &task);
+  p.get("mode", &mode);
   if (mode == "lockstep") {
     mode_ = Mode::kLockstep;
   } else if (mode == "realtime") {
     mode_ = Mode::kRealtime;
   } else {
-    error_ = "~mode must be 'lockstep' or 'realtime', got '" + mode + "'";
+    p.fail("~mode must be 'lockstep' or 'realtime', got '" + mode + "'");
+  }
+  p.get("lockstep_timeout", &lockstep_timeout_);
+  p.require_at_least("lockstep_timeout", lockstep_timeout_, 0.0, true, " s");
+  p.get("real_time_factor", &real_time_factor_);
+  p.require_at_least("real_time_factor", real_time_factor_, 0.0, true);
+  p.get("auto_reset", &auto_reset_);
+  p.get("seed", &seed);
+  p.require_at_least("seed", seed, 0);
+  p.get("max_episode_steps", &max_episode_steps);
+  p.require_at_least("max_episode_steps", max_episode_steps, 0, " (0 = the task's)");
+  p.get("max_episodes", &max_episodes);
+  p.require_at_least("max_episodes", max_episodes, 0, " (0 = no limit)");
+  p.get("max_control_steps", &max_control_steps);
+  p.require_at_least("max_control_steps", max_control_steps, 0, " (0 = no limit)");
+  p.get("tf_every", &tf_every_);
+  p.require_at_least("tf_every", tf_every_, 0, " (0 = never)");
+  p.get("markers_every", &markers_every_);
+  p.require_at_least("markers_every", markers_every_, 0, " (0 = never)");
+  p.get("behaviour_label", &behaviour_label_);
+  p.get("start_paused", &start_paused);
+  p.get("inline_callbacks", &inline_callbacks_);
+  p.get("wait_for_result_subscribers", &wait_for_result_subscribers_);
+  p.require_at_least("wait_for_result_subscribers", wait_for_result_subscribers_, 0);
+  ros::param::param("/use_sim_time", use_sim_time_, false);
+  if (!p.ok()) {
+    error_ = p.error();
     return;
   }
-  if (!(lockstep_timeout_ > 0)) {
-    error_ = "~lockstep_timeout must be > 0 seconds";
-    return;
-  }
-  if (!(real_time_factor_ > 0)) {
-    error_ = "~real_time_factor must be > 0";
-    return;
-  }
-  if (seed < 0 || max_episode_steps < 0 || max_episodes < 0 || max_control_steps < 0 ||
-      tf_every_ < 0 || markers_every_ < 0 || wait_for_result_subscribers_ < 0) {
-    error_ =
-        "~seed, ~max_episode_steps, ~max_episodes, ~max_control_steps, ~tf_every, "
-        "~markers_every and ~wait_for_result_subscribers must be >= 0";
-    return;
-  }
+  for (const auto& line : p.unknown_reports())
+    ROS_WARN("adr sim: %s", line.c_str());
   first_seed_ = static_cast<std::uint64_t>(seed);
   max_episodes_ = max_episodes;
   max_control_steps_ = max_control_steps;

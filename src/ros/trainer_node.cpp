@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "adr_imitation/core/progress_reporter.h"
+#include "adr_imitation/ros/parameter_reader.h"
 
 namespace adr_imitation::ros_trainer {
 
@@ -63,7 +64,8 @@ const char* TrainerNode::state_name(State state) {
 
 TrainerNode::TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node)
     : node_(node), private_node_(private_node) {
-  // parameters; each problem names its parameter
+  // parameters; each problem names its parameter (the type and range checks with the words of
+  // ros_params::ParameterReader), an unknown name is reported with the nearest known one
   std::string default_dir;
   if (const char* ros_home = std::getenv("ROS_HOME"))
     default_dir = std::string(ros_home) + "/adr_models";
@@ -71,10 +73,28 @@ TrainerNode::TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node)
     default_dir = std::string(home) + "/.ros/adr_models";
   else
     default_dir = "adr_models";
-  private_node_.param<std::string>("output_dir", output_dir_, default_dir);
+  output_dir_ = default_dir;
+  std::string spec_path, preset = "default", config_path;
+  std::vector<std::string> overrides;
+  ros_params::ParameterReader p(private_node_);
+  p.get("output_dir", &output_dir_);
+  p.get("data_spec", &spec_path);
+  p.get("preset", &preset);
+  p.get("config", &config_path);
+  p.get_list("config_overrides", &overrides);
+  p.get_list("demonstration_bags", &demonstration_bags_);
+  p.get_list("suboptimal_bags", &suboptimal_bags_);
+  p.get("progress_rate", &progress_rate_);
+  p.require_at_least("progress_rate", progress_rate_, 0.0, true, " Hz");
+  // the action server's own parameters (~train/actionlib_server_pub_queue_size, ...)
+  p.declare("train");
+  if (!p.ok()) {
+    error_ = p.error();
+    return;
+  }
+  for (const auto& line : p.unknown_reports())
+    ROS_WARN("adr trainer: %s", line.c_str());
 
-  std::string spec_path;
-  private_node_.param<std::string>("data_spec", spec_path, "");
   spec_ = ingest::default_data_spec();
   if (!spec_path.empty()) {
     const ingest::DataSpecResult loaded = ingest::load_data_spec(spec_path);
@@ -84,14 +104,10 @@ TrainerNode::TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node)
     }
     spec_ = loaded.spec;
   }
-
-  std::string preset, config_path;
-  private_node_.param<std::string>("preset", preset, "default");
   if (!core::TrainerConfig::from_preset(preset, &config_)) {
     error_ = "parameter ~preset: unknown preset '" + preset + "' (default, reference, quick)";
     return;
   }
-  private_node_.param<std::string>("config", config_path, "");
   if (!config_path.empty()) {
     const std::string problem = ingest::load_training_config(config_path, &config_);
     if (!problem.empty()) {
@@ -99,8 +115,6 @@ TrainerNode::TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node)
       return;
     }
   }
-  std::vector<std::string> overrides;
-  private_node_.param("config_overrides", overrides, std::vector<std::string>{});
   std::string problem = ingest::apply_overrides(overrides, &config_);
   if (problem.empty())
     problem = config_.validate();
@@ -108,17 +122,10 @@ TrainerNode::TrainerNode(ros::NodeHandle node, ros::NodeHandle private_node)
     error_ = "parameter ~config_overrides: " + problem;
     return;
   }
-  private_node_.param("demonstration_bags", demonstration_bags_, std::vector<std::string>{});
-  private_node_.param("suboptimal_bags", suboptimal_bags_, std::vector<std::string>{});
   demonstration_bags_.insert(demonstration_bags_.end(), spec_.demonstration_bags.begin(),
                              spec_.demonstration_bags.end());
   suboptimal_bags_.insert(suboptimal_bags_.end(), spec_.suboptimal_bags.begin(),
                           spec_.suboptimal_bags.end());
-  private_node_.param("progress_rate", progress_rate_, 2.0);
-  if (!(progress_rate_ > 0.0) || !std::isfinite(progress_rate_)) {
-    error_ = "parameter ~progress_rate: must be > 0 Hz";
-    return;
-  }
 
   progress_pub_ = private_node_.advertise<adr_imitation::TrainingProgress>("progress", 10);
   model_pub_ = private_node_.advertise<std_msgs::String>("model_updates", 1, true);

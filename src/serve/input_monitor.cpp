@@ -1,14 +1,11 @@
 #include "adr_imitation/serve/input_monitor.h"
 
-#include <algorithm>
 #include <cstdio>
 
 namespace adr_imitation::serve {
 
 InputMonitor::InputMonitor(const InputExpectation& expectation)
-    : expectation_(expectation),
-      window_(expectation.expected_rate > 0.0 ? std::max(1.0, 10.0 / expectation.expected_rate)
-                                              : 1.0) {}
+    : expectation_(expectation), band_(expectation.expected_rate, expectation.tolerance) {}
 
 void InputMonitor::start(double now) noexcept {
   if (start_ < 0.0)
@@ -16,40 +13,29 @@ void InputMonitor::start(double now) noexcept {
 }
 
 void InputMonitor::tick(double now) noexcept {
-  ++count_;
-  if (window_start_ < 0.0) {
-    // the first window starts at the first observation (the silence before it is the grace
-    // period's business)
-    window_start_ = now;
-    window_count_ = count_;
-  }
+  band_.tick(now);
 }
 
 bool InputMonitor::update(double now) noexcept {
   InputState next = state_;
   if (!started()) {
     next = InputState::kWaiting;
-  } else if (count_ == 0) {
+  } else if (band_.count() == 0) {
     const bool expired =
         expectation_.grace_period > 0.0 && now - start_ >= expectation_.grace_period;
     next = expired ? InputState::kNoInput : InputState::kWaiting;
   } else {
-    if (now - window_start_ >= window_) {
-      rate_ = static_cast<double>(count_ - window_count_) / (now - window_start_);
-      rate_measured_ = true;
-      window_start_ = now;
-      window_count_ = count_;
-    }
-    const double expected = expectation_.expected_rate;
-    const bool judged =
-        expected > 0.0 && rate_measured_ && now - start_ >= expectation_.grace_period;
-    if (!judged) {
-      next = InputState::kOk;
-    } else if (rate_ < expected * (1.0 - expectation_.tolerance)) {
-      next = InputState::kRateLow;
-    } else if (state_ != InputState::kRateLow ||
-               rate_ >= expected * (1.0 - 0.5 * expectation_.tolerance)) {
-      next = InputState::kOk;  // a low rate ends half a tolerance inside the band
+    band_.update(now, now - start_ >= expectation_.grace_period);
+    switch (band_.state()) {
+      case RateState::kBelow:
+        next = InputState::kRateLow;
+        break;
+      case RateState::kAbove:
+        next = InputState::kRateHigh;
+        break;
+      default:
+        next = InputState::kOk;  // inside the band, or no band (yet)
+        break;
     }
   }
   const bool changed = next != state_;
@@ -65,16 +51,13 @@ std::string InputMonitor::describe(const std::string& source) const {
                     expectation_.grace_period);
       return "no observation from " + source + text;
     case InputState::kRateLow:
-      std::snprintf(text, sizeof(text),
-                    " at %.1f Hz, below the expected %g Hz (the band starts at %g Hz; "
-                    "expected_observation_rate, observation_rate_tolerance)",
-                    rate_, expectation_.expected_rate,
-                    expectation_.expected_rate * (1.0 - expectation_.tolerance));
-      return "observations from " + source + text;
+    case InputState::kRateHigh:
+      return band_.describe("observations from " + source,
+                            "expected_observation_rate, observation_rate_tolerance");
     case InputState::kOk:
-      if (!rate_measured_)
+      if (!band_.measured())
         return "observations arrive";
-      std::snprintf(text, sizeof(text), "observations arrive (%.1f Hz)", rate_);
+      std::snprintf(text, sizeof(text), "observations arrive (%.1f Hz)", band_.rate());
       return text;
     case InputState::kWaiting:
     default:

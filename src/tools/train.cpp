@@ -31,6 +31,9 @@ void on_signal(int) {
 }
 
 void usage(std::FILE* out) {
+  std::string algorithms;  // the registry's names (core/trainer_algorithms.h)
+  for (const std::string& name : core::algorithm_names())
+    algorithms += (algorithms.empty() ? "" : " | ") + name;
   std::fprintf(
       out,
       "usage: adr_train --demo-bags BAG [BAG ...] [--suboptimal-bags BAG [BAG ...]]\n"
@@ -46,7 +49,7 @@ void usage(std::FILE* out) {
       "  --config FILE             training config YAML (config/training_template.yaml):\n"
       "                            `preset:` plus any hyperparameter key\n"
       "  --preset NAME             default | reference | quick (applied before --config keys)\n"
-      "  --algorithm NAME          adr | adr_no_ade | bc_demo | bc_all | bc_top | dwbc | demodice\n"
+      "  --algorithm NAME          %s\n"
       "                            (default adr_no_ade: ADR without ADE)\n"
       "  --weight-mode NAME        stable_clipped | stable_exponential | reference_batch_mean |\n"
       "                            reference_per_sample\n"
@@ -67,7 +70,8 @@ void usage(std::FILE* out) {
       "     path; nothing is written\n"
       "  3  training failed: the loss diverged (NaN/Inf) or the model could not be written;\n"
       "     an existing model file is left untouched\n"
-      "  4  cancelled (SIGINT/SIGTERM); nothing is written\n");
+      "  4  cancelled (SIGINT/SIGTERM); nothing is written\n",
+      algorithms.c_str());
 }
 
 // Progress display: a bar on a terminal (redrawn at most every 0.1 s), otherwise a line per

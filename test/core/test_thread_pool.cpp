@@ -90,5 +90,26 @@ TEST(ThreadPool, AvailableCoresAreWithinTheMachine) {
   EXPECT_LE(cores, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
 }
 
+// Jobs of alternating sizes back to back, as a trainer's products alternate: a worker still
+// in the previous job must never claim a chunk past that job's end once the next, larger job
+// is being set up (it would run a finished job's body again: a hang or a crash).
+TEST(ThreadPool, BackToBackJobsOfAlternatingSizesRunEachChunkOnce) {
+  ThreadPool pool(3);
+  long past_the_end = 0;
+  for (long iteration = 0; iteration < 300000; ++iteration) {
+    const int count = iteration % 3 == 0 ? 2 : (iteration % 3 == 1 ? 9 : 5);
+    std::atomic<int> done{0};
+    std::atomic<long> beyond{0};
+    pool.parallel_for(count, [&](int chunk) {
+      if (chunk >= count)
+        beyond.fetch_add(1, std::memory_order_relaxed);
+      done.fetch_add(1, std::memory_order_relaxed);
+    });
+    past_the_end += beyond.load();
+    ASSERT_EQ(done.load(), count) << "iteration " << iteration;
+  }
+  EXPECT_EQ(past_the_end, 0);
+}
+
 }  // namespace
 }  // namespace adr_imitation::core

@@ -578,6 +578,37 @@ TEST(TrainerConfig, KeyValuesRoundTripAndNameBadKeys) {
   EXPECT_EQ(copy.vae_hidden, (std::vector<int>{750, 750}));
 }
 
+TEST(TrainerConfig, EveryRegisteredAlgorithmHasOneNameThatParsesBack) {
+  // the registry (core/trainer_algorithms.h) is the one list: names, the enum and the checks
+  const std::vector<std::string>& names = algorithm_names();
+  EXPECT_EQ(names, (std::vector<std::string>{"adr", "adr_no_ade", "bc_demo", "bc_all", "bc_top",
+                                             "dwbc", "demodice"}));
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    Algorithm parsed = Algorithm::kBcAll;
+    ASSERT_TRUE(parse_algorithm(names[k], &parsed)) << names[k];
+    EXPECT_EQ(static_cast<std::size_t>(parsed), k) << names[k];
+    EXPECT_EQ(algorithm_name(parsed), names[k]);
+    TrainerConfig config;
+    EXPECT_EQ(config.set("algorithm", names[k]), "");
+    EXPECT_EQ(config.algorithm, parsed);
+    EXPECT_EQ(uses_density_models(parsed),
+              parsed == Algorithm::kAdr || parsed == Algorithm::kAdrNoAde)
+        << names[k];
+  }
+  Algorithm untouched = Algorithm::kDwbc;
+  EXPECT_FALSE(parse_algorithm("bc", &untouched));
+  EXPECT_EQ(untouched, Algorithm::kDwbc);
+  // a value outside the registry is named as such and not trained
+  const Algorithm unregistered = static_cast<Algorithm>(names.size());
+  EXPECT_STREQ(algorithm_name(unregistered), "unknown");
+  EXPECT_FALSE(uses_density_models(unregistered));
+  TrainerConfig config = TrainerConfig::quick();
+  config.algorithm = unregistered;
+  const TrainingResult result = train(small_problem(3).dataset, config);
+  EXPECT_EQ(result.status, TrainingStatus::kInvalidConfig);
+  EXPECT_NE(result.message.find("is not registered"), std::string::npos) << result.message;
+}
+
 TEST(TrainerConfig, ReferencePresetKeepsThePapersBetaAndAConstantRate) {
   // the product default departs from the paper in both (README, "The default")
   EXPECT_EQ(TrainerConfig().vae_beta, 0.125);

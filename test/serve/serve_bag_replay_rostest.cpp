@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 
+#include "../common/wait_for.h"
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/policy_runtime.h"
 #include "adr_imitation/core/trainer.h"
@@ -21,15 +22,7 @@
 namespace adr_imitation {
 namespace {
 
-bool wait_for(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (done())
-      return true;
-    ros::WallDuration(0.005).sleep();
-  }
-  return done();
-}
+using test_support::wait_for;
 
 int run(const std::string& command) {
   // Debian's python must run the rosbag CLI (a pyenv python3 lacks the ROS modules)

@@ -24,20 +24,13 @@
 #include <thread>
 #include <vector>
 
+#include "../common/wait_for.h"
 #include "adr_imitation/core/policy_runtime.h"
 #include "test_models.h"
 
 namespace adr_imitation::serve_test {
 
-inline bool wait_for(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (done())
-      return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  return done();
-}
+using test_support::wait_for;
 
 inline std::string temp_dir() {
   static const std::string dir = [] {

@@ -8,23 +8,22 @@
 //   - two servers in two namespaces, each on its own stream;
 //   - parameters of the wrong type, out of range or misspelt; a failed start's exit code;
 //   - dynamic_reconfigure of the limits while serving, and the refusal of what start-up refuses;
-//   - a dead input (nothing published on the server's topic) on /diagnostics and in the log.
+//   - a dead input (nothing published on the server's topic) on /diagnostics and in the log;
+//   - actions published below the ~expected_action_rate band, on /diagnostics and in the log.
 // Cases that need a server started in a particular way start it themselves (POLICY_SERVER_BIN).
 #include <dynamic_reconfigure/Config.h>
-#include <fcntl.h>
 #include <ros/network.h>
 #include <rosgraph_msgs/Clock.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <xmlrpcpp/XmlRpcClient.h>
 
 #include <dirent.h>
 
-#include "serve_client.h"
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
-extern char** environ;
+#include "../common/node_process.h"
+#include "serve_client.h"
 
 namespace adr_imitation {
 namespace {
@@ -40,57 +39,14 @@ int run(const std::string& command, const std::string& log = "/dev/null") {
 }
 
 // A policy_server_node started by the test, its output in a file.
-class ServerProcess {
+class ServerProcess : public test_support::NodeProcess {
  public:
-  explicit ServerProcess(const std::vector<std::string>& args) {
-    output_ = temp_dir() + "/server_" + std::to_string(++count_) + ".log";
-    std::vector<std::string> argv_text = {POLICY_SERVER_BIN};
-    argv_text.insert(argv_text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& arg : argv_text)
-      argv.push_back(arg.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, output_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0)
-      pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~ServerProcess() { stop(); }
-
-  /// Waits up to `seconds` for the process to end by itself; its exit code, or -1 if it runs on.
-  int wait_exit(double seconds) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (pid_ > 0 && ros::WallTime::now() < end) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        return exit_code_;
-      }
-      ros::WallDuration(0.02).sleep();
-    }
-    return pid_ > 0 ? -1 : exit_code_;
-  }
-  void stop() {
-    if (pid_ <= 0)
-      return;
-    kill(pid_, SIGINT);
-    if (wait_exit(10.0) == -1) {
-      kill(pid_, SIGKILL);
-      wait_exit(5.0);
-    }
-  }
-  std::string output() const { return read_text(output_); }
+  explicit ServerProcess(const std::vector<std::string>& args)
+      : NodeProcess(POLICY_SERVER_BIN, args,
+                    temp_dir() + "/server_" + std::to_string(++count_) + ".log") {}
 
  private:
   static inline int count_ = 0;
-  pid_t pid_ = -1;
-  int exit_code_ = -1;
-  std::string output_;
 };
 
 // the process id of a node, asked through its slave API
@@ -556,6 +512,73 @@ TEST(ServeField, DeadInputWarnsOnceAndSaysWhenObservationsReturn) {
   };
   EXPECT_EQ(count("adr policy server: " + warning), 1u) << log;
   EXPECT_EQ(count("adr policy server: input back: observations arrive"), 1u) << log;
+}
+
+// --- the action rate ---
+
+// launch: no server (the case starts its own: 20 actions per second expected, a band of 50 %,
+// no watchdog, whose safe actions would count, and no dead-input warning, which would come
+// first in the diagnostics)
+TEST(ServeField, ActionRateBelowTheBandWarnsOnceAndSaysWhenItIsBack) {
+  ServerProcess server({"__name:=action_rate", "_model_path:=" + models().a_path,
+                        "_expected_action_rate:=20", "_action_rate_tolerance:=0.5",
+                        "_stale_timeout:=0", "_observation_grace_period:=0",
+                        "_diagnostic_period:=0.2"});
+  Client client(true, "", "action_rate");
+  const Eigen::VectorXd state = typical_state(models().a);
+  // one observation every `period` s, each answered by one action, until `done`
+  auto stream_until = [&](double period, const std::function<bool()>& done, double seconds) {
+    return wait_for(
+        [&] {
+          client.send(state, client.next_stamp());
+          ros::WallDuration(period).sleep();
+          return done();
+        },
+        seconds);
+  };
+  // about 4 actions per second, below the band's 10 Hz
+  const std::string below =
+      " Hz, below the expected 20 Hz (the band starts at 10 Hz; expected_action_rate, "
+      "action_rate_tolerance)";
+  auto warned = [&] {
+    const std::string message = client.diagnostic("message");
+    return message.rfind("published actions at ", 0) == 0 && message.size() > below.size() &&
+           message.compare(message.size() - below.size(), below.size(), below) == 0;
+  };
+  EXPECT_TRUE(stream_until(0.25, warned, 10.0))
+      << "message '" << client.diagnostic("message") << "'";
+  EXPECT_EQ(client.diagnostic("level"), "1");
+  // the whole message: the measured rate as the server formats it
+  const std::string message = client.diagnostic("message");
+  const double rate = std::atof(message.c_str() + std::strlen("published actions at "));
+  EXPECT_GT(rate, 0.0);
+  EXPECT_LT(rate, 10.0);
+  char expected[256];
+  std::snprintf(expected, sizeof(expected), "published actions at %.1f%s", rate, below.c_str());
+  EXPECT_EQ(message, expected);
+  EXPECT_EQ(client.diagnostic("actions"), message);
+  EXPECT_EQ(client.diagnostic("expected action rate (Hz)"), "20");
+  // about 25 actions per second: inside the band (and half a tolerance inside it), the warning
+  // ends
+  EXPECT_TRUE(stream_until(
+      0.04, [&] { return client.diagnostic("message") == "serving"; }, 10.0))
+      << client.diagnostic("message");
+  EXPECT_EQ(client.diagnostic("level"), "0");
+  EXPECT_EQ(client.diagnostic("actions").rfind("published actions at ", 0), 0u)
+      << client.diagnostic("actions");
+  server.stop();
+  // the log says each change once
+  const std::string log = server.output();
+  auto count = [&](const std::string& text) {
+    std::size_t n = 0;
+    for (std::size_t at = log.find(text); at != std::string::npos; at = log.find(text, at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count("adr policy server: published actions at "), 1u) << log;
+  EXPECT_EQ(count(below), 1u) << log;
+  EXPECT_EQ(count("adr policy server: action rate back in the band: published actions at "), 1u)
+      << log;
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // serve::InputMonitor on an injected clock: a dead input after the grace period, a rate below
-// the expected band, the way back, and what each state says.
+// or above the expected band, the way back, and what each state says.
 #include <gtest/gtest.h>
 
 #include "adr_imitation/serve/input_monitor.h"
@@ -114,6 +114,24 @@ TEST(InputMonitor, ARateBelowTheBandWarnsOnceAndRecoversOnce) {
                 kSource.c_str(), monitor.rate());
   EXPECT_EQ(monitor.describe(kSource), expected);
   // back to 100 Hz: one change
+  EXPECT_EQ(stream(monitor, 100.0, 15.0, 25.0), 1);
+  EXPECT_EQ(monitor.state(), InputState::kOk);
+}
+
+TEST(InputMonitor, ARateAboveTheBandWarnsOnceAndRecoversOnce) {
+  InputMonitor monitor({1.0, 100.0, 0.25});
+  monitor.start(0.0);
+  stream(monitor, 100.0, 0.0, 5.0);
+  ASSERT_EQ(monitor.state(), InputState::kOk);
+  EXPECT_EQ(stream(monitor, 200.0, 5.0, 15.0), 1);
+  EXPECT_EQ(monitor.state(), InputState::kRateHigh);
+  EXPECT_TRUE(monitor.warning());
+  char expected[256];
+  std::snprintf(expected, sizeof(expected),
+                "observations from %s at %.1f Hz, above the expected 100 Hz (the band ends at "
+                "125 Hz; expected_observation_rate, observation_rate_tolerance)",
+                kSource.c_str(), monitor.rate());
+  EXPECT_EQ(monitor.describe(kSource), expected);
   EXPECT_EQ(stream(monitor, 100.0, 15.0, 25.0), 1);
   EXPECT_EQ(monitor.state(), InputState::kOk);
 }

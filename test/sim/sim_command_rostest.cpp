@@ -13,6 +13,8 @@
 #include <mutex>
 #include <vector>
 
+#include "../common/wait_for.h"
+
 namespace {
 
 std::mutex mutex;
@@ -32,12 +34,7 @@ std::size_t result_count() {
   return results.size();
 }
 
-bool wait_for(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end && !done())
-    ros::WallDuration(0.01).sleep();
-  return done();
-}
+using adr_imitation::test_support::wait_for;
 
 TEST(SimNodeCommand, EpisodeEndsThenWaitsForReset) {
   ASSERT_TRUE(wait_for([] { return result_count() >= 1; }, 20.0));

@@ -20,21 +20,13 @@
 #include <mutex>
 #include <vector>
 
+#include "../common/wait_for.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 #include "adr_imitation/sim/environment.h"
 
 namespace {
 
-// waits (wall time) until `done` or the timeout
-bool wait_for(const std::function<bool()>& done, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (done())
-      return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return done();
-}
+using adr_imitation::test_support::wait_for;
 
 struct Recorder {
   std::mutex mutex;

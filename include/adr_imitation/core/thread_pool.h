@@ -52,8 +52,9 @@ class ThreadPool {
   }
   void run(int count, Trampoline trampoline, void* body);
   void work();
-  // claims the next chunk of job `generation`; -1 when none is left or the job is over
-  int claim(std::uint32_t generation);
+  // claims the next chunk of job `generation` (of `count` chunks); -1 when none is left or
+  // the job is over
+  int claim(std::uint32_t generation, int count);
   void finish_chunk();
 
   std::vector<std::thread> workers_;

@@ -1,5 +1,7 @@
 // The training pipeline: validation, normalisation, the two density models (with ADE), the
 // per-sample weights and the (weighted) regression of the policy, or one of the BC baselines.
+// train() is src/core/trainer.cpp; its phases and the algorithms (one file per family, behind
+// one interface) are src/core/training/, registered in core/trainer_algorithms.h.
 #pragma once
 
 #include <atomic>

@@ -11,21 +11,23 @@
 
 namespace adr_imitation::core {
 
-/// What the trainer fits.
+/// What the trainer fits: one enumerator per line of the registry core/trainer_algorithms.h, in
+/// its order (kAdr, kAdrNoAde, kBcDemo, ...).
 enum class Algorithm {
-  kAdr,       ///< two VAEs (expert one with ADE) and the density weighted regression
-  kAdrNoAde,  ///< ablation: the expert VAE is trained by its ELBO only (lambda_adv = 0)
-  kBcDemo,    ///< behaviour cloning on the demonstrations only
-  kBcAll,     ///< behaviour cloning on demonstrations and auxiliary data
-  kBcTop,     ///< behaviour cloning on the top fraction of episodes by return
-  kDwbc,      ///< discriminator-weighted BC (core/dwbc.h), a reward-free peer of ADR
-  kDemoDice,  ///< DemoDICE (core/demodice.h), a reward-free peer of ADR from the DICE family
+#define ADR_TRAINER_ALGORITHM(enumerator, name, instance) enumerator,
+#include "adr_imitation/core/trainer_algorithms.h"
+#undef ADR_TRAINER_ALGORITHM
 };
 
-/// "adr", "adr_no_ade", "bc_demo", "bc_all", "bc_top", "dwbc", "demodice".
+/// The algorithm's name in configs and on command lines ("adr", "adr_no_ade", ...; the
+/// registry core/trainer_algorithms.h); "unknown" for a value outside it.
 const char* algorithm_name(Algorithm algorithm);
+/// Sets `algorithm` to the registered algorithm called `name`; false (and `algorithm` left as
+/// it was) when there is none.
 bool parse_algorithm(const std::string& name, Algorithm* algorithm);
-/// True for the algorithms that train density models.
+/// Every registered algorithm's name, in the registry's order.
+const std::vector<std::string>& algorithm_names();
+/// True for the algorithms that train density models (the two VAEs; the model carries them).
 bool uses_density_models(Algorithm algorithm);
 
 using KeyValues = std::vector<std::pair<std::string, std::string>>;

@@ -10,6 +10,12 @@
 //   ~timeout    wall seconds without a new result before giving up with an error (default 120)
 //   ~end_launch after a successful run, ask the parent roslaunch to shut down (SIGINT, as
 //               Ctrl-C; default false; evaluate.launch and pipeline.launch set it)
+//   ~inline_callbacks  accepted (launch/include/runtime_node.launch sets it for every node)
+//               and ignored
+// Checked like the policy server's (ros_params::ParameterReader): a value of the wrong type or
+// out of range ("~episodes must be >= 1, got 0") is logged (FATAL) at construction and run()
+// returns false at once; an unknown private parameter is logged (WARN) with the nearest known
+// name.
 // Topics: in adr/episode_result (adr_imitation/EpisodeResult).
 #pragma once
 
@@ -28,6 +34,10 @@ namespace adr_imitation::ros_eval {
 class EvaluatorNode {
  public:
   EvaluatorNode(ros::NodeHandle node, ros::NodeHandle private_node);
+
+  /// False when a parameter is unusable; error() names it, and run() returns false at once.
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
 
   /// Serves the node's own callback queue on the calling thread until the episodes are
   /// collected (true), the timeout passes, ROS shuts down or stop() is called (false).
@@ -50,9 +60,10 @@ class EvaluatorNode {
   ros::CallbackQueue callback_queue_;  // declared before the subscriber using it
   ros::Subscriber subscriber_;
   std::atomic<bool> stop_{false};
+  std::string error_;
   int episodes_ = 10;
   std::string output_;
-  std::string label_;
+  std::string label_ = "policy";
   double timeout_ = 120.0;
   bool end_launch_ = false;
   std::string task_;

@@ -7,7 +7,9 @@
 //   reader.get("rate", &rate);                 // absent: rate keeps its default
 //   reader.require_at_least("rate", rate, 0.0, false);
 //   if (!reader.ok()) fail(reader.error());
-//   for (const auto& name : reader.unknown()) warn(reader.describe_unknown(name));
+//   for (const auto& line : reader.unknown_reports()) warn(line);
+// Every node of the package (simulator, policy server, trainer, evaluator, pipeline) reads its
+// parameters this way.
 #pragma once
 
 #include <ros/node_handle.h>
@@ -33,6 +35,8 @@ class ParameterReader {
   bool get(const std::string& name, bool* value);
   /// A list of numbers, or one number (read as a list of one).
   bool get_list(const std::string& name, std::vector<double>* values);
+  /// A list of strings, or one string (read as a list of one).
+  bool get_list(const std::string& name, std::vector<std::string>* values);
   /// Marks names as known without reading them (parameters another component owns).
   void declare(const std::string& name) { known_.insert(name); }
 
@@ -42,6 +46,10 @@ class ParameterReader {
                         const std::string& note = "");
   bool require_at_least(const std::string& name, int value, int bound,
                         const std::string& note = "");
+  /// (a note given as a literal: not taken for the double overload's `strict`)
+  bool require_at_least(const std::string& name, int value, int bound, const char* note) {
+    return require_at_least(name, value, bound, std::string(note));
+  }
   /// Sets the error (the first one wins).
   void fail(const std::string& message);
 
@@ -52,6 +60,8 @@ class ParameterReader {
   std::vector<std::string> unknown() const;
   /// "unknown parameter ~stale_timout (did you mean ~stale_timeout?)".
   std::string describe_unknown(const std::string& name) const;
+  /// describe_unknown() of every name unknown() lists: the lines a node logs (WARN) at start.
+  std::vector<std::string> unknown_reports() const;
 
  private:
   bool fetch(const std::string& name, void* value);

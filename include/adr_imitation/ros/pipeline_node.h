@@ -19,6 +19,10 @@
 //   ~active_model_topic    (default "/policy_server/active_model")
 //   ~sim_unpause_service   (default "/adr_sim/unpause")
 //   ~timeout               wall seconds to wait for each service / the model (default 60)
+// Checked like the policy server's (ros_params::ParameterReader): a value of the wrong type or
+// out of range stops the node (error() names the parameter: "~demo_episodes must be an
+// integer, got a string ('many')"); an unknown private parameter is logged (WARN) with the
+// nearest known name.
 #pragma once
 
 #include <ros/ros.h>
@@ -32,6 +36,10 @@ class PipelineNode {
  public:
   PipelineNode(ros::NodeHandle node, ros::NodeHandle private_node);
 
+  /// False when a parameter is unusable (error() names it): do not run().
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
   /// Runs the four steps; false (with a ROS_ERROR naming the step) when one fails.
   bool run();
 
@@ -44,10 +52,14 @@ class PipelineNode {
   bool unpause_simulator();
 
   ros::NodeHandle node_;
-  std::string task_, output_dir_, suboptimal_behaviour_;
+  std::string error_;
+  std::string task_ = "pendulum", output_dir_ = "/tmp/adr_pipeline";
+  std::string suboptimal_behaviour_ = "mixture";
   int demo_episodes_ = 5, suboptimal_episodes_ = 40, seed_ = 1;
   std::vector<std::string> config_overrides_;
-  std::string trainer_service_, active_model_topic_, sim_unpause_service_;
+  std::string trainer_service_ = "/adr_trainer/retrain";
+  std::string active_model_topic_ = "/policy_server/active_model";
+  std::string sim_unpause_service_ = "/adr_sim/unpause";
   double timeout_ = 60.0;
 };
 

@@ -24,7 +24,10 @@
 //
 // Input: a serve::InputMonitor turns /diagnostics WARN, and logs each change once, when no
 // observation arrives within ~observation_grace_period of the server having a policy, or when
-// they arrive below the ~expected_observation_rate band.
+// they arrive outside the ~expected_observation_rate band.
+// Output: a serve::RateBand does the same for the published actions (policy and safe actions)
+// against the ~expected_action_rate band, once the server has a policy and has published a
+// first action.
 // dynamic_reconfigure: a change is checked by the start-up rules (check_live_limits()); a bad
 // one is refused as a whole, with the start-up message, and the values in force stay.
 // Parameters: config/policy_server_template.yaml.
@@ -51,6 +54,7 @@
 #include "adr_imitation/ros/policy_server_params.h"
 #include "adr_imitation/serve/input_monitor.h"
 #include "adr_imitation/serve/ood_worker.h"
+#include "adr_imitation/serve/rate_band.h"
 #include "adr_imitation/serve/serving_core.h"
 #include "adr_imitation/serve/statistics.h"
 #include "adr_imitation/serve/time_jump.h"
@@ -83,7 +87,7 @@ class PolicyServerNode {
   void on_sample(const ObservationSample& sample);
   void on_rate_tick(const ros::SteadyTimerEvent&);
   void on_watchdog(const ros::SteadyTimerEvent&);
-  // the input monitor's periodic check: logs each change of its state once
+  // the input monitor's and the action band's periodic check: logs each change of either once
   void on_input_check(const ros::SteadyTimerEvent&);
   // at_observation false: a timer's check, which detects backward jumps only
   void check_clock(const ros::Time& now, bool at_observation = true);
@@ -104,6 +108,8 @@ class PolicyServerNode {
   // observations
   void on_reconfigure(adr_imitation::PolicyServerConfig& config, std::uint32_t level);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  // the action band's state in words ("published actions at 12.0 Hz, below the expected ...")
+  std::string describe_action_rate() const;
 
   ros::NodeHandle node_, private_node_;
   std::string error_;
@@ -151,6 +157,7 @@ class PolicyServerNode {
   serve::LatencyStatistics latency_;
   serve::RateMeter observation_rate_;
   serve::InputMonitor input_monitor_;  // a dead or slow input; started once a policy serves
+  serve::RateBand action_rate_;        // the published actions; judged once a policy serves
   ros::SteadyTimer input_timer_;
   double observation_rate_value_ = 0.0;
   diagnostic_updater::Updater updater_;

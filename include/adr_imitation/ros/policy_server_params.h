@@ -48,8 +48,13 @@ struct PolicyServerParams {
   double time_jump_forward_threshold = 10.0;
   /// What the observations should look like: /diagnostics turns WARN, and the log says so once,
   /// when none arrives within ~observation_grace_period of the server having a model, or when
-  /// they arrive below the ~expected_observation_rate band (~observation_rate_tolerance).
+  /// they arrive outside the ~expected_observation_rate band (~observation_rate_tolerance).
   serve::InputExpectation input;
+  /// What the published actions should look like: /diagnostics turns WARN, and the log says so
+  /// once (and once when the rate is back), when actions are published at a rate outside
+  /// ~expected_action_rate * (1 -/+ ~action_rate_tolerance); 0 = no band.
+  double expected_action_rate = 0.0;
+  double action_rate_tolerance = 0.25;
   serve::SafetyConfig safety;
 };
 

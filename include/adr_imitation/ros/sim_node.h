@@ -26,6 +26,10 @@
 //   /use_sim_time         when true, /clock is published (simulated time, monotonic across
 //                         resets) and every stamp is simulated time; otherwise stamps are wall
 //                         time
+// Checked like the policy server's (ros_params::ParameterReader): a value of the wrong type or
+// out of range stops the node (error() names the parameter: "~lockstep_timeout must be a
+// number, got a string ('fast')"); an unknown private parameter is logged (WARN) with the
+// nearest known name ("unknown parameter ~lockstep_timout (did you mean ~lockstep_timeout?)").
 // Topics (relative names; remap as needed):
 //   out adr/observation (adr_imitation/Observation), joint_states (sensor_msgs/JointState),
 //       adr/episode_result (adr_imitation/EpisodeResult), adr/sim/markers

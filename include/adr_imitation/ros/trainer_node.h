@@ -14,7 +14,11 @@
 //   ~demonstration_bags  default bag lists of a request that gives none
 //   ~suboptimal_bags
 //   ~progress_rate       Hz of ~progress (default 2.0)
-// Bad parameters (unreadable spec or config, unknown keys, rate <= 0) are named by error().
+// Bad parameters (a value of the wrong type: "~progress_rate must be a number, got a string
+// ('fast')", rate <= 0, an unreadable spec or config, unknown config keys) are named by
+// error(); an unknown private parameter is logged (WARN) with the nearest known name
+// ("unknown parameter ~progres_rate (did you mean ~progress_rate?)"), as the policy server
+// does (ros_params::ParameterReader).
 // Services: ~retrain (adr_imitation/Retrain), ~cancel (std_srvs/Trigger).
 // Action: ~train (adr_imitation/Train): goal = bags, spec, overrides, output; feedback = the
 //         progress fields at ~progress_rate; result = model path, summary and metrics;
