@@ -3,7 +3,7 @@
 // environment code as the simulator node, no ROS). Every training is a cell with its own record
 // file (eval/sweep.h), so the sweep resumes where it stopped and runs as one job per cell on a
 // cluster; the merge writes results.csv, results.md and metrics.csv.
-//   adr_benchmark [--tasks pendulum,cartpole,reacher] [--regimes medium,replay,...]
+//   adr_benchmark [--tasks pendulum,cartpole] [--regimes medium,replay,...]
 //                 [--demos 1,5] [--seeds 3] [--suboptimal-episodes 40] [--eval-episodes 10]
 //                 [--algorithms adr:stable_clipped,...] [--preset default] [--set key=value]...
 //                 [--list-cells | --pending | --cell N[,N...] | --merge]
@@ -51,7 +51,8 @@ const char* const kUsage =
     "results.md and metrics.csv into the output directory. Each training is a cell with its\n"
     "own record (DIR/cells/<cell>.record): cells with a complete record of the same\n"
     "configuration and build are not run again, so an interrupted sweep resumes.\n"
-    "  --tasks A,B               built-in tasks (default pendulum,cartpole,reacher)\n"
+    "  --tasks A,B               built-in tasks (default: all of them, as `collect --help`\n"
+    "                            lists them)\n"
     "  --regimes A,B             medium, replay, medium_expert and the same with imperfect\n"
     "                            demonstrations: imperfect_medium, imperfect_replay,\n"
     "                            imperfect_medium_expert (default all six)\n"

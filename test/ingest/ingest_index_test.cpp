@@ -24,6 +24,7 @@
 #include "adr_imitation/ingest/bag_check.h"
 #include "adr_imitation/ingest/bag_ingest.h"
 #include "adr_imitation/ingest/data_spec.h"
+#include "test_bags.h"
 
 namespace adr_imitation::ingest {
 namespace {
@@ -102,20 +103,8 @@ std::string time_text(std::uint32_t sec, std::uint32_t nsec) {
   return text;
 }
 
-adr_imitation::Observation observation(double t, std::vector<double> data) {
-  adr_imitation::Observation msg;
-  msg.header.stamp = ros::Time(t);
-  msg.data = std::move(data);
-  return msg;
-}
-
-adr_imitation::Action action(double t, std::vector<double> data) {
-  adr_imitation::Action msg;
-  msg.header.stamp = ros::Time(t);
-  msg.observation_stamp = ros::Time(t);
-  msg.data = std::move(data);
-  return msg;
-}
+using test_bags::action;
+using test_bags::observation;
 
 // `steps` observation (dim `observation_dim`) / action (dim 1) pairs at 50 Hz from t = 1 s
 // and an episode result; the observation topic is connection 0

@@ -25,6 +25,7 @@
 #include "adr_imitation/ingest/bag_ingest.h"
 #include "adr_imitation/ingest/data_spec.h"
 #include "adr_imitation/ingest/observation_composer.h"
+#include "test_bags.h"
 
 namespace adr_imitation::ingest {
 namespace {
@@ -33,47 +34,10 @@ using adr_imitation::test_support::run;
 
 using adr_imitation::test_support::read_bytes;
 
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-}
-
-adr_imitation::Observation observation(double t, std::vector<double> data) {
-  adr_imitation::Observation msg;
-  msg.header.stamp = ros::Time(t);
-  msg.data = std::move(data);
-  return msg;
-}
-
-adr_imitation::Action action(double t, std::vector<double> data) {
-  adr_imitation::Action msg;
-  msg.header.stamp = ros::Time(t);
-  msg.observation_stamp = ros::Time(t);
-  msg.data = std::move(data);
-  return msg;
-}
-
-// a simple sim-like bag: `steps` observation/action pairs at 50 Hz from t0 with obs dim 3,
-// action dim 1, and an episode result at the end
-void write_simple_bag(
-    const std::string& path, int steps, double t0 = 1.0, double value = 0.1,
-    rosbag::compression::CompressionType compression = rosbag::compression::Uncompressed) {
-  rosbag::Bag bag(path, rosbag::bagmode::Write);
-  bag.setCompression(compression);
-  if (compression != rosbag::compression::Uncompressed)
-    bag.setChunkThreshold(4096);  // several chunks, as a long recording has
-  for (int k = 0; k < steps; ++k) {
-    const double t = t0 + 0.02 * k;
-    bag.write("/adr/observation", ros::Time(t), observation(t, {k * 0.1, 1.0 + k, -k * 0.5}));
-    bag.write("/adr/action", ros::Time(t), action(t, {value * std::sin(k)}));
-  }
-  adr_imitation::EpisodeResult result;
-  result.header.stamp = ros::Time(t0 + 0.02 * steps);
-  result.episode_return = -3.0;
-  result.length = steps;
-  bag.write("/adr/episode_result", ros::Time(t0 + 0.02 * steps), result);
-  bag.close();
-}
+using test_bags::action;
+using test_bags::observation;
+using test_bags::write_bytes;
+using test_bags::write_simple_bag;
 
 class Ingest : public ::testing::Test {
  protected:

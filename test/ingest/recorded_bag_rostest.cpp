@@ -19,6 +19,7 @@
 #include <set>
 #include <thread>
 
+#include "../common/wait_for.h"
 #include "adr_imitation/ingest/bag_ingest.h"
 #include "adr_imitation/ingest/data_spec.h"
 
@@ -27,17 +28,16 @@ namespace {
 
 const char* const kTopics[] = {"/adr/observation", "/adr/action", "/adr/episode_result"};
 
-// waits (wall time) until `condition` holds, processing callbacks
+// waits (wall time) until `condition` holds; this test has no spinner, so the wait processes
+// the callbacks itself
 template <typename Condition>
 bool wait_for(Condition condition, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (condition())
-      return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return condition();
+  return test_support::wait_for(
+      [&] {
+        ros::spinOnce();
+        return condition();
+      },
+      seconds, 0.01);
 }
 
 // true when node `name` subscribes to every topic of kTopics (from the master's system state)

@@ -3,28 +3,14 @@
 #include <gtest/gtest.h>
 
 #include "adr_imitation/serve/input_monitor.h"
+#include "rate_stream.h"
 
 namespace adr_imitation::serve {
 namespace {
 
 const std::string kSource = "adr_imitation/Observation on /adr/nobody";
 
-// observations at `rate` Hz over [from, to), with update() every 0.25 s; returns the number of
-// state changes
-int stream(InputMonitor& monitor, double rate, double from, double to) {
-  int changes = 0;
-  double next_update = from;
-  for (double t = from; t < to; t += 1.0 / rate) {
-    while (next_update <= t) {
-      changes += monitor.update(next_update);
-      next_update += 0.25;
-    }
-    monitor.tick(t);
-  }
-  for (; next_update < to; next_update += 0.25)
-    changes += monitor.update(next_update);
-  return changes;
-}
+using test_support::stream;
 
 TEST(InputMonitor, NothingIsJudgedBeforeStart) {
   InputMonitor monitor({1.0, 100.0, 0.25});

@@ -5,28 +5,14 @@
 #include <cstdio>
 
 #include "adr_imitation/serve/rate_band.h"
+#include "rate_stream.h"
 
 namespace adr_imitation::serve {
 namespace {
 
 const std::string kParameters = "expected_action_rate, action_rate_tolerance";
 
-// events at `rate` Hz over [from, to), with update() every 0.25 s; returns the number of state
-// changes
-int stream(RateBand& band, double rate, double from, double to) {
-  int changes = 0;
-  double next_update = from;
-  for (double t = from; t < to; t += 1.0 / rate) {
-    while (next_update <= t) {
-      changes += band.update(next_update);
-      next_update += 0.25;
-    }
-    band.tick(t);
-  }
-  for (; next_update < to; next_update += 0.25)
-    changes += band.update(next_update);
-  return changes;
-}
+using test_support::stream;
 
 TEST(RateBand, TheBandAndTheWindow) {
   const RateBand band(100.0, 0.25);
