@@ -120,7 +120,10 @@ for snippet in "${snippets[@]}"; do
   [[ -e "$snippet" ]] || continue
   if ! out=$(cd "$work/snippets" && timeout 180 /usr/bin/python3 "$snippet" 2>&1); then
     fail "the Python snippet $(basename "$snippet") exited non-zero: $(tail -5 <<< "$out")"
-  elif grep -qiE "error|traceback" <<< "$out"; then
+  # actionlib's Python client may log this at ERROR for a status that reaches it while the
+  # script exits; the goal itself is unaffected (the model is checked below)
+  elif grep -v "Got a transition callback on a goal handle that we're not tracking" <<< "$out" |
+    grep -qiE "error|traceback"; then
     fail "the Python snippet $(basename "$snippet") printed an error: $(tail -5 <<< "$out")"
   else
     echo "ok: Python snippet $(basename "$snippet"): $(tail -1 <<< "$out")"
