@@ -12,11 +12,12 @@
 #include "adr_imitation/ros/node_help.h"
 
 namespace {
-const char* const kUsage = R"(usage: rosrun adr_imitation sim_responder [_param:=value ...]
+const char* const kUsage = R"(usage: rosrun adr_imitation sim_responder [_NAME:=VALUE ...]
 A minimal policy node for tests and benchmarks: answers every observation at once with a
 constant action.
   topics:     adr/observation (in), adr/action or adr/command (out)
   parameters: ~action_dim (1), ~value (0.0), ~nan_every (0: never NaN), ~use_command (false)
+  example:    rosrun adr_imitation sim_responder _action_dim:=2 _value:=0.5
 )";
 }  // namespace
 
