@@ -1,15 +1,10 @@
 #include "adr_imitation/core/progress_reporter.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <utility>
 
 namespace adr_imitation::core {
-
-double steady_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 double phase_eta_seconds(const Progress& p) {
   if (p.step >= p.total)

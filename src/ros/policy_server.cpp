@@ -2,7 +2,6 @@
 
 #include <sys/stat.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,15 +11,14 @@
 #include <Eigen/Core>
 
 #include "adr_imitation/core/model_file.h"
+#include "adr_imitation/core/steady_clock.h"
 #include "adr_imitation/ros/throttle.h"
 
 namespace adr_imitation::ros_serve {
 
-namespace {
+using core::steady_seconds;
 
-double steady_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+namespace {
 
 using ros_common::throttle;
 

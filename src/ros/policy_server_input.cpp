@@ -3,20 +3,18 @@
 #include <adr_imitation/Observation.h>
 #include <ros/ros.h>
 
-#include <chrono>
 #include <vector>
 
+#include "adr_imitation/core/steady_clock.h"
 #include "adr_imitation/ingest/data_spec.h"
 #include "adr_imitation/ingest/message_types.h"
 #include "adr_imitation/ingest/observation_composer.h"
 
 namespace adr_imitation::ros_serve {
 
-namespace {
+using core::steady_seconds;
 
-double steady_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+namespace {
 
 // the observation part of a spec in normal form: sources and max_slop
 std::string observation_part(const ingest::DataSpec& spec) {

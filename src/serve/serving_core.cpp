@@ -1,17 +1,12 @@
 #include "adr_imitation/serve/serving_core.h"
 
-#include <chrono>
 #include <cmath>
+
+#include "adr_imitation/core/steady_clock.h"
 
 namespace adr_imitation::serve {
 
-namespace {
-
-double steady_seconds() noexcept {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
+using core::steady_seconds;
 
 ServingCore::ServingCore(const SafetyConfig& config) : config_(config) {}
 

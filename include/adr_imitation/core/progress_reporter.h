@@ -8,12 +8,10 @@
 #include <map>
 #include <string>
 
+#include "adr_imitation/core/steady_clock.h"
 #include "adr_imitation/core/trainer.h"
 
 namespace adr_imitation::core {
-
-/// Seconds of the steady clock (std::chrono::steady_clock), from an arbitrary origin.
-double steady_seconds();
 
 /// Seconds left in the phase of `p` at the rate of its steps so far:
 /// p.phase_seconds / p.step * (p.total - p.step). 0 once the phase has reached its total; NaN
