@@ -39,7 +39,7 @@ if(CATKIN_ENABLE_TESTING)
   # gtest is a configure error instead of a silently skipped test
   set(ADR_TEST_EXTRA_allocation test/common/allocation_counter.cpp)
   foreach(name gradients density training dataset model_file allocation sampling thread_pool
-               dwbc demodice gemm trust_region progress)
+               dwbc demodice gemm trust_region progress trainer_config)
     catkin_add_gtest(core_${name}_test test/core/test_${name}.cpp ${ADR_TEST_EXTRA_${name}})
     target_link_libraries(core_${name}_test adr_core GTest::gtest_main)
   endforeach()

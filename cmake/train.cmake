@@ -38,6 +38,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(ingest_message_fields_test test/ingest/message_fields_test.cpp)
   target_link_libraries(ingest_message_fields_test adr_ingest GTest::gtest_main)
   add_dependencies(ingest_message_fields_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # episode splitting per role in the data spec: parsing, its errors, ingestion
+  catkin_add_gtest(ingest_episode_roles_test test/ingest/episode_roles_test.cpp)
+  target_link_libraries(ingest_episode_roles_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_episode_roles_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
   # one training job from bags: absolute paths in the answer, the model's CRC-32 in the report
   # and the CSVs, unique metric names, the checks run before ingestion
   catkin_add_gtest(training_job_test test/trainer/training_job_test.cpp)

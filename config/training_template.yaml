@@ -43,7 +43,7 @@ preset: default
                           # stable_clipped       w = clip(log P* - log P^, 0, weight_clip),
                           #                      computed once, normalised to mean 1
                           # stable_exponential   w = exp((log P* - log P^) / weight_temperature),
-                          #                      self-normalised, clipped at weight_clip (the
+                          #                      self-normalised, bounded by weight_clip (the
                           #                      default: best ADR mode of the benchmark table)
                           # reference_batch_mean loss = weight_lambda * mean(log P^ - log P*) * MSE
                           #                      per batch (the paper's form (a))
@@ -112,8 +112,15 @@ preset: default
                           # samples fill the batch instead of a few rows of it). false = uniform
                           # batches with weighted losses (the reference preset)
 # weight_lambda: 1        # lambda of the reference modes
-# weight_clip: 10         # upper bound of the stable weights
-# weight_temperature: 1   # T of stable_exponential
+# weight_clip: 10         # stable modes: upper bound of the regression weights (mean 1, >= 1):
+                          # no sample weighs more than 10 times the average; the summary's
+                          # "clipped high" is the share of samples at it
+# weight_temperature: 1   # T of stable_exponential; 0 = chosen on held-out demonstrations
+                          # among 1, 2, 4, 8 (one more VAE training)
+# weight_ratio_exponent: 1  # beta of log P* - beta log P^ (1 = ADR's ratio, 0 = P* alone)
+# weight_demonstration_median: false  # every demonstration sample weighs the median of the
+                          # demonstrations' ratio weights (the ratio then weights the
+                          # auxiliary data only)
 
 # --- policy -----------------------------------------------------------------------------------
 # policy_hidden: 256,256

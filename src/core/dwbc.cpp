@@ -1,5 +1,6 @@
 #include "adr_imitation/core/dwbc.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace adr_imitation::core {
@@ -52,6 +53,26 @@ void dwbc_policy_weights(const Eigen::VectorXf& demo_logits, const Eigen::Vector
     const float d = clipped(all_logits(i));
     (*all_weights)(i) = d >= 0.5f ? d / (1.0f - d) : 0.0f;
   }
+}
+
+Eigen::VectorXd dwbc_sample_weights(const Eigen::VectorXf& logits,
+                                    const std::vector<Source>& sources, double alpha, double eta) {
+  // both terms of every sample, from the same clipped d as the policy's loss
+  Eigen::VectorXf demo_terms, dataset_terms;
+  dwbc_policy_weights(logits, logits, alpha, eta, &demo_terms, &dataset_terms);
+  const auto demonstrations = std::count(sources.begin(), sources.end(), Source::kDemonstration);
+  const double demo_scale =
+      demonstrations > 0 ? static_cast<double>(sources.size()) / demonstrations : 0.0;
+  Eigen::VectorXd weights(logits.size());
+  for (Eigen::Index i = 0; i < logits.size(); ++i) {
+    weights(i) = dataset_terms(i);
+    if (sources[i] == Source::kDemonstration)
+      weights(i) += demo_scale * demo_terms(i);
+  }
+  const double mean = weights.size() > 0 ? weights.mean() : 0.0;
+  if (mean > 0.0)
+    weights /= mean;
+  return weights;
 }
 
 DwbcDiscriminator::DwbcDiscriminator(int state_dim, int action_dim, const std::vector<int>& hidden,

@@ -1,6 +1,7 @@
 #include "adr_imitation/core/trainer_config.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <map>
@@ -202,6 +203,8 @@ const std::vector<Field>& fields() {
       real_field("weight_lambda", &TrainerConfig::weight_lambda),
       real_field("weight_clip", &TrainerConfig::weight_clip),
       real_field("weight_temperature", &TrainerConfig::weight_temperature),
+      real_field("weight_ratio_exponent", &TrainerConfig::weight_ratio_exponent),
+      bool_field("weight_demonstration_median", &TrainerConfig::weight_demonstration_median),
       real_field("weight_floor", &TrainerConfig::weight_floor),
       real_field("weight_support_scale", &TrainerConfig::weight_support_scale),
       integer_field("weight_support_segments", &TrainerConfig::weight_support_segments),
@@ -280,8 +283,12 @@ std::string TrainerConfig::validate() const {
   if (error.tellp() == 0 && weight_evaluation_budget < 0)
     error << "weight_evaluation_budget must be >= 0 (0 = no bound; got " << weight_evaluation_budget
           << ")";
-  positive("weight_clip", weight_clip);
-  positive("weight_temperature", weight_temperature);
+  if (error.tellp() == 0 && !(weight_clip >= 1.0))
+    error << "weight_clip must be >= 1 (the bound of weights whose mean is 1; got " << weight_clip
+          << ")";
+  if (error.tellp() == 0 && !(weight_temperature >= 0.0 && std::isfinite(weight_temperature)))
+    error << "weight_temperature must be >= 0 (0 = chosen on held-out demonstrations; got "
+          << weight_temperature << ")";
   positive("policy_learning_rate", policy_learning_rate);
   positive("policy_batch_size", policy_batch_size);
   positive("policy_steps", static_cast<double>(policy_steps));
@@ -293,6 +300,8 @@ std::string TrainerConfig::validate() const {
     error << "vae_latent_dim must be >= 0";
   if (error.tellp() == 0 && weight_baseline_actions < 0)
     error << "weight_baseline_actions must be >= 0";
+  if (error.tellp() == 0 && !(weight_ratio_exponent >= 0.0 && weight_ratio_exponent <= 1.0))
+    error << "weight_ratio_exponent must be in [0, 1] (got " << weight_ratio_exponent << ")";
   if (error.tellp() == 0 && !(weight_floor >= 0.0))
     error << "weight_floor must be >= 0";
   if (error.tellp() == 0 && !(weight_support_scale >= 0.0))
@@ -333,6 +342,17 @@ std::string TrainerConfig::validate() const {
   if (error.tellp() == 0 && policy_weight_decay < 0.0)
     error << "policy_weight_decay must be >= 0";
   return error.str();
+}
+
+std::vector<ConfigDifference> differences_from(const TrainerConfig& config,
+                                               const TrainerConfig& defaults) {
+  std::vector<ConfigDifference> differences;
+  for (const Field& field : fields()) {
+    std::string value = field.get(config), reference = field.get(defaults);
+    if (value != reference)
+      differences.emplace_back(field.key, std::move(value), std::move(reference));
+  }
+  return differences;
 }
 
 }  // namespace adr_imitation::core

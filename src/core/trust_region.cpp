@@ -144,4 +144,11 @@ const std::vector<double>& trust_scale_candidates() {
   return scales;
 }
 
+// From the sharp ratio of the paper's form (T = 1) to nearly uniform weights inside the trust
+// region; above 8 the weights differ from plain BC by less than the held-out error's noise.
+const std::vector<double>& weight_temperature_candidates() {
+  static const std::vector<double> temperatures = {1.0, 2.0, 4.0, 8.0};
+  return temperatures;
+}
+
 }  // namespace adr_imitation::core

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <numeric>
 
 namespace adr_imitation::core {
@@ -139,9 +141,54 @@ Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode
   return weights;
 }
 
+Eigen::VectorXd bound_weights(const Eigen::VectorXd& weights, double bound, double* at_bound) {
+  const Eigen::Index n = weights.size();
+  if (at_bound != nullptr)
+    *at_bound = 0.0;
+  if (n == 0)
+    return weights;
+  // descending order; k weights at the bound and the rest scaled by c:
+  // k * bound + c * (sum of the rest) = n, valid once c * (largest of the rest) <= bound
+  std::vector<double> sorted(weights.data(), weights.data() + n);
+  std::sort(sorted.begin(), sorted.end(), std::greater<double>());
+  // suffix sums from the smallest up: subtracting the largest from the total would leave
+  // rounding error in place of a tiny rest
+  std::vector<double> suffix(static_cast<std::size_t>(n) + 1, 0.0);
+  for (Eigen::Index k = n - 1; k >= 0; --k)
+    suffix[static_cast<std::size_t>(k)] =
+        suffix[static_cast<std::size_t>(k) + 1] + sorted[static_cast<std::size_t>(k)];
+  const double total = static_cast<double>(n);
+  double scale = 0.0, rest = 0.0;
+  Eigen::Index clipped = 0;
+  for (; clipped < n; ++clipped) {
+    rest = suffix[static_cast<std::size_t>(clipped)];
+    if (!(rest > 0.0))
+      break;
+    scale = (total - static_cast<double>(clipped) * bound) / rest;
+    if (scale * sorted[static_cast<std::size_t>(clipped)] <= bound)
+      break;
+  }
+  Eigen::VectorXd bounded(n);
+  if (clipped == n || !(rest > 0.0) || !std::isfinite(scale)) {
+    // too few positive weights to reach mean 1
+    bounded = (weights.array() > 0.0).select(Eigen::VectorXd::Constant(n, bound), 0.0);
+  } else {
+    // the `clipped` largest sit at the bound (compared, not scaled: c may be huge when the
+    // rest is tiny), the others scale by c
+    const double threshold = clipped > 0 ? sorted[static_cast<std::size_t>(clipped - 1)]
+                                         : std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < n; ++i)
+      bounded(i) = weights(i) >= threshold ? bound : std::min(scale * weights(i), bound);
+  }
+  if (at_bound != nullptr)
+    *at_bound = static_cast<double>((bounded.array() >= bound).count()) / total;
+  return bounded;
+}
+
 Eigen::VectorXd regression_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
                                    double temperature, double floor, const Eigen::VectorXd& trust,
-                                   bool blend, bool* degenerate, Eigen::VectorXd* raw) {
+                                   bool blend, bool* degenerate, Eigen::VectorXd* raw,
+                                   double* at_bound) {
   const Eigen::VectorXd stable =
       stable_weights(log_ratio, mode, clip, temperature, degenerate, trust);
   if (raw != nullptr)
@@ -153,7 +200,7 @@ Eigen::VectorXd regression_weights(const Eigen::VectorXd& log_ratio, WeightMode 
     weights = (trust.array() * weights.array() + (1.0 - trust.array())).matrix();
     weights /= weights.mean();
   }
-  return weights;
+  return bound_weights(weights, clip, at_bound);
 }
 
 }  // namespace adr_imitation::core

@@ -43,8 +43,15 @@ std::string comma_list(const std::vector<std::string>& names) {
   return list;
 }
 
-// "algorithm[:weight_mode]" -> config; "" or the problem
+// "algorithm[:weight_mode]" -> config; "default" is the product's default algorithm and weight
+// mode, whatever they are in this build; "" or the problem
 std::string apply_variant(const std::string& variant, core::TrainerConfig& config) {
+  if (variant == "default") {
+    const core::TrainerConfig product = core::TrainerConfig::product_default();
+    config.algorithm = product.algorithm;
+    config.weight_mode = product.weight_mode;
+    return "";
+  }
   const std::size_t colon = variant.find(':');
   const std::string algorithm = variant.substr(0, colon);
   if (!core::parse_algorithm(algorithm, &config.algorithm))
@@ -197,9 +204,9 @@ std::string build_digest() {
 }
 
 bool make_cell_dataset(sim::Environment& env, const SweepSpec& spec, const SweepCell& cell,
-                       core::Dataset& dataset, std::string& error) {
+                       core::Dataset& dataset, std::string& error, SampleOrigins* origins) {
   return make_task_dataset(env, cell.regime, cell.demos, spec.suboptimal_episodes,
-                           static_cast<std::uint64_t>(cell.seed) + 1, dataset, error);
+                           static_cast<std::uint64_t>(cell.seed) + 1, dataset, error, origins);
 }
 
 std::uint64_t evaluation_seed(const SweepCell& cell) {
@@ -207,7 +214,8 @@ std::uint64_t evaluation_seed(const SweepCell& cell) {
 }
 
 CellRecord run_cell(const SweepSpec& spec, const SweepCell& cell, sim::Environment& env,
-                    const core::Dataset& dataset, core::Model* model_out) {
+                    const core::Dataset& dataset, core::Model* model_out,
+                    const SampleOrigins* origins) {
   CellRecord record;
   record.cell = cell;
   record.configuration = configuration_digest(spec);
@@ -225,6 +233,10 @@ CellRecord run_cell(const SweepSpec& spec, const SweepCell& cell, sim::Environme
   for (const core::LossRecord& loss : result.history) {
     for (const auto& [metric, value] : loss.values)
       record.history.push_back({loss.phase, loss.step, metric, value});
+  }
+  if (origins != nullptr && result.sample_weights.size() == dataset.size()) {
+    for (const auto& [name, share] : weight_shares(result.sample_weights, *origins))
+      record.history.push_back({"weight_share", 0, name, share});
   }
   record.weight_auc = result.has_weight_statistics ? result.weights.separation_auc : std::nan("");
   record.trained = result.ok();
@@ -398,6 +410,82 @@ RecordState read_record(const std::string& output, const SweepCell& cell,
   return RecordState::kComplete;
 }
 
+namespace {
+
+// The weight diagnostic of results.md: per cell and weighting algorithm, the mean over the
+// seeds of each share of the regression weight (weight_shares()), in percent; "" without any.
+std::string weight_share_table(
+    const SweepSpec& spec,
+    const std::map<std::vector<std::string>, std::map<std::string, std::vector<double>>>& shares) {
+  if (shares.empty())
+    return "";
+  const std::vector<std::pair<std::string, std::string>> columns = {
+      {"demonstration", "demonstrations"}, {"demonstration_q1", "demo q1 (nearest the expert)"},
+      {"demonstration_q2", "demo q2"},     {"demonstration_q3", "demo q3"},
+      {"demonstration_q4", "demo q4"},     {"noisy_expert", "aux noisy expert"},
+      {"degraded", "aux degraded"},        {"random", "aux random"}};
+  std::ostringstream table;
+  table << "\nWeight shares (% of the total regression weight, mean over the seeds): all "
+           "demonstrations, their quarters by the distance of their action to the clean "
+           "scripted expert's, and the auxiliary data by the behaviour that produced it.\n\n"
+           "| task | regime | demos | algorithm |";
+  for (const auto& column : columns)
+    table << " " << column.second << " |";
+  table << "\n|---|---|---|---|";
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    table << "---|";
+  table << "\n";
+  for (const std::string& task : spec.tasks) {
+    for (const std::string& regime : spec.regimes) {
+      for (int demos : spec.demos) {
+        for (const std::string& algorithm : spec.algorithms) {
+          const auto found = shares.find({task, regime, std::to_string(demos), algorithm});
+          if (found == shares.end())
+            continue;
+          table << "| " << task << " | " << regime << " | LfD(" << demos << ") | " << algorithm
+                << " |";
+          for (const auto& column : columns) {
+            const auto values = found->second.find(column.first);
+            char text[32];
+            if (values == found->second.end())
+              std::snprintf(text, sizeof(text), " – |");
+            else
+              std::snprintf(text, sizeof(text), " %.1f |",
+                            100.0 * core::mean_and_std(values->second).mean);
+            table << text;
+          }
+          table << "\n";
+        }
+      }
+    }
+  }
+  return table.str();
+}
+
+// The training cost per algorithm: mean and maximum training seconds over its trained cells.
+std::string training_time_table(const SweepSpec& spec,
+                                const std::map<std::string, std::vector<double>>& seconds) {
+  if (seconds.empty())
+    return "";
+  std::ostringstream table;
+  table << "\nTraining time per cell (s, threads " << spec.base.threads
+        << "; 0 = the available cores):\n\n| algorithm | mean | max | cells |\n|---|---|---|---|\n";
+  for (const std::string& algorithm : spec.algorithms) {
+    const auto found = seconds.find(algorithm);
+    if (found == seconds.end())
+      continue;
+    char text[128];
+    std::snprintf(text, sizeof(text), "| %s | %.1f | %.1f | %zu |\n", algorithm.c_str(),
+                  core::mean_and_std(found->second).mean,
+                  *std::max_element(found->second.begin(), found->second.end()),
+                  found->second.size());
+    table << text;
+  }
+  return table.str();
+}
+
+}  // namespace
+
 MergeSummary merge_sweep(const std::string& output, const SweepSpec& spec) {
   MergeSummary summary;
   const std::string configuration = configuration_digest(spec);
@@ -409,6 +497,9 @@ MergeSummary merge_sweep(const std::string& output, const SweepSpec& spec) {
   metrics.precision(7);
   // (task, regime, demos, algorithm) -> scores of the trained seeds
   std::map<std::vector<std::string>, std::vector<double>> scores;
+  // the same key -> weight diagnostic metric -> its values over the seeds
+  std::map<std::vector<std::string>, std::map<std::string, std::vector<double>>> shares;
+  std::map<std::string, std::vector<double>> train_seconds;  // algorithm -> per trained cell
   for (const SweepCell& cell : enumerate_cells(spec)) {
     CellRecord record;
     std::string why;
@@ -432,9 +523,15 @@ MergeSummary merge_sweep(const std::string& output, const SweepSpec& spec) {
     csv << record.mean_return << "," << record.normalized_score << "," << record.weight_auc << ","
         << record.train_seconds << "," << (record.trained ? "ok" : "training_failed") << ","
         << (record.trained ? "" : shown_log) << "\n";
+    const std::vector<std::string> key = {cell.task, cell.regime, std::to_string(cell.demos),
+                                          cell.algorithm};
     if (record.trained) {
-      scores[{cell.task, cell.regime, std::to_string(cell.demos), cell.algorithm}].push_back(
-          record.normalized_score);
+      scores[key].push_back(record.normalized_score);
+      train_seconds[cell.algorithm].push_back(record.train_seconds);
+      for (const CellRecord::Loss& loss : record.history) {
+        if (loss.phase == "weight_share")
+          shares[key][loss.metric].push_back(loss.value);
+      }
     } else {
       ++summary.training_failed;
       failures << "| " << cell.id() << " | training_failed | " << record.message << " | "
@@ -480,6 +577,7 @@ MergeSummary merge_sweep(const std::string& output, const SweepSpec& spec) {
       }
     }
   }
+  table << weight_share_table(spec, shares) << training_time_table(spec, train_seconds);
   if (!failures.str().empty()) {
     table << "\nCells without a score (they run again when the sweep is resumed, except failed "
              "trainings, which are results):\n\n| cell | status | detail | log |\n|---|---|---|"

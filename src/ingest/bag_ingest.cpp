@@ -19,6 +19,7 @@ namespace detail {
 std::string Ingestion::add_bag(const std::string& path, core::Source source, BagReport& report) {
   report.path = path;
   report.source = source;
+  source_ = source;
   const std::string structure = check_bag_structure(path);
   if (!structure.empty())
     return structure;
@@ -86,6 +87,23 @@ IngestionResult ingest_bags(const DataSpec& spec,
   dataset.episode_ids = std::move(ingestion.episode_ids);
   dataset.sources = std::move(ingestion.sources);
   dataset.rewards = std::move(ingestion.rewards);
+  IngestionReport& report = result.report;
+  if (ingestion.missing_returns && !dataset.rewards.empty()) {
+    // some episodes have a return and others none: rewards are all or nothing
+    dataset.rewards.clear();
+    for (core::Source source : {core::Source::kDemonstration, core::Source::kSuboptimal}) {
+      if (spec.has_episode_returns(source))
+        continue;
+      const bool demonstrations = source == core::Source::kDemonstration;
+      report.notes.push_back(
+          std::string("no rewards in the dataset: the ") +
+          (demonstrations ? "demonstration" : "suboptimal") +
+          " bags' episodes have no return (reward.source episode_return takes them from the "
+          "markers, and " +
+          spec.episodes_key(source) + ".split is " +
+          episode_split_name(spec.episodes_of(source).split) + "); bc_top cannot rank them");
+    }
+  }
 
   // the spec with every dimension explicit
   result.resolved_spec = spec;
@@ -97,7 +115,6 @@ IngestionResult ingest_bags(const DataSpec& spec,
   if (result.resolved_spec.action.indices.empty() && result.resolved_spec.action.dim == 0)
     result.resolved_spec.action.dim = action_dim;
 
-  IngestionReport& report = result.report;
   report.observation_names = composer.value_names();
   for (int k = 0; k < action_dim; ++k) {
     const int index = spec.action.indices.empty() ? k : spec.action.indices[k];
@@ -131,13 +148,15 @@ IngestionResult ingest_bags(const DataSpec& spec,
       missing += gaps.missing_actions;
       unpaired += gaps.unpaired_actions;
     }
-    report.warnings.push_back(
-        "bag '" + bag.path + "': " + std::to_string(bag.gap_episodes.size()) +
-        " episodes have gaps (" + std::to_string(missing) + " actions missing, " +
-        std::to_string(unpaired) + " without an observation within max_slop)" +
-        (spec.episodes.drop_with_gaps ? ", dropped"
-                                      : "; kept (episodes.drop_with_gaps: true leaves them out)") +
-        "; first: " + detail::describe_gaps(bag.gap_episodes.front()));
+    report.warnings.push_back("bag '" + bag.path + "': " + std::to_string(bag.gap_episodes.size()) +
+                              " episodes have gaps (" + std::to_string(missing) +
+                              " actions missing, " + std::to_string(unpaired) +
+                              " without an observation within max_slop)" +
+                              (spec.episodes_of(bag.source).drop_with_gaps
+                                   ? ", dropped"
+                                   : "; kept (" + spec.episodes_key(bag.source) +
+                                         ".drop_with_gaps: true leaves them out)") +
+                              "; first: " + detail::describe_gaps(bag.gap_episodes.front()));
   }
   if (!validation.ok()) {
     result.error = "the ingested dataset is invalid:\n" + validation.to_string();

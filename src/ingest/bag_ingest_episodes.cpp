@@ -14,7 +14,7 @@ void Ingestion::assign_episodes(BagPairs& pairs) {
   const std::int64_t action_count = static_cast<std::int64_t>(action_stream_.times.size());
   pairs.action_episode.assign(action_count, 0);
   pairs.episodes = 1;
-  if (spec_.episodes.split == EpisodeSplit::kTopic) {
+  if (episodes().split == EpisodeSplit::kTopic) {
     if (!std::is_sorted(marker_times_.begin(), marker_times_.end())) {
       std::vector<std::size_t> order(marker_times_.size());
       for (std::size_t i = 0; i < order.size(); ++i)
@@ -37,7 +37,7 @@ void Ingestion::assign_episodes(BagPairs& pairs) {
       pairs.action_episode[k] =
           std::lower_bound(marker_times_.begin(), marker_times_.end(), action_stream_.times[k]) -
           marker_times_.begin();
-  } else if (spec_.episodes.split == EpisodeSplit::kTimeGap) {
+  } else if (episodes().split == EpisodeSplit::kTimeGap) {
     // a new episode where the gap between consecutive paired actions exceeds `gap`; actions
     // without a pair belong to the episode of the pair before them
     std::int64_t episode = 0;
@@ -46,7 +46,7 @@ void Ingestion::assign_episodes(BagPairs& pairs) {
     for (std::int64_t k = 0; k < action_count; ++k) {
       const bool paired = pairs.outcome[k] == PairStatus::kOk && !pairs.repeated[k];
       if (paired) {
-        if (any_paired && action_stream_.times[k] - last_paired > spec_.episodes.gap)
+        if (any_paired && action_stream_.times[k] - last_paired > episodes().gap)
           ++episode;
         last_paired = action_stream_.times[k];
         any_paired = true;
@@ -96,7 +96,7 @@ void Ingestion::find_gaps(BagPairs& pairs, BagReport& report) {
       ++gaps.unpaired_actions;
     if (previous >= 0 && pairs.action_episode[previous] == e && median > 0) {
       const double interval = t - action_stream_.times[previous];
-      if (interval > spec_.episodes.action_gap * median) {
+      if (interval > episodes().action_gap * median) {
         gaps.missing_actions += std::max<std::int64_t>(1, std::llround(interval / median) - 1);
         if (interval > gaps.longest_gap) {
           gaps.longest_gap = interval;
@@ -115,7 +115,7 @@ void Ingestion::select_episodes(BagPairs& pairs, BagReport& report) {
   pairs.local.assign(count, 0);
   for (std::size_t i = 0; i < count; ++i) {
     pairs.local[i] = pairs.action_episode[pairs.kept[i]];
-    if (spec_.episodes.split == EpisodeSplit::kTopic &&
+    if (episodes().split == EpisodeSplit::kTopic &&
         spec_.reward.source == RewardSource::kEpisodeReturn &&
         pairs.local[i] == static_cast<std::int64_t>(marker_times_.size())) {
       pairs.local[i] = -1;
@@ -136,19 +136,20 @@ void Ingestion::select_episodes(BagPairs& pairs, BagReport& report) {
     gaps.pairs = length;
     const bool has_gap = gaps.missing_actions > 0 || gaps.unpaired_actions > 0;
     if (has_gap) {
-      gaps.dropped = spec_.episodes.drop_with_gaps;
+      gaps.dropped = episodes().drop_with_gaps;
       report.gap_episodes.push_back(gaps);
     }
-    if (length < spec_.episodes.min_length) {
+    if (length < episodes().min_length) {
       report.dropped_short_episodes += length;
       continue;
     }
-    if (has_gap && spec_.episodes.drop_with_gaps) {
+    if (has_gap && episodes().drop_with_gaps) {
       report.dropped_gap_episodes += length;
       continue;
     }
     pairs.global[e] = next_episode++;
     report.episode_lengths.push_back(length);
+    report.kept_episodes.push_back({e, gaps.start, gaps.end});
   }
 }
 

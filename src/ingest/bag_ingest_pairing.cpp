@@ -64,13 +64,19 @@ void Ingestion::pair_actions(BagReport& report, BagPairs& pairs) {
   }
 }
 
-// Step 6: per-pair rewards of this bag (empty without a reward source).
-std::vector<double> Ingestion::pair_rewards(const BagPairs& pairs) const {
+// Step 6: per-pair rewards of this bag (empty without a reward source). Episodes without a
+// return (their role does not split at the markers) get zeros and mark the dataset as without
+// rewards.
+std::vector<double> Ingestion::pair_rewards(const BagPairs& pairs) {
   std::vector<double> rewards;
   if (spec_.reward.source == RewardSource::kNone)
     return rewards;
   const std::size_t count = pairs.kept.size();
   rewards.assign(count, 0.0);
+  if (spec_.reward.source == RewardSource::kEpisodeReturn && !spec_.has_episode_returns(source_)) {
+    missing_returns = missing_returns || count > 0;
+    return rewards;
+  }
   if (spec_.reward.source == RewardSource::kEpisodeReturn) {
     for (std::size_t i = 0; i < count; ++i) {
       const std::int64_t e = pairs.local[i];

@@ -98,7 +98,7 @@ std::string MessagePlace::text() const {
 // against its type before they are deserialised.
 std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report) {
   const std::string prefix = "bag '" + path + "'";
-  if (roles_.empty())
+  if (!roles_assigned_ || roles_source_ != source_)
     assign_roles();
   std::vector<std::string> topics;
   if (std::string error = check_topics(bag, prefix, report, topics); !error.empty())
@@ -122,8 +122,15 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
   return "";
 }
 
-// Which topic feeds what (the same for every bag of the ingestion).
+// Which topic feeds what, for the bags of one role (the marker topic is read only where the
+// role splits at it).
 void Ingestion::assign_roles() {
+  roles_.clear();
+  expected_.clear();
+  role_of_topic_.clear();
+  roles_assigned_ = true;
+  roles_source_ = source_;
+  const EpisodeSpec& split = episodes();
   for (int s = 0; s < composer_.num_sources(); ++s) {
     const ObservationSource& source = composer_.source(s);
     TopicRole& role = roles_[source.topic];
@@ -135,13 +142,13 @@ void Ingestion::assign_roles() {
   roles_[spec_.action.topic] = {Role::kAction, spec_.action.type, {}, 0};
   expected_[spec_.action.topic] = {message_type_name(spec_.action.type),
                                    md5_of_type(spec_.action.type)};
-  if (spec_.episodes.split == EpisodeSplit::kTopic) {
-    roles_[spec_.episodes.topic] = {Role::kEpisode, MessageType::kObservation, {}, 0};
+  if (split.split == EpisodeSplit::kTopic) {
+    roles_[split.topic] = {Role::kEpisode, MessageType::kObservation, {}, 0};
     if (spec_.reward.source == RewardSource::kEpisodeReturn)
-      expected_[spec_.episodes.topic] = {"adr_imitation/EpisodeResult",
-                                         md5_of<adr_imitation::EpisodeResult>()};
+      expected_[split.topic] = {"adr_imitation/EpisodeResult",
+                                md5_of<adr_imitation::EpisodeResult>()};
     else
-      expected_[spec_.episodes.topic] = {"", ""};  // any type
+      expected_[split.topic] = {"", ""};  // any type
   }
   if (spec_.reward.source == RewardSource::kTopic) {
     roles_[spec_.reward.topic] = {Role::kReward, MessageType::kObservation, {}, 0};
@@ -192,7 +199,7 @@ std::string Ingestion::check_topics(rosbag::Bag& bag, const std::string& prefix,
 // come from episode results.
 void Ingestion::read_marker(const rosbag::MessageInstance& message, const ros::Time& receive) {
   double marker_time = receive.toSec();
-  if (spec_.episodes.stamp == StampSource::kHeader && bytes_.size() >= 12) {
+  if (episodes().stamp == StampSource::kHeader && bytes_.size() >= 12) {
     const std::string& topic = message.getTopic();
     auto known = marker_has_header_.find(topic);
     if (known == marker_has_header_.end())

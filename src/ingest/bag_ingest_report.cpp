@@ -179,6 +179,8 @@ std::string IngestionReport::to_text() const {
   out << "\n";
   for (const std::string& warning : warnings)
     out << "warning: " << warning << "\n";
+  for (const std::string& note : notes)
+    out << "note: " << note << "\n";
   return out.str();
 }
 

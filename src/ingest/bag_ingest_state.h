@@ -85,6 +85,9 @@ class Ingestion {
   std::vector<std::int64_t> episode_ids;
   std::vector<core::Source> sources;
   std::int64_t next_episode = 0;
+  // a bag whose episodes have no return gave pairs (reward.source episode_return, its role not
+  // split at the markers): the dataset then gets no rewards
+  bool missing_returns = false;
 
  private:
   std::string read_messages(rosbag::Bag& bag, const std::string& path, BagReport& report);
@@ -108,13 +111,16 @@ class Ingestion {
   void assign_episodes(BagPairs& pairs);
   void find_gaps(BagPairs& pairs, BagReport& report);
   void select_episodes(BagPairs& pairs, BagReport& report);
-  std::vector<double> pair_rewards(const BagPairs& pairs) const;
+  std::vector<double> pair_rewards(const BagPairs& pairs);
+  // the splitting of the bag being read (its role's)
+  const EpisodeSpec& episodes() const { return spec_.episodes_of(source_); }
   const DataSpec& spec_;
   ObservationComposer composer_;
   ActionExtractor action_;
   const std::atomic<bool>* cancel_;
 
-  // which topic plays which role, what type it must have (topic -> type name, md5; "" = any)
+  // which topic plays which role, what type it must have (topic -> type name, md5; "" = any),
+  // for the bags of roles_source_
   std::map<std::string, TopicRole> roles_;
   std::map<std::string, std::pair<std::string, std::string>> expected_;
   std::unordered_map<std::string, const TopicRole*> role_of_topic_;
@@ -124,6 +130,9 @@ class Ingestion {
   std_msgs::Float64 reward_;
 
   // per bag
+  core::Source source_ = core::Source::kDemonstration;
+  bool roles_assigned_ = false;
+  core::Source roles_source_ = core::Source::kDemonstration;  // the role roles_ were made for
   std::set<int> reported_sources_;  // sources (-1: the action) whose first mismatch is reported
   std::vector<Stream> streams_;
   ActionStream action_stream_;

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
+#include "adr_imitation/core/dataset.h"
 #include "adr_imitation/ingest/message_fields.h"
 
 namespace adr_imitation::ingest {
@@ -297,6 +299,55 @@ ActionSource parse_action(const YAML::Node& node) {
   return action;
 }
 
+// the keys of an episodes block, and the roles that may have a block of their own
+const std::set<std::string> kEpisodeKeys = {"split",      "topic",      "stamp",         "gap",
+                                            "min_length", "action_gap", "drop_with_gaps"};
+constexpr const char* kRoleKeys[] = {"demonstrations", "suboptimal"};
+
+// the keys of one episodes block (`where`: "episodes" or "episodes.<role>") into `episodes`,
+// which holds the values of the keys not given
+void parse_episodes(const YAML::Node& node, const std::string& where, EpisodeSpec* episodes) {
+  if (node["split"]) {
+    const std::string split = get_string(node["split"], where + ".split");
+    if (split == "per_bag")
+      episodes->split = EpisodeSplit::kPerBag;
+    else if (split == "topic")
+      episodes->split = EpisodeSplit::kTopic;
+    else if (split == "time_gap")
+      episodes->split = EpisodeSplit::kTimeGap;
+    else
+      fail(where + ".split", "must be per_bag, topic or time_gap, got '" + split + "'");
+  }
+  if (node["topic"])
+    episodes->topic = get_string(node["topic"], where + ".topic");
+  if (node["gap"])
+    episodes->gap = get_double(node["gap"], where + ".gap");
+  if (node["min_length"])
+    episodes->min_length = get_int(node["min_length"], where + ".min_length");
+  if (node["stamp"]) {
+    const std::string stamp = get_string(node["stamp"], where + ".stamp");
+    if (stamp == "header")
+      episodes->stamp = StampSource::kHeader;
+    else if (stamp == "receive")
+      episodes->stamp = StampSource::kReceive;
+    else
+      fail(where + ".stamp", "must be 'header' or 'receive', got '" + stamp + "'");
+  }
+  if (episodes->split == EpisodeSplit::kTopic && episodes->topic.empty())
+    fail(where + ".topic", "split 'topic' needs the marker topic");
+  if (episodes->split == EpisodeSplit::kTimeGap && !(episodes->gap > 0))
+    fail(where + ".gap", "must be > 0 seconds");
+  if (episodes->min_length < 1)
+    fail(where + ".min_length", "must be >= 1");
+  if (node["action_gap"]) {
+    episodes->action_gap = get_double(node["action_gap"], where + ".action_gap");
+    if (!(episodes->action_gap > 1))
+      fail(where + ".action_gap", "must be > 1 (a multiple of the median action interval)");
+  }
+  if (node["drop_with_gaps"])
+    episodes->drop_with_gaps = get_bool(node["drop_with_gaps"], where + ".drop_with_gaps");
+}
+
 DataSpec parse(const YAML::Node& root) {
   DataSpec spec;
   if (!root || root.IsNull())
@@ -345,47 +396,21 @@ DataSpec parse(const YAML::Node& root) {
   }
   if (root["episodes"]) {
     const YAML::Node node = root["episodes"];
-    check_keys(node, "episodes",
-               {"split", "topic", "stamp", "gap", "min_length", "action_gap", "drop_with_gaps"});
-    if (node["split"]) {
-      const std::string split = get_string(node["split"], "episodes.split");
-      if (split == "per_bag")
-        spec.episodes.split = EpisodeSplit::kPerBag;
-      else if (split == "topic")
-        spec.episodes.split = EpisodeSplit::kTopic;
-      else if (split == "time_gap")
-        spec.episodes.split = EpisodeSplit::kTimeGap;
-      else
-        fail("episodes.split", "must be per_bag, topic or time_gap, got '" + split + "'");
+    std::set<std::string> keys = kEpisodeKeys;
+    keys.insert(std::begin(kRoleKeys), std::end(kRoleKeys));
+    check_keys(node, "episodes", keys);
+    parse_episodes(node, "episodes", &spec.episodes);
+    // a role's own block: the keys of `episodes`, each key not given taken from there
+    for (const char* role : kRoleKeys) {
+      if (!node[role])
+        continue;
+      const std::string where = std::string("episodes.") + role;
+      check_keys(node[role], where, kEpisodeKeys);
+      EpisodeSpec own = spec.episodes;
+      parse_episodes(node[role], where, &own);
+      (role == std::string("demonstrations") ? spec.demonstration_episodes
+                                             : spec.suboptimal_episodes) = own;
     }
-    if (node["topic"])
-      spec.episodes.topic = get_string(node["topic"], "episodes.topic");
-    if (node["gap"])
-      spec.episodes.gap = get_double(node["gap"], "episodes.gap");
-    if (node["min_length"])
-      spec.episodes.min_length = get_int(node["min_length"], "episodes.min_length");
-    if (node["stamp"]) {
-      const std::string stamp = get_string(node["stamp"], "episodes.stamp");
-      if (stamp == "header")
-        spec.episodes.stamp = StampSource::kHeader;
-      else if (stamp == "receive")
-        spec.episodes.stamp = StampSource::kReceive;
-      else
-        fail("episodes.stamp", "must be 'header' or 'receive', got '" + stamp + "'");
-    }
-    if (spec.episodes.split == EpisodeSplit::kTopic && spec.episodes.topic.empty())
-      fail("episodes.topic", "split 'topic' needs the marker topic");
-    if (spec.episodes.split == EpisodeSplit::kTimeGap && !(spec.episodes.gap > 0))
-      fail("episodes.gap", "must be > 0 seconds");
-    if (spec.episodes.min_length < 1)
-      fail("episodes.min_length", "must be >= 1");
-    if (node["action_gap"]) {
-      spec.episodes.action_gap = get_double(node["action_gap"], "episodes.action_gap");
-      if (!(spec.episodes.action_gap > 1))
-        fail("episodes.action_gap", "must be > 1 (a multiple of the median action interval)");
-    }
-    if (node["drop_with_gaps"])
-      spec.episodes.drop_with_gaps = get_bool(node["drop_with_gaps"], "episodes.drop_with_gaps");
   }
   if (root["reward"]) {
     const YAML::Node node = root["reward"];
@@ -408,7 +433,8 @@ DataSpec parse(const YAML::Node& root) {
     if (spec.reward.source == RewardSource::kTopic && spec.reward.topic.empty())
       fail("reward.topic", "source 'topic' needs a std_msgs/Float64 topic");
     if (spec.reward.source == RewardSource::kEpisodeReturn &&
-        spec.episodes.split != EpisodeSplit::kTopic)
+        spec.episodes_of(core::Source::kDemonstration).split != EpisodeSplit::kTopic &&
+        spec.episodes_of(core::Source::kSuboptimal).split != EpisodeSplit::kTopic)
       fail("reward.source",
            "'episode_return' needs episodes.split 'topic' with an adr_imitation/EpisodeResult "
            "topic");
@@ -464,7 +490,47 @@ std::string number(double value) {
   return out.str();
 }
 
+// the keys of one episodes block, each line indented by `indent`
+void emit_episodes(std::ostringstream& out, const EpisodeSpec& episodes, const char* indent) {
+  out << indent << "split: " << episode_split_name(episodes.split) << "\n"
+      << indent << "topic: " << quoted(episodes.topic) << "\n"
+      << indent << "stamp: " << stamp_source_name(episodes.stamp) << "\n"
+      << indent << "gap: " << number(episodes.gap) << "\n"
+      << indent << "min_length: " << episodes.min_length << "\n"
+      << indent << "action_gap: " << number(episodes.action_gap) << "\n"
+      << indent << "drop_with_gaps: " << (episodes.drop_with_gaps ? "true" : "false") << "\n";
+}
+
 }  // namespace
+
+const char* episode_split_name(EpisodeSplit split) {
+  switch (split) {
+    case EpisodeSplit::kPerBag:
+      return "per_bag";
+    case EpisodeSplit::kTopic:
+      return "topic";
+    case EpisodeSplit::kTimeGap:
+      return "time_gap";
+  }
+  return "unknown";
+}
+
+const EpisodeSpec& DataSpec::episodes_of(core::Source source) const {
+  const std::optional<EpisodeSpec>& own =
+      source == core::Source::kDemonstration ? demonstration_episodes : suboptimal_episodes;
+  return own ? *own : episodes;
+}
+
+bool DataSpec::has_episode_returns(core::Source source) const {
+  return reward.source == RewardSource::kEpisodeReturn &&
+         episodes_of(source).split == EpisodeSplit::kTopic;
+}
+
+std::string DataSpec::episodes_key(core::Source source) const {
+  if (source == core::Source::kDemonstration)
+    return demonstration_episodes ? "episodes.demonstrations" : "episodes";
+  return suboptimal_episodes ? "episodes.suboptimal" : "episodes";
+}
 
 const char* message_type_name(MessageType type) {
   for (const TypeName& entry : kTypes) {
@@ -595,14 +661,16 @@ std::string to_yaml(const DataSpec& spec) {
       << (spec.repeated_observation == RepeatedObservation::kFirstAnswer ? "first_answer"
                                                                          : "every_answer")
       << "\n";
-  const char* split = spec.episodes.split == EpisodeSplit::kPerBag  ? "per_bag"
-                      : spec.episodes.split == EpisodeSplit::kTopic ? "topic"
-                                                                    : "time_gap";
-  out << "episodes:\n  split: " << split << "\n  topic: " << quoted(spec.episodes.topic)
-      << "\n  stamp: " << stamp_source_name(spec.episodes.stamp)
-      << "\n  gap: " << number(spec.episodes.gap) << "\n  min_length: " << spec.episodes.min_length
-      << "\n  action_gap: " << number(spec.episodes.action_gap)
-      << "\n  drop_with_gaps: " << (spec.episodes.drop_with_gaps ? "true" : "false") << "\n";
+  out << "episodes:\n";
+  emit_episodes(out, spec.episodes, "  ");
+  if (spec.demonstration_episodes) {
+    out << "  demonstrations:\n";
+    emit_episodes(out, *spec.demonstration_episodes, "    ");
+  }
+  if (spec.suboptimal_episodes) {
+    out << "  suboptimal:\n";
+    emit_episodes(out, *spec.suboptimal_episodes, "    ");
+  }
   const char* reward = spec.reward.source == RewardSource::kNone    ? "none"
                        : spec.reward.source == RewardSource::kTopic ? "topic"
                                                                     : "episode_return";

@@ -3,9 +3,11 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -90,6 +92,38 @@ std::string csv_of_phase(const core::TrainingResult& result, const std::string& 
   return out.str();
 }
 
+// "bag 'a.bag' episode 3 (t 1.000-5.000, 200 pairs)", as the validation report names episodes
+std::string episode_name(const IngestionReport& report, const WeightShare& episode) {
+  char span[96];
+  std::snprintf(span, sizeof(span), " episode %lld (t %.3f-%.3f, %lld pairs)",
+                static_cast<long long>(episode.episode), episode.start, episode.end,
+                static_cast<long long>(episode.samples));
+  return "bag '" + report.bags[episode.bag].path + "'" + span;
+}
+
+// a number in its shortest form that reads back the same ("0.0005", not the model file's
+// "0.00050000000000000001"; "1500", not "1.5e+03" unless the text has an exponent); other
+// text as it is
+std::string shortest(const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value))
+    return text;
+  const bool exponent = text.find_first_of("eE") != std::string::npos;
+  for (int digits = 1; digits <= 17; ++digits) {
+    char candidate[64];
+    std::snprintf(candidate, sizeof(candidate), "%.*g", digits, value);
+    const bool fits = exponent || std::string(candidate).find('e') == std::string::npos;
+    if (fits && std::strtod(candidate, nullptr) == value)
+      return candidate;
+  }
+  return text;
+}
+
+std::string percent(double fraction) {
+  return format("%.1f%%", 100.0 * fraction);
+}
+
 std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConfig& config,
                          double total_seconds) {
   std::ostringstream out;
@@ -99,6 +133,14 @@ std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConf
   if (core::uses_density_models(config.algorithm))
     out << " (weights " << core::weight_mode_name(config.weight_mode) << ")";
   out << ", seed " << config.seed << "\n";
+  out << "  hyperparameters: preset " << outcome.preset << ", ";
+  if (outcome.changed.empty())
+    out << "none differs from it\n";
+  else
+    out << outcome.changed.size() << " differ from it:\n";
+  for (const auto& [key, value, preset_value] : outcome.changed)
+    out << "    " << key << " = " << shortest(value) << " (default " << shortest(preset_value)
+        << ")\n";
   out << "  dataset: " << d.samples << " samples (demonstration " << d.demonstration_samples
       << ", suboptimal " << d.suboptimal_samples << "), " << d.episodes << " episodes ("
       << d.demonstration_episodes << " demonstration), observation dim " << d.observation_min.size()
@@ -131,6 +173,11 @@ std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConf
       }
     }
   }
+  if (!outcome.shares.empty())
+    out << describe_weight_shares(outcome.report, outcome.shares);
+  else if (t.has_weight_statistics)
+    out << "  weight shares: none (weight mode " << core::weight_mode_name(config.weight_mode)
+        << " recomputes the weights on every batch)\n";
   for (const core::PhaseMetrics& phase : t.phases) {
     out << "  phase " << phase.phase << ": " << phase.steps << " steps, "
         << format("%.2f s", phase.seconds);
@@ -147,9 +194,33 @@ std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConf
   return out.str();
 }
 
+// bc_top ranks every episode by its return: with the returns taken from the markers, every
+// role with bags must split at them
+std::string check_returns_for_bc_top(const TrainingRequest& request) {
+  const DataSpec& spec = request.spec;
+  if (request.config.algorithm != core::Algorithm::kBcTop ||
+      spec.reward.source != RewardSource::kEpisodeReturn)
+    return "";
+  for (const core::Source source : {core::Source::kDemonstration, core::Source::kSuboptimal}) {
+    const bool demonstrations = source == core::Source::kDemonstration;
+    const auto& bags = demonstrations ? request.demonstration_bags : request.suboptimal_bags;
+    if (bags.empty() || spec.has_episode_returns(source))
+      continue;
+    return std::string("bc_top ranks every episode by its return, and the ") +
+           (demonstrations ? "demonstration" : "suboptimal") +
+           " bags' episodes have none: reward.source episode_return takes the returns from the "
+           "markers, and " +
+           spec.episodes_key(source) + ".split is " +
+           episode_split_name(spec.episodes_of(source).split) +
+           " (split them at the marker topic, or take rewards from a topic: reward.source topic)";
+  }
+  return "";
+}
+
 }  // namespace
 
-std::string parse_training_config(const std::string& yaml_text, core::TrainerConfig* config) {
+std::string parse_training_config(const std::string& yaml_text, core::TrainerConfig* config,
+                                  std::string* preset) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -161,9 +232,11 @@ std::string parse_training_config(const std::string& yaml_text, core::TrainerCon
   if (!root.IsMap())
     return "training config: must be a mapping of hyperparameter keys to values";
   if (root["preset"]) {
-    const std::string preset = root["preset"].IsScalar() ? root["preset"].Scalar() : "";
-    if (!core::TrainerConfig::from_preset(preset, config))
-      return "training config: preset: unknown preset '" + preset + "' (default, reference, quick)";
+    const std::string name = root["preset"].IsScalar() ? root["preset"].Scalar() : "";
+    if (!core::TrainerConfig::from_preset(name, config))
+      return "training config: preset: unknown preset '" + name + "' (default, reference, quick)";
+    if (preset != nullptr)
+      *preset = name;
   }
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
@@ -180,18 +253,19 @@ std::string parse_training_config(const std::string& yaml_text, core::TrainerCon
   return "";
 }
 
-std::string load_training_config(const std::string& path, core::TrainerConfig* config) {
+std::string load_training_config(const std::string& path, core::TrainerConfig* config,
+                                 std::string* preset) {
   std::ifstream file(path);
   if (!file)
     return "training config '" + path + "': cannot read the file";
   std::stringstream text;
   text << file.rdbuf();
-  const std::string error = parse_training_config(text.str(), config);
+  const std::string error = parse_training_config(text.str(), config, preset);
   return error.empty() ? "" : "'" + path + "': " + error;
 }
 
-std::string apply_overrides(const std::vector<std::string>& overrides,
-                            core::TrainerConfig* config) {
+std::string apply_overrides(const std::vector<std::string>& overrides, core::TrainerConfig* config,
+                            std::string* preset) {
   for (const std::string& item : overrides) {
     const auto equals = item.find('=');
     if (equals == std::string::npos || equals == 0)
@@ -199,6 +273,8 @@ std::string apply_overrides(const std::vector<std::string>& overrides,
     if (item.substr(0, equals) == "preset") {
       if (!core::TrainerConfig::from_preset(item.substr(equals + 1), config))
         return "override '" + item + "': unknown preset (default, reference, quick)";
+      if (preset != nullptr)
+        *preset = item.substr(equals + 1);
       continue;
     }
     const std::string error = config->set(item.substr(0, equals), item.substr(equals + 1));
@@ -206,6 +282,108 @@ std::string apply_overrides(const std::vector<std::string>& overrides,
       return "override '" + item + "': " + error;
   }
   return "";
+}
+
+std::string closest_preset(const core::TrainerConfig& config) {
+  std::string closest;
+  std::size_t fewest = 0;
+  for (const char* name : {"default", "reference", "quick"}) {
+    core::TrainerConfig preset;
+    core::TrainerConfig::from_preset(name, &preset);
+    const std::size_t count = core::differences_from(config, preset).size();
+    if (closest.empty() || count < fewest) {
+      closest = name;
+      fewest = count;
+    }
+  }
+  return closest;
+}
+
+WeightShares weight_shares(const IngestionReport& report,
+                           const std::vector<std::int64_t>& episode_ids,
+                           const Eigen::VectorXf& weights) {
+  WeightShares shares;
+  if (static_cast<std::size_t>(weights.size()) != episode_ids.size())
+    return {};
+  // the dataset's episode ids are the bags' kept episodes, numbered in the report's order
+  for (std::size_t b = 0; b < report.bags.size(); ++b) {
+    const BagReport& bag = report.bags[b];
+    WeightShare whole;
+    whole.bag = b;
+    shares.bags.push_back(whole);
+    for (std::size_t e = 0; e < bag.kept_episodes.size(); ++e) {
+      WeightShare episode;
+      episode.bag = b;
+      episode.episode = bag.kept_episodes[e].episode;
+      episode.start = bag.kept_episodes[e].start;
+      episode.end = bag.kept_episodes[e].end;
+      shares.episodes.push_back(episode);
+    }
+  }
+  double total = 0.0;
+  for (std::size_t i = 0; i < episode_ids.size(); ++i) {
+    const std::int64_t id = episode_ids[i];
+    if (id < 0 || id >= static_cast<std::int64_t>(shares.episodes.size()))
+      return {};
+    WeightShare& episode = shares.episodes[id];
+    const double weight = weights(static_cast<Eigen::Index>(i));
+    episode.share += weight;
+    ++episode.samples;
+    shares.bags[episode.bag].share += weight;
+    ++shares.bags[episode.bag].samples;
+    total += weight;
+  }
+  if (!(total > 0.0))
+    return {};
+  for (auto* list : {&shares.bags, &shares.episodes}) {
+    for (WeightShare& share : *list) {
+      share.mean_weight = share.samples > 0 ? share.share / share.samples : 0.0;
+      share.share /= total;
+    }
+  }
+  return shares;
+}
+
+std::string describe_weight_shares(const IngestionReport& report, const WeightShares& shares) {
+  if (shares.empty())
+    return "";
+  std::int64_t samples = 0;
+  for (const WeightShare& bag : shares.bags)
+    samples += bag.samples;
+  std::ostringstream out;
+  out << "  weight share by bag (of the total regression weight):\n";
+  for (const WeightShare& bag : shares.bags) {
+    const BagReport& source = report.bags[bag.bag];
+    out << "    "
+        << (source.source == core::Source::kDemonstration ? "demonstration" : "suboptimal")
+        << " bag '" << source.path << "': " << percent(bag.share) << " of the weight, "
+        << percent(samples > 0 ? static_cast<double>(bag.samples) / samples : 0.0)
+        << " of the samples (" << bag.samples << "), mean weight "
+        << format("%.4g", bag.mean_weight) << "\n";
+  }
+  // the episodes by mean weight, highest first (ties keep the dataset's order)
+  std::vector<const WeightShare*> order;
+  for (const WeightShare& episode : shares.episodes)
+    order.push_back(&episode);
+  std::stable_sort(order.begin(), order.end(), [](const WeightShare* a, const WeightShare* b) {
+    return a->mean_weight > b->mean_weight;
+  });
+  const std::size_t top = std::min<std::size_t>(5, order.size());
+  const std::size_t bottom = std::min<std::size_t>(5, order.size() - top);
+  const auto line = [&](const WeightShare* episode) {
+    out << "    " << episode_name(report, *episode) << ": mean weight "
+        << format("%.4g", episode->mean_weight) << ", " << percent(episode->share)
+        << " of the weight\n";
+  };
+  out << "  episodes by mean weight (" << order.size() << " episodes), top " << top << ":\n";
+  for (std::size_t k = 0; k < top; ++k)
+    line(order[k]);
+  if (bottom > 0) {
+    out << "  bottom " << bottom << ":\n";
+    for (std::size_t k = order.size() - bottom; k < order.size(); ++k)
+      line(order[k]);
+  }
+  return out.str();
 }
 
 std::string check_output_path(const std::string& path) {
@@ -229,6 +407,11 @@ std::string check_training_request(const TrainingRequest& request) {
     return problem;
   if (std::string problem = request.config.validate(); !problem.empty())
     return "training config: " + problem;
+  core::TrainerConfig preset;
+  if (!request.preset.empty() && !core::TrainerConfig::from_preset(request.preset, &preset))
+    return "training config: unknown preset '" + request.preset + "' (default, reference, quick)";
+  if (std::string problem = check_returns_for_bc_top(request); !problem.empty())
+    return problem;
   for (const auto* bags : {&request.demonstration_bags, &request.suboptimal_bags}) {
     for (const std::string& bag : *bags) {
       if (std::string problem = check_bag_opens(bag); !problem.empty())
@@ -308,8 +491,18 @@ TrainingOutcome run_training_job(const TrainingRequest& request,
                   outcome.training.message + " (the existing model, if any, is untouched)");
   }
 
+  // the settings against the preset, and where the regression weight went
+  outcome.preset = request.preset.empty() ? closest_preset(request.config) : request.preset;
+  core::TrainerConfig defaults;
+  core::TrainerConfig::from_preset(outcome.preset, &defaults);
+  outcome.changed = core::differences_from(request.config, defaults);
+  if (result.sample_weights.size() > 0)
+    outcome.shares =
+        weight_shares(ingested.report, ingested.dataset.episode_ids, result.sample_weights);
+
   core::Model model = std::move(result.model);
   model.data_spec = to_yaml(ingested.resolved_spec);
+  model.training_config.emplace_back("preset", outcome.preset);
   // wall times stay out of the model file: same seed, data and build give the same bytes
   outcome.metrics = model.metrics;
   for (const auto& metric : ingested.report.metrics()) {

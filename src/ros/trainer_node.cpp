@@ -171,8 +171,11 @@ std::string TrainerNode::build_job(const Fields& fields, ingest::TrainingRequest
       return "bad request: " + parsed.error;
     job->spec = parsed.spec;
   }
+  // the report compares the configuration with the request's preset when it names one, else
+  // with the preset closest to it (ingest::closest_preset())
   job->config = config_;
-  std::string problem = ingest::apply_overrides(fields.config_overrides, &job->config);
+  std::string problem =
+      ingest::apply_overrides(fields.config_overrides, &job->config, &job->preset);
   if (problem.empty())
     problem = job->config.validate();
   if (!problem.empty())

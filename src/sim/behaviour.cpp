@@ -213,8 +213,9 @@ void linearize_control_step(const Environment& env, const Eigen::VectorXd& qpos,
 }
 
 const std::vector<std::string>& behaviour_names() {
-  static const std::vector<std::string> names = {"expert",   "noisy_expert", "imperfect_expert",
-                                                 "degraded", "random",       "mixture"};
+  static const std::vector<std::string> names = {
+      "expert",   "noisy_expert", "imperfect_expert", "failing_expert",
+      "degraded", "random",       "mixture"};
   return names;
 }
 
@@ -244,6 +245,10 @@ std::unique_ptr<Behaviour> make_behaviour(const std::string& name, const Environ
   if (name == "imperfect_expert") {
     return std::make_unique<PerturbedExpert>(std::move(expert), env, "imperfect_expert",
                                              env.spec().imperfect, 30);
+  }
+  if (name == "failing_expert") {
+    return std::make_unique<PerturbedExpert>(std::move(expert), env, "failing_expert",
+                                             env.spec().failing, 40);
   }
   if (name == "degraded") {
     return std::make_unique<PerturbedExpert>(std::move(expert), env, "degraded",

@@ -341,7 +341,8 @@ std::vector<std::pair<std::string, double>> read_joint_values(const YAML::Node& 
   return values;
 }
 
-// A perturbed expert's parameters (degraded:, imperfect:); keys absent keep their values.
+// A perturbed expert's parameters (degraded:, imperfect:, failing:); keys absent keep their
+// values.
 void read_perturbation(const YAML::Node& node, const std::string& key, DegradedSpec& spec) {
   check_keys(node, key, {"noise_std", "gain_scale", "delay_steps", "random_prob"});
   if (node["noise_std"])
@@ -362,9 +363,10 @@ void read_perturbation(const YAML::Node& node, const std::string& key, DegradedS
 
 void parse_into(const YAML::Node& root, TaskSpec& spec, const std::string& base_dir) {
   const std::string top = "task";
-  check_keys(root, top,
-             {"name", "model", "frame_skip", "max_episode_steps", "observation", "action", "reward",
-              "termination", "reset", "expert", "degraded", "imperfect", "reference_returns"});
+  check_keys(
+      root, top,
+      {"name", "model", "frame_skip", "max_episode_steps", "observation", "action", "reward",
+       "termination", "reset", "expert", "degraded", "imperfect", "failing", "reference_returns"});
   spec.name = read_string(require(root, "name", top), "name");
   std::filesystem::path model = read_string(require(root, "model", top), "model");
   if (model.is_relative() && !base_dir.empty()) {
@@ -473,6 +475,8 @@ void parse_into(const YAML::Node& root, TaskSpec& spec, const std::string& base_
     read_perturbation(root["degraded"], "degraded", spec.degraded);
   if (root["imperfect"])
     read_perturbation(root["imperfect"], "imperfect", spec.imperfect);
+  if (root["failing"])
+    read_perturbation(root["failing"], "failing", spec.failing);
   if (root["reference_returns"]) {
     const YAML::Node refs = root["reference_returns"];
     check_keys(refs, "reference_returns", {"expert", "random"});

@@ -53,16 +53,20 @@ const char* const kUsage =
     "configuration and build are not run again, so an interrupted sweep resumes.\n"
     "  --tasks A,B               built-in tasks (default: all of them, as `collect --help`\n"
     "                            lists them)\n"
-    "  --regimes A,B             medium, replay, medium_expert and the same with imperfect\n"
-    "                            demonstrations: imperfect_medium, imperfect_replay,\n"
-    "                            imperfect_medium_expert (default all six)\n"
+    "  --regimes A,B             medium, replay, medium_expert, the same with imperfect\n"
+    "                            demonstrations (imperfect_medium, imperfect_replay,\n"
+    "                            imperfect_medium_expert) and with failing ones\n"
+    "                            (failing_medium, failing_replay, failing_medium_expert)\n"
+    "                            (default all nine)\n"
     "  --demos 1,5               demonstration episodes per cell (default 1,5)\n"
     "  --seeds N                 training seeds per cell (default 3)\n"
     "  --suboptimal-episodes N   auxiliary episodes (default 40)\n"
     "  --eval-episodes N         closed-loop evaluation episodes per seed (default 10)\n"
-    "  --algorithms A,B          algorithm[:weight_mode] list, e.g. adr_no_ade:stable_exponential\n"
-    "                            (default: ADR with ADE in every weight mode, ADR without ADE\n"
-    "                            in both stable modes, bc_demo, bc_all, bc_top, dwbc,\n"
+    "  --algorithms A,B          algorithm[:weight_mode] list, e.g. "
+    "adr_no_ade:stable_exponential;\n"
+    "                            `default` is the product's default algorithm and weight mode\n"
+    "                            in this build (default: ADR with ADE in every weight mode, ADR\n"
+    "                            without ADE in both stable modes, bc_demo, bc_all, bc_top, dwbc,\n"
     "                            demodice)\n"
     "  --preset NAME             default, quick or reference (default: default)\n"
     "  --set key=value           any training parameter (repeatable)\n"
@@ -235,13 +239,14 @@ class CellRunner {
     if (key != dataset_key_) {
       dataset_ = core::Dataset();
       std::string error;
-      if (!eval::make_cell_dataset(*env_, spec_, cell, dataset_, error)) {
+      if (!eval::make_cell_dataset(*env_, spec_, cell, dataset_, error, &origins_)) {
         std::fprintf(stderr, "%s\n", error.c_str());
         return 2;
       }
       dataset_key_ = key;
     }
-    const eval::CellRecord record = eval::run_cell(spec_, cell, *env_, dataset_, model_out);
+    const eval::CellRecord record =
+        eval::run_cell(spec_, cell, *env_, dataset_, model_out, &origins_);
     std::printf("%-9s %-13s LfD(%d) %-26s seed %d  score %7.1f  (%.1f s)", cell.task.c_str(),
                 cell.regime.c_str(), cell.demos, cell.algorithm.c_str(), cell.seed,
                 record.normalized_score, record.train_seconds);
@@ -268,6 +273,7 @@ class CellRunner {
   std::unique_ptr<sim::Environment> env_;
   std::string dataset_key_;
   core::Dataset dataset_;
+  eval::SampleOrigins origins_;  // of dataset_, for the weight diagnostic
 };
 
 // The cells without a complete record of this sweep. False (message printed) when a record of

@@ -195,11 +195,13 @@ int main(int argc, char** argv) {
                  preset.c_str());
     return kExitBadInput;
   }
+  // the preset the report compares the hyperparameters with: the last one applied
+  std::string chosen_preset = preset.empty() ? "default" : preset;
   std::string error;
   if (!config_path.empty())
-    error = ingest::load_training_config(config_path, &config);
+    error = ingest::load_training_config(config_path, &config, &chosen_preset);
   if (error.empty())
-    error = ingest::apply_overrides(overrides, &config);
+    error = ingest::apply_overrides(overrides, &config, &chosen_preset);
   if (error.empty())
     error = config.validate();
   if (!error.empty()) {
@@ -262,6 +264,7 @@ int main(int argc, char** argv) {
   request.demonstration_bags = demo_bags;
   request.suboptimal_bags = suboptimal_bags;
   request.config = config;
+  request.preset = chosen_preset;
   request.output_path = output;
   const ingest::TrainingOutcome outcome = ingest::run_training_job(
       request, [&](const core::Progress& p) { printer(p); }, &g_cancel,

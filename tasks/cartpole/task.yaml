@@ -27,5 +27,8 @@ degraded: {noise_std: 0.3, gain_scale: 0.5, delay_steps: 2, random_prob: 0.2}
 # the imperfect demonstrator (imperfect_* regimes): 82.9 normalised over 30 episodes
 # (sim_reference_returns cartpole 30), 10-30 % below the expert
 imperfect: {noise_std: 0.4, random_prob: 0.15}
+# the failing demonstrator (failing_* regimes): 31.5 normalised over 30 episodes
+# (sim_reference_returns cartpole 30), its mistakes fail the task
+failing: {noise_std: 0.6, random_prob: 0.6}
 # measured with: sim_reference_returns cartpole 50 1000 (mean over seeds 1000..1049)
 reference_returns: {expert: 280.5876, random: -249.4644}

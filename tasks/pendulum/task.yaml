@@ -22,5 +22,8 @@ degraded: {noise_std: 0.3, gain_scale: 0.3, delay_steps: 2, random_prob: 0.5}
 # the imperfect demonstrator (imperfect_* regimes): 80.2 normalised over 30 episodes
 # (sim_reference_returns pendulum 30), 10-30 % below the expert
 imperfect: {noise_std: 0.3, random_prob: 0.3}
+# the failing demonstrator (failing_* regimes): 37.7 normalised over 30 episodes
+# (sim_reference_returns pendulum 30), its mistakes fail the task
+failing: {noise_std: 0.6, random_prob: 0.6}
 # measured with: sim_reference_returns pendulum 50 1000 (mean over seeds 1000..1049)
 reference_returns: {expert: 167.9181, random: -296.4446}

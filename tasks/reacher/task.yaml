@@ -25,5 +25,8 @@ degraded: {noise_std: 0.5, gain_scale: 0.3, delay_steps: 3, random_prob: 0.3}
 # the imperfect demonstrator (imperfect_* regimes): 78.9 normalised over 30 episodes
 # (sim_reference_returns reacher 30), 10-30 % below the expert
 imperfect: {noise_std: 0.6, random_prob: 0.25}
+# the failing demonstrator (failing_* regimes): 42.7 normalised over 30 episodes
+# (sim_reference_returns reacher 30), its mistakes fail the task
+failing: {noise_std: 0.6, random_prob: 0.6}
 # measured with: sim_reference_returns reacher 50 1000 (mean over seeds 1000..1049)
 reference_returns: {expert: -14.4555, random: -151.6064}

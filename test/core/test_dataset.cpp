@@ -168,6 +168,57 @@ TEST(Weights, ExponentialNormalisationUsesTheShares) {
   EXPECT_LT(unshared(2), 1e-10);
 }
 
+TEST(Weights, BoundKeepsTheMeanAndNoWeightAboveIt) {
+  Eigen::VectorXd weights(5);
+  weights << 6.0, 1.0, 1.0, 0.5, 1.5;  // mean 2: bound_weights does not need mean 1
+  double at_bound = -1.0;
+  const Eigen::VectorXd bounded = bound_weights(weights, 2.0, &at_bound);
+  // k = 1 at the bound: 2 + c (1 + 1 + 0.5 + 1.5) = 5 -> c = 0.75, and 0.75 * 1.5 <= 2
+  const Eigen::VectorXd expected = (Eigen::VectorXd(5) << 2.0, 0.75, 0.75, 0.375, 1.125).finished();
+  EXPECT_LT((bounded - expected).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(bounded.mean(), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(at_bound, 0.2);
+  // a weight already below the bound everywhere: only normalised
+  const Eigen::VectorXd mild = bound_weights(weights, 100.0, &at_bound);
+  EXPECT_LT((mild - weights / 2.0).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_DOUBLE_EQ(at_bound, 0.0);
+  // fewer than n / bound positive weights cannot reach mean 1: each is at the bound
+  const Eigen::VectorXd sparse =
+      bound_weights((Eigen::VectorXd(4) << 0.0, 3.0, 0.0, 0.0).finished(), 2.0, &at_bound);
+  EXPECT_EQ(sparse, (Eigen::VectorXd(4) << 0.0, 2.0, 0.0, 0.0).finished());
+  EXPECT_DOUBLE_EQ(at_bound, 0.25);
+}
+
+// A pathological ratio (one sample 1e4 above the rest, as a density model that memorised one
+// demonstration step gives): normalising after a clip pushed that sample straight back to most
+// of the weight. The bound holds on the final weights, their mean stays 1, and the share
+// reported at the bound is the share of samples whose weight equals it.
+TEST(Weights, RegressionWeightsHoldTheirBoundWithAPathologicalRatio) {
+  const Eigen::Index n = 200;
+  Eigen::VectorXd ratio(n), trust(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    ratio(i) = std::sin(0.37 * static_cast<double>(i));
+    trust(i) = i % 3 == 0 ? 0.0 : 1.0;
+  }
+  ratio(7) = 1e4;
+  ratio(11) = 50.0;
+  for (WeightMode mode : {WeightMode::kStableExponential, WeightMode::kStableClipped}) {
+    for (double bound : {1.5, 10.0}) {
+      double at_bound = -1.0;
+      const Eigen::VectorXd weights = regression_weights(ratio, mode, bound, 1.0, 0.0, trust, true,
+                                                         nullptr, nullptr, &at_bound);
+      ASSERT_TRUE(weights.allFinite());
+      EXPECT_LE(weights.maxCoeff(), bound) << weight_mode_name(mode);
+      EXPECT_NEAR(weights.mean(), 1.0, 1e-12) << weight_mode_name(mode);
+      const double share =
+          static_cast<double>((weights.array() >= bound).count()) / static_cast<double>(n);
+      EXPECT_DOUBLE_EQ(at_bound, share);
+      EXPECT_GT(at_bound, 0.0);  // the pathological samples are at it
+      EXPECT_LE(weights(7) / weights.sum(), bound / static_cast<double>(n) + 1e-15);
+    }
+  }
+}
+
 TEST(Weights, SeparationAucAndStatistics) {
   Eigen::VectorXd scores(4);
   scores << 3.0, 2.0, 2.0, 0.0;

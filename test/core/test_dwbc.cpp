@@ -1,10 +1,11 @@
 // DWBC, the discriminator-weighted BC peer: its discriminator risk and gradients against
-// finite differences, its policy weights against their closed form, and the whole method on
-// the synthetic problem against behaviour cloning.
+// finite differences, its policy weights and the reported per-sample weights against their
+// closed form, and the whole method on the synthetic problem against behaviour cloning.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "adr_imitation/core/dwbc.h"
 #include "adr_imitation/core/policy_runtime.h"
@@ -78,6 +79,48 @@ TEST(Dwbc, PolicyWeightsFollowTheClippedDiscriminator) {
   EXPECT_NEAR(all_weights(0), 1.0, 1e-5);        // d / (1 - d) at d = 0.5
   EXPECT_NEAR(all_weights(1), 0.9 / 0.1, 1e-4);  // clipped at 0.9
   EXPECT_EQ(all_weights(2), 0.0f);               // d < 0.5: taken for non-expert, left out
+}
+
+TEST(Dwbc, SampleWeightsAreEachSamplesShareOfThePolicyLoss) {
+  // two demonstrations, two auxiliary samples: N / M = 2 (alpha 7.5, eta 0.5)
+  Eigen::VectorXf logits(4);
+  logits << 0.0f, 10.0f, 10.0f, -10.0f;  // d = 0.5, 0.9 (clipped), 0.9, 0.1
+  const std::vector<Source> sources = {Source::kDemonstration, Source::kDemonstration,
+                                       Source::kSuboptimal, Source::kSuboptimal};
+  const double demo_half = 2.0 * (6.5 - 0.5 / 0.25) + 1.0;
+  const double demo_sure = 2.0 * (6.5 - 0.5 / (0.9 * 0.1)) + 0.9 / 0.1;
+  const double expert_like = 0.9 / 0.1, other = 0.0;
+  const double mean = (demo_half + demo_sure + expert_like + other) / 4;
+  const Eigen::VectorXd weights = dwbc_sample_weights(logits, sources, 7.5, 0.5);
+  ASSERT_EQ(weights.size(), 4);
+  EXPECT_NEAR(weights(0), demo_half / mean, 1e-4);
+  EXPECT_NEAR(weights(1), demo_sure / mean, 1e-4);
+  EXPECT_NEAR(weights(2), expert_like / mean, 1e-4);
+  EXPECT_EQ(weights(3), other);
+  EXPECT_NEAR(weights.mean(), 1.0, 1e-12);
+}
+
+// the weights of the final discriminator are reported like DemoDICE's, one per sample
+TEST(Dwbc, TrainingReportsTheWeightsOfItsFinalDiscriminator) {
+  SyntheticProblemConfig problem_config;
+  problem_config.seed = 5;
+  const SyntheticProblem problem = make_synthetic_problem(problem_config);
+  TrainerConfig config = TrainerConfig::quick();
+  config.algorithm = Algorithm::kDwbc;
+  config.policy_steps = 300;
+  const TrainingResult result = train(problem.dataset, config);
+  ASSERT_TRUE(result.ok()) << result.message;
+  ASSERT_TRUE(result.has_weight_statistics);
+  ASSERT_EQ(result.sample_weights.size(), problem.dataset.size());
+  EXPECT_NEAR(result.sample_weights.cast<double>().mean(), 1.0, 1e-4);
+  EXPECT_GE(result.sample_weights.minCoeff(), 0.0f);
+  EXPECT_EQ(result.weights.count, problem.dataset.size());
+  EXPECT_NEAR(result.weights.mean, 1.0, 1e-4);
+  // each demonstration carries its D* term besides the dataset term any sample can have
+  EXPECT_GT(result.weights.demonstration_mean, result.weights.suboptimal_mean);
+  EXPECT_GE(result.weights.separation_auc, 0.0);
+  EXPECT_LE(result.weights.separation_auc, 1.0);
+  EXPECT_GE(result.model.metric("weights/demonstration_mean", -1.0), 0.0);
 }
 
 TEST(Dwbc, DiscriminatorParameterGradientMatchesFiniteDifferences) {

@@ -271,6 +271,34 @@ TEST(Trainer, SupportTrustRegionBlendsFarSamplesTowardsUniformWeights) {
             "invalid training config: weight_support_scale must be >= 0");
 }
 
+// The summary's upper bound is the regression weights' bound, whatever the weighting: with a
+// tight bound no weight the policy sees is above it, and the share reported clipped high is the
+// share of samples at it.
+TEST(Trainer, WeightClipBoundsTheRegressionWeightsAndItsShareIsTrue) {
+  const SyntheticProblem problem = small_problem(5);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 200;
+  config.policy_steps = 10;
+  for (double temperature : {1.0, 0.0}) {
+    config.weight_temperature = temperature;
+    config.weight_clip = 1.5;
+    const TrainingResult result = train(problem.dataset, config);
+    ASSERT_TRUE(result.ok()) << result.message;
+    const Eigen::VectorXd weights = result.sample_weights.cast<double>();
+    EXPECT_LE(weights.maxCoeff(), 1.5 * (1.0 + 1e-6));
+    EXPECT_LE(result.weights.max, 1.5 * (1.0 + 1e-12));
+    EXPECT_NEAR(weights.mean(), 1.0, 1e-4);
+    const double at_bound =
+        static_cast<double>((weights.array() >= 1.5 * (1.0 - 1e-6)).count()) / weights.size();
+    EXPECT_GT(result.weights.fraction_clipped_high, 0.0);
+    EXPECT_DOUBLE_EQ(result.weights.fraction_clipped_high, at_bound);
+  }
+  config.weight_clip = 0.5;
+  EXPECT_EQ(train(problem.dataset, config).message,
+            "invalid training config: weight_clip must be >= 1 (the bound of weights whose mean "
+            "is 1; got 0.5)");
+}
+
 // Two demonstration episodes 10 apart (1-D states) set the trust region's bandwidth: auxiliary
 // samples midway between them (distance ~5) keep their density-ratio weights, samples 90 away
 // are blended all the way to one common weight. A bandwidth from each state's nearest neighbour

@@ -162,9 +162,63 @@ TEST(TrustRegion, TooFewDemonstrationSamplesFallBackToTheConfiguredScale) {
   EXPECT_EQ(result.warnings.back(),
             "the trust region's scale was not chosen on held-out demonstrations (5 held out, 10 "
             "kept; 8 of each needed): weight_support_scale 2 is used");
+  config.weight_temperature = 0.0;
+  const TrainingResult both = train(small, config);
+  ASSERT_TRUE(both.ok()) << both.message;
+  EXPECT_EQ(both.weights.temperature, 1.0);
+  ASSERT_FALSE(both.warnings.empty());
+  EXPECT_EQ(both.warnings.back(),
+            "the trust region's scale and the weights' temperature were not chosen on held-out "
+            "demonstrations (5 held out, 10 kept; 8 of each needed): weight_support_scale 2 and "
+            "temperature 1 are used");
   config.weight_support_held_out_episodes = -1;
   EXPECT_EQ(train(small, config).message,
             "invalid training config: weight_support_held_out_episodes must be >= 0");
+}
+
+// weight_temperature 0: the temperature is chosen on held-out demonstrations with any number of
+// demonstration episodes, together with the scale where that is chosen too; the chosen pair
+// has the smallest held-out error, and the errors name every candidate after uniform weights.
+TEST(TrustRegion, HeldOutDemonstrationsChooseTheTemperature) {
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 400;
+  config.policy_steps = 10;
+  config.weight_temperature = 0.0;
+  for (int held_out_episodes : {1, 2}) {  // two episodes: the scale fixed, then chosen too
+    config.weight_support_held_out_episodes = held_out_episodes;
+    const TrainingResult result = train(two_demonstrations(true), config);
+    ASSERT_TRUE(result.ok()) << result.message;
+    const auto& errors = result.weights.temperature_errors;
+    ASSERT_EQ(errors.size(), weight_temperature_candidates().size() + 1);
+    EXPECT_EQ(errors.front().first, 0.0);  // uniform weights first
+    double best = errors[1].second, best_temperature = errors[1].first;
+    for (std::size_t k = 1; k < errors.size(); ++k) {
+      EXPECT_EQ(errors[k].first, weight_temperature_candidates()[k - 1]);
+      if (errors[k].second < best) {
+        best = errors[k].second;
+        best_temperature = errors[k].first;
+      }
+    }
+    EXPECT_EQ(result.weights.temperature, best_temperature);
+    EXPECT_EQ(result.weights.held_out_errors.empty(), held_out_episodes == 1);
+    if (held_out_episodes == 1)
+      EXPECT_EQ(result.weights.trust_scale, config.weight_support_scale);
+    bool trained_validation = false;
+    for (const PhaseMetrics& phase : result.phases)
+      trained_validation = trained_validation || phase.phase == "vae_validation";
+    EXPECT_TRUE(trained_validation);
+  }
+  // a fixed temperature is reported as such, and no check runs for it
+  config.weight_temperature = 3.0;
+  config.weight_support_held_out_episodes = 1;
+  const TrainingResult fixed = train(two_demonstrations(true), config);
+  ASSERT_TRUE(fixed.ok()) << fixed.message;
+  EXPECT_EQ(fixed.weights.temperature, 3.0);
+  EXPECT_TRUE(fixed.weights.temperature_errors.empty());
+  config.weight_temperature = -1.0;
+  EXPECT_EQ(train(two_demonstrations(true), config).message,
+            "invalid training config: weight_temperature must be >= 0 (0 = chosen on held-out "
+            "demonstrations; got -1)");
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -59,6 +60,77 @@ TEST(TaskDataset, ImperfectRegimesChangeTheDemonstrationsOnly) {
   EXPECT_GT(differing / demo.size(), 0.9);
 }
 
+// The weight diagnostic's origins: asking for them leaves the data bit for bit the same; each
+// sample names its behaviour; the imperfect demonstrator deviates from the clean expert more
+// than the noisy one; the shares of a weight vector add up by behaviour and by quarter.
+TEST(TaskDataset, OriginsNameEachSampleAndLeaveTheDataUnchanged) {
+  auto env = pendulum();
+  std::string error;
+  double mean_deviation[2] = {0.0, 0.0};
+  for (int imperfect = 0; imperfect < 2; ++imperfect) {
+    const std::string regime = imperfect ? "imperfect_replay" : "replay";
+    core::Dataset plain, traced;
+    SampleOrigins origins;
+    ASSERT_TRUE(make_task_dataset(*env, regime, 2, 8, 1, plain, error)) << error;
+    ASSERT_TRUE(make_task_dataset(*env, regime, 2, 8, 1, traced, error, &origins)) << error;
+    EXPECT_EQ(plain.observations, traced.observations);
+    EXPECT_EQ(plain.actions, traced.actions);
+    ASSERT_EQ(origins.behaviour.size(), static_cast<std::size_t>(plain.size()));
+    ASSERT_EQ(origins.expert_deviation.size(), static_cast<std::size_t>(plain.size()));
+    std::set<std::string> names;
+    int demonstrations = 0;
+    for (std::int64_t i = 0; i < plain.size(); ++i) {
+      const bool demo = plain.sources[i] == core::Source::kDemonstration;
+      EXPECT_EQ(origins.behaviour[i] == "demonstration", demo);
+      EXPECT_EQ(std::isnan(origins.expert_deviation[i]), !demo);
+      names.insert(origins.behaviour[i]);
+      if (demo) {
+        mean_deviation[imperfect] += origins.expert_deviation[i];
+        ++demonstrations;
+      }
+    }
+    mean_deviation[imperfect] /= demonstrations;
+    for (const std::string& name : names) {
+      EXPECT_TRUE(name == "demonstration" || name == "noisy_expert" || name == "degraded" ||
+                  name == "random")
+          << name;
+    }
+    // uniform weights: each behaviour's share is its share of the samples
+    const Eigen::VectorXf uniform = Eigen::VectorXf::Ones(plain.size());
+    double quarters = 0.0, behaviours = 0.0, demonstration = 0.0;
+    for (const auto& [name, share] : weight_shares(uniform, origins)) {
+      if (name.rfind("demonstration_q", 0) == 0) {
+        quarters += share;
+        EXPECT_NEAR(share, 0.25 * demonstrations / plain.size(), 1.0 / plain.size());
+      } else {
+        behaviours += share;
+      }
+      if (name == "demonstration")
+        demonstration = share;
+    }
+    EXPECT_NEAR(behaviours, 1.0, 1e-9);
+    EXPECT_NEAR(quarters, demonstration, 1e-9);
+    EXPECT_NEAR(demonstration, static_cast<double>(demonstrations) / plain.size(), 1e-9);
+  }
+  EXPECT_GT(mean_deviation[1], 2.0 * mean_deviation[0]);
+  // all the weight on the most deviating demonstration sample: the fourth quarter holds it
+  core::Dataset data;
+  SampleOrigins origins;
+  ASSERT_TRUE(make_task_dataset(*env, "imperfect_medium", 1, 2, 1, data, error, &origins));
+  std::size_t worst = 0;
+  for (std::size_t i = 0; i < origins.expert_deviation.size(); ++i) {
+    if (!std::isnan(origins.expert_deviation[i]) &&
+        origins.expert_deviation[i] > origins.expert_deviation[worst])
+      worst = i;
+  }
+  Eigen::VectorXf spike = Eigen::VectorXf::Zero(data.size());
+  spike(static_cast<Eigen::Index>(worst)) = 5.0f;
+  for (const auto& [name, share] : weight_shares(spike, origins)) {
+    const bool holds = name == "demonstration" || name == "demonstration_q4";
+    EXPECT_DOUBLE_EQ(share, holds ? 1.0 : 0.0) << name;
+  }
+}
+
 TEST(TaskDataset, UnknownRegimeIsNamed) {
   auto env = pendulum();
   core::Dataset dataset;
@@ -66,7 +138,8 @@ TEST(TaskDataset, UnknownRegimeIsNamed) {
   EXPECT_FALSE(make_task_dataset(*env, "expert_only", 1, 1, 1, dataset, error));
   EXPECT_EQ(error,
             "unknown data regime 'expert_only' (medium, replay, medium_expert, imperfect_medium, "
-            "imperfect_replay, imperfect_medium_expert)");
+            "imperfect_replay, imperfect_medium_expert, failing_medium, failing_replay, "
+            "failing_medium_expert)");
   EXPECT_FALSE(make_task_dataset(*env, "imperfect_", 1, 1, 1, dataset, error));
 }
 

@@ -102,7 +102,8 @@ TEST(SweepCells, SpecProblemsAreNamed) {
   spec.regimes = {"expert"};
   EXPECT_EQ(check_spec(spec),
             "unknown data regime 'expert' (medium, replay, medium_expert, imperfect_medium, "
-            "imperfect_replay, imperfect_medium_expert)");
+            "imperfect_replay, imperfect_medium_expert, failing_medium, failing_replay, "
+            "failing_medium_expert)");
   spec = tiny_spec();
   spec.algorithms = {"bc_all", "adr:sharp"};
   EXPECT_EQ(check_spec(spec), "unknown weight mode 'sharp'");

@@ -75,6 +75,15 @@ TEST_P(BuiltinTask, ImperfectExpertLosesTenToThirtyPercent) {
   EXPECT_LE(summary.mean_score, 90.0) << format_summary(summary, GetParam(), "imperfect_expert");
 }
 
+// The failing demonstrator of the failing_* regimes: mistakes bad enough to fail the task
+TEST_P(BuiltinTask, FailingExpertScoresTwentyToFifty) {
+  auto env = load(GetParam());
+  ASSERT_TRUE(env);
+  const auto summary = run(*env, "failing_expert", 10);
+  EXPECT_GE(summary.mean_score, 20.0) << format_summary(summary, GetParam(), "failing_expert");
+  EXPECT_LE(summary.mean_score, 50.0) << format_summary(summary, GetParam(), "failing_expert");
+}
+
 TEST_P(BuiltinTask, SameSeedSameTrajectoryBitForBit) {
   auto env = load(GetParam());
   ASSERT_TRUE(env);
@@ -156,8 +165,8 @@ TEST(SimBehaviour, ErrorsAreNamed) {
   std::string error;
   EXPECT_FALSE(make_behaviour("clever", *env, error));
   EXPECT_EQ(error,
-            "unknown behaviour 'clever' (known: expert, noisy_expert, imperfect_expert, degraded, "
-            "random, mixture)");
+            "unknown behaviour 'clever' (known: expert, noisy_expert, imperfect_expert, "
+            "failing_expert, degraded, random, mixture)");
   TaskSpec spec = env->spec();
   spec.expert = "";
   auto no_expert = Environment::create(spec);

@@ -110,12 +110,28 @@ TEST_F(TrainCli, TrainsAModelThatBeatsRandom) {
 
 TEST_F(TrainCli, SameSeedAndBagsGiveAByteIdenticalModelFile) {
   std::string output;
-  const std::string settings = "--seed 4 --set vae_steps=50 --set policy_steps=50 --output ";
+  const std::string settings =
+      "--seed 4 --set vae_steps=50 --set policy_steps=50 --set weight_temperature=4 --output ";
   ASSERT_EQ(run(train(settings + dir_ + "/same_a.adr"), output), 0) << output;
   ASSERT_EQ(run(train(settings + dir_ + "/same_b.adr"), output), 0) << output;
   const std::string a = read_bytes(dir_ + "/same_a.adr");
   ASSERT_FALSE(a.empty());
   EXPECT_TRUE(a == read_bytes(dir_ + "/same_b.adr")) << "two runs wrote different model files";
+  // every setting that differs from the preset, printed and in the report; the preset in the
+  // model
+  const std::string settings_block =
+      "  hyperparameters: preset quick, 4 differ from it:\n"
+      "    seed = 4 (default 0)\n"
+      "    vae_steps = 50 (default 600)\n"
+      "    weight_temperature = 4 (default 1)\n"
+      "    policy_steps = 50 (default 1500)\n";
+  EXPECT_NE(output.find(settings_block), std::string::npos) << output;
+  EXPECT_NE(read_bytes(dir_ + "/same_b.adr.report.txt").find(settings_block), std::string::npos);
+  core::Model model;
+  ASSERT_TRUE(core::load_model(dir_ + "/same_b.adr", &model).ok);
+  ASSERT_FALSE(model.training_config.empty());
+  EXPECT_EQ(model.training_config.back().first, "preset");
+  EXPECT_EQ(model.training_config.back().second, "quick");
 }
 
 TEST_F(TrainCli, BcTopUsesEpisodeReturnsOfSimBags) {

@@ -212,6 +212,16 @@ TEST(TrainerNode, TrainActionGivesFeedbackAndTheModelInItsResult) {
   EXPECT_EQ(result->status, "succeeded");
   EXPECT_EQ(result->model_path, goal.output_path);
   EXPECT_NE(result->summary.find("weights"), std::string::npos) << result->summary;
+  // the settings against the node's preset (the closest to its configuration) and the weight
+  // per bag, as adr_train reports them
+  EXPECT_NE(result->summary.find("  hyperparameters: preset quick, 2 differ from it:\n"
+                                 "    vae_steps = 1500 (default 600)\n"
+                                 "    progress_interval = 50 (default 100)\n"),
+            std::string::npos)
+      << result->summary;
+  EXPECT_NE(result->summary.find("  weight share by bag (of the total regression weight):\n"),
+            std::string::npos)
+      << result->summary;
   EXPECT_EQ(result->metric_names.size(), result->metric_values.size());
   EXPECT_FALSE(result->metric_names.empty());
   std::set<std::string> names;

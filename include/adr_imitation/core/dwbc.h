@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "adr_imitation/core/dataset.h"
 #include "adr_imitation/core/scalar_network.h"
 
 namespace adr_imitation::core {
@@ -44,6 +45,16 @@ double dwbc_discriminator_risk(const Eigen::VectorXf& demo_logits,
 void dwbc_policy_weights(const Eigen::VectorXf& demo_logits, const Eigen::VectorXf& all_logits,
                          double alpha, double eta, Eigen::VectorXf* demo_weights,
                          Eigen::VectorXf* all_weights);
+
+/// The regression weight every sample of the dataset effectively gets in the policy loss L
+/// (mean 1 over the dataset), from the discriminator's logit of each sample (`logits`, one per
+/// sample of `sources`): the dataset term [d >= 0.5] d / (1 - d) for every sample, plus for a
+/// demonstration (N / M) (alpha - 1 - eta / (d (1 - d))), N samples of which M are
+/// demonstrations (a demonstration batch of the same size as the dataset batch draws each
+/// demonstration N / M times as often). Divided by its mean, which is positive since the
+/// demonstration term is (TrainerConfig::validate()).
+Eigen::VectorXd dwbc_sample_weights(const Eigen::VectorXf& logits,
+                                    const std::vector<Source>& sources, double alpha, double eta);
 
 /// The discriminator network, its parameters and its optimiser.
 class DwbcDiscriminator {

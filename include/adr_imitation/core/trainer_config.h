@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -86,9 +87,21 @@ struct TrainerConfig {
   /// whole. 0 (the default) turns it off: on the synthetic problem it cost accuracy (0.0130 vs
   /// 0.0111 MSE, 3 seeds) and on the pendulum it did not rescue stable_clipped.
   int weight_baseline_actions = 0;
-  double weight_lambda = 1.0;       ///< lambda of the reference modes
-  double weight_clip = 10.0;        ///< upper bound of the stable weights
-  double weight_temperature = 1.0;  ///< T of kStableExponential
+  double weight_lambda = 1.0;  ///< lambda of the reference modes
+  /// Upper bound of the stable modes' regression weights, which have mean 1 (>= 1): no sample
+  /// weighs more than weight_clip times the average (core::bound_weights).
+  double weight_clip = 10.0;
+  /// T of kStableExponential; 0 = chosen per dataset on held-out demonstrations among
+  /// weight_temperature_candidates() (one more VAE training, phase vae_validation, with any
+  /// number of demonstration episodes).
+  double weight_temperature = 1.0;
+  /// beta of the stable modes' log ratio log P* - beta log P^ (1 = ADR's density ratio; 0 =
+  /// the demonstrator's likelihood alone).
+  double weight_ratio_exponent = 1.0;
+  /// Stable modes: give every demonstration sample the median of the demonstrations' log
+  /// ratios, so that the density ratio weights the auxiliary data and never singles out a few
+  /// demonstration steps (an imperfect demonstrator's mistakes have the largest ratio).
+  bool weight_demonstration_median = false;
   /// Added to every stable weight before the mean normalisation: a floor that keeps samples the
   /// density ratio rejects in the regression at a small share (states only D^ visits keep data).
   double weight_floor = 0.0;
@@ -186,5 +199,16 @@ struct TrainerConfig {
   /// Parses "preset" names: "default", "reference", "quick".
   static bool from_preset(const std::string& name, TrainerConfig* config);
 };
+
+/// A hyperparameter whose value differs from a reference configuration's: its key (as in
+/// TrainerConfig::to_key_values()), its value and the reference's value, both as text.
+using ConfigDifference = std::tuple<std::string, std::string, std::string>;
+
+/// The keys whose values in `config` and `defaults` differ, in the order of
+/// TrainerConfig::to_key_values(), each with config's value and then defaults' (for
+/// weight_temperature 4 against the default preset: ("weight_temperature", "4", "1")). Empty
+/// when the two agree on every key.
+std::vector<ConfigDifference> differences_from(const TrainerConfig& config,
+                                               const TrainerConfig& defaults);
 
 }  // namespace adr_imitation::core

@@ -54,4 +54,8 @@ double weighted_neighbour_error(const Eigen::MatrixXi& neighbours,
 /// The scales the held-out selection tries (multiples of the spread), smallest first.
 const std::vector<double>& trust_scale_candidates();
 
+/// The exponential weights' temperatures the held-out selection tries (weight_temperature 0),
+/// smallest first.
+const std::vector<double>& weight_temperature_candidates();
+
 }  // namespace adr_imitation::core

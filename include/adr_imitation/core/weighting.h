@@ -46,9 +46,15 @@ struct WeightStatistics {
   /// when the region is off).
   double trust_scale = 0.0;
   double trust_bandwidth = 0.0;
-  /// The held-out check's (scale, error) per candidate scale, after (0, error) of uniform
-  /// weights; empty when the scale was not chosen on held-out demonstrations.
+  /// The held-out check's (scale, error) per candidate scale (its error at the best
+  /// temperature), after (0, error) of uniform weights; empty when nothing was chosen on
+  /// held-out demonstrations.
   std::vector<std::pair<double, double>> held_out_errors;
+  /// The exponential weights' temperature T used (chosen on held-out demonstrations when
+  /// weight_temperature is 0), and the held-out check's (T, error) per candidate temperature
+  /// (its error at the best scale); empty when the temperature was not chosen.
+  double temperature = 0.0;
+  std::vector<std::pair<double, double>> temperature_errors;
   /// Mean trust c of the auxiliary samples: the share of them where the density ratio decides
   /// (1 when the region is off; near 0, the weights are plain BC's).
   double auxiliary_trust = 1.0;
@@ -75,14 +81,25 @@ Eigen::VectorXd stable_weights(const Eigen::VectorXd& log_ratio, WeightMode mode
                                double temperature, bool* degenerate,
                                const Eigen::VectorXd& shares = Eigen::VectorXd());
 
+/// Bounds non-negative `weights` of mean 1 by `bound` (>= 1) and keeps their mean at 1:
+/// w_i' = min(c w_i, bound), with the one c >= 1 that gives mean 1 (the largest weights sit at
+/// the bound, the rest grow in proportion). Normalising after clipping would push the clipped
+/// weights back above the bound; this does not. When fewer than n / bound weights are positive
+/// the mean cannot reach 1: every positive weight is then `bound`. `at_bound` (may be null)
+/// receives the share of the samples at the bound.
+Eigen::VectorXd bound_weights(const Eigen::VectorXd& weights, double bound, double* at_bound);
+
 /// The regression's weights in a stable mode: the stable weights of `log_ratio` measured
 /// against the trusted samples (shares = `trust`), plus `floor`, normalised to mean 1 over the
 /// trusted samples (each counted with its trust); then, when `blend` is set, each blended
-/// towards 1 (plain BC) by 1 - trust and the whole normalised to mean 1. `trust` holds one
-/// value in [0, 1] per sample (all ones: no trust region). `raw` (may be null) receives the
-/// stable weights before the floor and the blend.
+/// towards 1 (plain BC) by 1 - trust and the whole normalised to mean 1; last, bounded by
+/// `clip` with bound_weights(), so that no regression weight exceeds `clip` (mean 1).
+/// `trust` holds one value in [0, 1] per sample (all ones: no trust region). `raw` (may be
+/// null) receives the stable weights before the floor and the blend, `at_bound` (may be null)
+/// the share of the samples at the bound.
 Eigen::VectorXd regression_weights(const Eigen::VectorXd& log_ratio, WeightMode mode, double clip,
                                    double temperature, double floor, const Eigen::VectorXd& trust,
-                                   bool blend, bool* degenerate, Eigen::VectorXd* raw);
+                                   bool blend, bool* degenerate, Eigen::VectorXd* raw,
+                                   double* at_bound = nullptr);
 
 }  // namespace adr_imitation::core

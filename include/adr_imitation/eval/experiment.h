@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "adr_imitation/core/dataset.h"
@@ -20,11 +21,30 @@ namespace adr_imitation::eval {
 ///   "medium_expert"  half degraded, half noisy expert
 /// each with demonstrations from the noisy expert, and "imperfect_<regime>" with the same
 /// auxiliary data and demonstrations from the imperfect expert (sim/behaviour.h), where
-/// cloning the demonstrations copies their mistakes.
+/// cloning the demonstrations copies their mistakes, and "failing_<regime>" with demonstrations
+/// from the failing expert, whose mistakes fail the task.
 const std::vector<std::string>& regime_names();
 
 /// "" for a name of regime_names(), else "unknown data regime '<name>' (<the names>)".
 std::string regime_error(const std::string& regime);
+
+/// Where each sample of a benchmark dataset came from, for the weight diagnostic: the behaviour
+/// that produced it ("demonstration" for the demonstrations; "noisy_expert", "degraded" or
+/// "random" for the auxiliary data, the mixture's member of each episode) and, for the
+/// demonstrations, the distance |a - a_expert| of the action to the clean scripted expert's at
+/// the same state (NaN elsewhere).
+struct SampleOrigins {
+  std::vector<std::string> behaviour;
+  std::vector<double> expert_deviation;
+};
+
+/// The weight diagnostic of one training: the share of the total regression weight carried by
+/// the auxiliary samples of each behaviour ("noisy_expert", ...), by all demonstrations
+/// ("demonstration"), and by each quarter of the demonstration samples ranked by their
+/// expert deviation ("demonstration_q1" nearest the expert ... "demonstration_q4" farthest).
+/// Behaviours without samples are left out; empty when `weights` does not match the origins.
+std::vector<std::pair<std::string, double>> weight_shares(const Eigen::VectorXf& weights,
+                                                          const SampleOrigins& origins);
 
 /// Rolls out `episodes` episodes of `behaviour` (seeds first_seed, first_seed + 1, ...) and
 /// appends every (observation, action, reward) with a fresh episode id and `source`.
@@ -33,9 +53,11 @@ void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episo
 
 /// Demonstrations (noisy or imperfect expert) plus the auxiliary data of `regime`. Returns false
 /// with `error` set for an unknown regime or a task without an expert.
+/// `origins` (may be null) receives each sample's origin; asking for it leaves the dataset bit
+/// for bit the same.
 bool make_task_dataset(sim::Environment& env, const std::string& regime, int demo_episodes,
                        int suboptimal_episodes, std::uint64_t seed, core::Dataset& dataset,
-                       std::string& error);
+                       std::string& error, SampleOrigins* origins = nullptr);
 
 /// Closed-loop deterministic episodes of a model's policy (seeds first_seed...). The policy's
 /// actions are clamped to the env's action range.

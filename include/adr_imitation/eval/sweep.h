@@ -18,6 +18,7 @@
 #include "adr_imitation/core/dataset.h"
 #include "adr_imitation/core/model.h"
 #include "adr_imitation/core/trainer_config.h"
+#include "adr_imitation/eval/experiment.h"
 #include "adr_imitation/sim/environment.h"
 
 namespace adr_imitation::eval {
@@ -85,17 +86,22 @@ struct CellRecord {
 
 /// The cell's dataset: make_task_dataset() of its regime and demos, with the sweep's auxiliary
 /// episodes and the data seed cell.seed + 1, on `env` (the cell's task). False with `error`.
+/// `origins` (may be null) receives each sample's origin for the weight diagnostic.
 bool make_cell_dataset(sim::Environment& env, const SweepSpec& spec, const SweepCell& cell,
-                       core::Dataset& dataset, std::string& error);
+                       core::Dataset& dataset, std::string& error,
+                       SampleOrigins* origins = nullptr);
 
 /// The seed of the cell's first evaluation episode (900000 + 100 * seed; the episodes count
 /// up from it).
 std::uint64_t evaluation_seed(const SweepCell& cell);
 
 /// Trains and evaluates one cell on `dataset` (make_cell_dataset()). Writes the trained model
-/// to `model_out` when it is not null and the training succeeded.
+/// to `model_out` when it is not null and the training succeeded. With `origins` and per-sample
+/// weights (every weighting algorithm), the history also holds the weight diagnostic: phase
+/// "weight_share", step 0, one metric per entry of weight_shares().
 CellRecord run_cell(const SweepSpec& spec, const SweepCell& cell, sim::Environment& env,
-                    const core::Dataset& dataset, core::Model* model_out = nullptr);
+                    const core::Dataset& dataset, core::Model* model_out = nullptr,
+                    const SampleOrigins* origins = nullptr);
 
 /// The record as text: a header, the fields, the history, and a CRC-32 of everything before
 /// it on the last line. Doubles are written exactly (17 significant digits).

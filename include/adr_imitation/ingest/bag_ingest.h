@@ -40,6 +40,13 @@ struct EpisodeGaps {
   bool dropped = false;               ///< left out (episodes.drop_with_gaps)
 };
 
+/// An episode of the dataset: where it is in its bag and when, as EpisodeGaps names episodes.
+struct KeptEpisode {
+  std::int64_t episode = 0;  ///< index of the episode in its bag, from 0 (counting dropped ones)
+  double start = 0.0;        ///< time of its first action
+  double end = 0.0;          ///< time of its last action
+};
+
 /// What one bag contributed.
 struct BagReport {
   std::string path;
@@ -64,6 +71,9 @@ struct BagReport {
   /// none); such a value refuses the run.
   std::string first_absurd;
   std::vector<std::int64_t> episode_lengths;  ///< pairs per kept episode
+  /// Every kept episode, in the order of episode_lengths; the bags' kept episodes, in the
+  /// report's order, are the dataset's episode ids 0, 1, 2, ...
+  std::vector<KeptEpisode> kept_episodes;
   std::int64_t total_dropped() const;
 };
 
@@ -76,7 +86,10 @@ struct IngestionReport {
   std::vector<int> constant_observations;  ///< indices of constant observation dimensions
   std::vector<int> constant_actions;
   std::vector<std::string> warnings;  ///< includes core::validate()'s warnings
-  double seconds = 0.0;               ///< wall time of the ingestion
+  /// What the reader should know that is no fault ("no rewards in the dataset: the
+  /// demonstration bags' episodes have no return ..."), printed as "note: " lines.
+  std::vector<std::string> notes;
+  double seconds = 0.0;  ///< wall time of the ingestion
 
   std::int64_t messages() const;
   std::int64_t actions() const;

@@ -4,8 +4,14 @@
 // policy server composes observations exactly as training did.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
+
+namespace adr_imitation::core {
+enum class Source : std::uint8_t;  // core/dataset.h
+}  // namespace adr_imitation::core
 
 namespace adr_imitation::ingest {
 
@@ -129,7 +135,14 @@ struct DataSpec {
   std::vector<ObservationSource> observation;
   ActionSource action;
   double max_slop = 0.05;  ///< seconds an observation may be older than the action it pairs with
+  /// How the bags are split into episodes (`episodes:`), those of a role with its own splitting
+  /// below excepted.
   EpisodeSpec episodes;
+  /// The demonstration bags' and the suboptimal bags' own splitting (`episodes.demonstrations`,
+  /// `episodes.suboptimal`: the keys of `episodes`, each key not given taken from `episodes`);
+  /// absent = `episodes`. For example demonstrations recorded one per bag without a marker
+  /// (split per_bag) beside logs split at the marker topic.
+  std::optional<EpisodeSpec> demonstration_episodes, suboptimal_episodes;
   RewardSpec reward;
   /// Share of actions whose pair may be dropped (slop, NaN, dimension, ...) before ingestion
   /// fails; per bag and overall.
@@ -138,6 +151,15 @@ struct DataSpec {
   /// Optional bag lists (the CLI and the retrain service add to them).
   std::vector<std::string> demonstration_bags;
   std::vector<std::string> suboptimal_bags;
+
+  /// The splitting of the bags of `source`: its role's own, or `episodes`.
+  const EpisodeSpec& episodes_of(core::Source source) const;
+  /// True when the episodes of the bags of `source` have a return: reward.source is
+  /// episode_return and they split at the marker topic (the returns are the markers').
+  bool has_episode_returns(core::Source source) const;
+  /// The key of the split of the bags of `source` in the YAML form: "episodes.demonstrations",
+  /// "episodes.suboptimal" for a role with its own splitting, else "episodes".
+  std::string episodes_key(core::Source source) const;
 };
 
 /// Outcome of parse_data_spec(): `ok`, or an error naming the key ("observation[1].joints:
@@ -148,15 +170,22 @@ struct DataSpecResult {
   DataSpec spec;
 };
 
+/// The name of a split in the YAML form: "per_bag", "topic", "time_gap".
+const char* episode_split_name(EpisodeSplit split);
+
 /// Parses a data spec from YAML text. Unknown keys are errors (typos must not be silently
-/// ignored). Missing keys take the defaults of DataSpec.
+/// ignored). Missing keys take the defaults of DataSpec. reward.source episode_return needs at
+/// least one role splitting at the marker topic; the episodes of a role that does not have no
+/// return (has_episode_returns()), and the dataset then has no rewards.
 DataSpecResult parse_data_spec(const std::string& yaml_text);
 
 /// Reads and parses a data-spec file; errors are prefixed with the path.
 DataSpecResult load_data_spec(const std::string& path);
 
-/// The spec re-emitted as YAML in normal form (every key explicit); parse_data_spec() of it
-/// gives the same spec. This is what the model file stores.
+/// The spec re-emitted as YAML in normal form (every key explicit; a role's own splitting as
+/// `episodes.demonstrations` / `episodes.suboptimal` only when it has one, so a spec without
+/// one reads as it always did); parse_data_spec() of it gives the same spec. This is what the
+/// model file stores.
 std::string to_yaml(const DataSpec& spec);
 
 /// The simulator's bags as written by `collect` (config/sim_topics.yaml): observation

@@ -18,11 +18,23 @@ namespace adr_imitation::ingest {
 /// Applies a training config in YAML to `config`: an optional `preset: default|reference|quick`
 /// (applied first, whatever its position), then any key of core::TrainerConfig::to_key_values()
 /// (lists like vae_hidden as YAML lists or "256,256"). Returns "" or an error naming the key.
-std::string parse_training_config(const std::string& yaml_text, core::TrainerConfig* config);
-/// Reads a training-config file and applies it; errors are prefixed with the path.
-std::string load_training_config(const std::string& path, core::TrainerConfig* config);
-/// Applies "key=value" overrides (e.g. from --set); "" or an error naming the key.
-std::string apply_overrides(const std::vector<std::string>& overrides, core::TrainerConfig* config);
+/// With `preset` not null, a preset the text applies is written there (left as it was
+/// otherwise).
+std::string parse_training_config(const std::string& yaml_text, core::TrainerConfig* config,
+                                  std::string* preset = nullptr);
+/// Reads a training-config file and applies it; errors are prefixed with the path. `preset` as
+/// for parse_training_config().
+std::string load_training_config(const std::string& path, core::TrainerConfig* config,
+                                 std::string* preset = nullptr);
+/// Applies "key=value" overrides (e.g. from --set); "" or an error naming the key. With
+/// `preset` not null, the last "preset=NAME" among them is written there.
+std::string apply_overrides(const std::vector<std::string>& overrides, core::TrainerConfig* config,
+                            std::string* preset = nullptr);
+
+/// The preset ("default", "reference", "quick") from which `config` differs in the fewest keys
+/// (the first of them on a tie): the preset a configuration was most likely made from, when
+/// that is not known.
+std::string closest_preset(const core::TrainerConfig& config);
 
 /// What to train.
 struct TrainingRequest {
@@ -30,6 +42,9 @@ struct TrainingRequest {
   std::vector<std::string> demonstration_bags;
   std::vector<std::string> suboptimal_bags;
   core::TrainerConfig config;
+  /// The preset `config` was made from ("default", "reference", "quick"): the report lists every
+  /// hyperparameter that differs from it. "" = closest_preset(config).
+  std::string preset;
   /// The model file; report and CSVs are written beside it. A relative path is taken from the
   /// process's working directory (the trainer node makes it absolute first, from ~output_dir).
   std::string output_path;
@@ -42,8 +57,12 @@ std::string check_output_path(const std::string& path);
 
 /// The checks of a request that need neither ingestion nor training, in this order: the output
 /// path (check_output_path()), the training config (core::TrainerConfig::validate(), prefixed
-/// "training config: "), and that every bag opens as a rosbag (check_bag_opens(): "bag
-/// '<path>': cannot open: No such file or directory", ...). "" or the first problem.
+/// "training config: "), the preset's name ("training config: unknown preset 'x' (default,
+/// reference, quick)"), that bc_top gets a return for every episode it ranks (with
+/// reward.source episode_return every role with bags must split at the marker topic: "bc_top
+/// ranks every episode by its return, and the demonstration bags' episodes have none: ..."), and
+/// that every bag opens as a rosbag (check_bag_opens(): "bag '<path>': cannot open: No such
+/// file or directory", ...). "" or the first problem.
 /// run_training_job() runs them first; the trainer node runs them before it accepts a goal.
 std::string check_training_request(const TrainingRequest& request);
 
@@ -55,6 +74,36 @@ enum class JobStatus {
 };
 
 const char* job_status_name(JobStatus status);
+
+/// The share of the total regression weight that one bag or one episode carries.
+struct WeightShare {
+  std::size_t bag = 0;            ///< index into IngestionReport::bags
+  std::int64_t episode = -1;      ///< index of the episode in its bag (KeptEpisode); -1 = the bag
+  double start = 0.0, end = 0.0;  ///< the episode's time span (episodes only)
+  std::int64_t samples = 0;
+  double share = 0.0;        ///< of the total weight, in [0, 1]
+  double mean_weight = 0.0;  ///< mean weight of its samples
+};
+
+/// How the regression weight of a training spreads over the bags and the episodes.
+struct WeightShares {
+  std::vector<WeightShare> bags;      ///< every bag, in the report's order
+  std::vector<WeightShare> episodes;  ///< every episode, in the dataset's order
+  bool empty() const { return bags.empty(); }
+};
+
+/// The weight shares of `weights` (one per sample of the dataset whose episode ids are
+/// `episode_ids`, as ingestion made it with `report`), per bag and per episode. Empty when the
+/// sizes do not match, an episode id is not one of the report's or the weights sum to <= 0.
+WeightShares weight_shares(const IngestionReport& report,
+                           const std::vector<std::int64_t>& episode_ids,
+                           const Eigen::VectorXf& weights);
+
+/// The report's text of `shares` (an empty string for empty shares): a line per bag, then the
+/// top 5 and bottom 5 episodes by mean weight, each named by its bag and its episode as the
+/// validation report names them ("bag 'a.bag' episode 3 (t 1.000-5.000, 200 pairs)"), every
+/// line indented by two spaces.
+std::string describe_weight_shares(const IngestionReport& report, const WeightShares& shares);
 
 /// The report and every CSV beside a model name it by the CRC-32 of its file (the policy
 /// server's "model crc32"), so that one left from an earlier model is recognisable: the report
@@ -69,8 +118,16 @@ struct TrainingOutcome {
   std::vector<std::string> csv_paths;  ///< <model>.<phase>.csv
   IngestionReport report;
   core::TrainingResult training;  ///< phases, history, weight statistics (model moved out)
-  std::string summary;            ///< multi-line final summary (dataset, weights, losses, time)
-  core::Metrics metrics;          ///< the model file's metrics (training and ingestion)
+  /// The preset the configuration was compared with (TrainingRequest::preset, or the closest)
+  /// and every hyperparameter that differs from it; the summary lists them ("weight_temperature
+  /// = 4 (default 1)"), the model's training config holds the preset as key "preset".
+  std::string preset;
+  std::vector<core::ConfigDifference> changed;
+  /// The regression weight per bag and per episode, for the algorithms with per-sample weights
+  /// (ADR's stable modes, DemoDICE, DWBC); empty otherwise. In the summary.
+  WeightShares shares;
+  std::string summary;    ///< multi-line final summary (dataset, settings, weights, losses, time)
+  core::Metrics metrics;  ///< the model file's metrics (training and ingestion)
   bool ok() const { return status == JobStatus::kSucceeded; }
 };
 

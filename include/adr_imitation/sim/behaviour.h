@@ -49,6 +49,8 @@ const std::vector<std::string>& expert_names();
 //   "imperfect_expert"  the expert with the task's `imperfect:` parameters (more action noise,
 //                   occasional uniform-random actions): a human-like demonstrator that loses
 //                   10-30 % of the expert's normalised score
+//   "failing_expert"  the expert with the task's `failing:` parameters: a demonstrator whose
+//                   mistakes fail the task (about 20-50 normalised)
 //   "degraded"      expert with the task's `degraded:` parameters (action noise, gain scale,
 //                   delay in control steps, probability of a uniform-random action); tuned per
 //                   task to land roughly 30-60 normalised

@@ -25,6 +25,7 @@
 //   expert: pendulum_swingup      # scripted expert for built-in tasks (optional)
 //   degraded: {noise_std: 0.5, gain_scale: 1.0, delay_steps: 0, random_prob: 0.0}
 //   imperfect: {noise_std: 0.2, random_prob: 0.05}   # the imperfect demonstrator (same keys)
+//   failing: {noise_std: 0.6, random_prob: 0.6}      # the failing demonstrator (same keys)
 //   reference_returns: {expert: 150.0, random: -180.0}
 //
 // parse_task_spec() checks the YAML's structure (types, required and unknown keys); names of
@@ -108,7 +109,8 @@ struct TargetSpec {
   std::vector<double> center;  // same size as low; zeros by default
 };
 
-// Parameters of a perturbed expert: the "degraded" and "imperfect_expert" behaviours (see
+// Parameters of a perturbed expert: the "degraded", "imperfect_expert" and "failing_expert"
+// behaviours (see
 // behaviour.h). The defaults are the degraded behaviour's.
 struct DegradedSpec {
   double noise_std = 0.5;
@@ -122,6 +124,15 @@ inline DegradedSpec default_imperfect_spec() {
   DegradedSpec spec;
   spec.noise_std = 0.2;
   spec.random_prob = 0.05;
+  return spec;
+}
+
+// The "failing_expert" behaviour's defaults: a demonstrator whose mistakes are bad enough to
+// fail the task (about 20-50 normalised): heavy action noise and frequent random actions.
+inline DegradedSpec default_failing_spec() {
+  DegradedSpec spec;
+  spec.noise_std = 0.6;
+  spec.random_prob = 0.6;
   return spec;
 }
 
@@ -150,6 +161,7 @@ struct TaskSpec {
   std::string expert;  // name of a scripted expert, "" if none
   DegradedSpec degraded;
   DegradedSpec imperfect = default_imperfect_spec();
+  DegradedSpec failing = default_failing_spec();
   std::optional<double> reference_expert, reference_random;
 };
 

@@ -1,6 +1,8 @@
 // DWBC (dwbc, core/dwbc.h): discriminator-weighted behaviour cloning. Its discriminator trains
-// inside the policy phase, on the policy's current fit of each sample.
+// inside the policy phase, on the policy's current fit of each sample; after it, the weight the
+// final discriminator gives every sample is reported like ADR's and DemoDICE's.
 #include <algorithm>
+#include <limits>
 
 #include "adr_imitation/core/dwbc.h"
 #include "adr_imitation/core/sampling.h"
@@ -64,6 +66,47 @@ class Dwbc : public TrainingAlgorithm {
         return false;
     }
     runner.finish();
+    return report_weights(run, discriminator);
+  }
+
+ private:
+  // The weight the final discriminator gives every sample in the policy's loss
+  // (dwbc_sample_weights()), and its statistics; the policy is not changed. The separation AUC
+  // is that of the discriminator's logits.
+  static bool report_weights(TrainingRun& run, DwbcDiscriminator& discriminator) {
+    const Dataset& dataset = run.dataset;
+    const int state_dim = dataset.observation_dim(), action_dim = dataset.action_dim();
+    const Eigen::Index samples = dataset.size(), chunk = 4096;
+    Eigen::VectorXf logits(samples);
+    Eigen::MatrixXf states, actions, inputs;
+    for (Eigen::Index start = 0; start < samples; start += chunk) {
+      const Eigen::Index size = std::min(chunk, samples - start);
+      states = run.states.middleCols(start, size);
+      actions = run.actions.middleCols(start, size);
+      const Eigen::MatrixXf& predicted = run.policy.forward(states);
+      inputs.resize(state_dim + action_dim + 1, size);
+      inputs.topRows(state_dim) = states;
+      inputs.middleRows(state_dim, action_dim) = actions;
+      for (Eigen::Index k = 0; k < size; ++k) {
+        const float error = (predicted.col(k) - actions.col(k)).squaredNorm() / action_dim;
+        inputs(state_dim + action_dim, k) = dwbc_fit_feature(error);
+      }
+      logits.segment(start, size) = discriminator.network().evaluate(inputs).cast<float>();
+    }
+    const Eigen::VectorXd weights =
+        dwbc_sample_weights(logits, dataset.sources, run.config.dwbc_alpha, run.config.dwbc_eta);
+    if (!logits.allFinite() || !weights.allFinite()) {
+      return run.fail(TrainingStatus::kDiverged,
+                      "training diverged: non-finite DWBC weights; no model was written");
+    }
+    TrainingResult& result = run.result;
+    result.has_weight_statistics = true;
+    result.weights =
+        weight_statistics(weights, dataset.sources, -std::numeric_limits<double>::infinity(),
+                          std::numeric_limits<double>::infinity());
+    result.weights.separation_auc = separation_auc(logits.cast<double>(), dataset.sources);
+    run.sample_weights = weights.cast<float>();
+    result.sample_weights = run.sample_weights;
     return true;
   }
 };

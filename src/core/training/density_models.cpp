@@ -140,8 +140,9 @@ bool train_demonstration_vae(TrainingRun& run, ConditionalVae<float>& vae,
   return true;
 }
 
-// whether the trust region's scale is chosen on held-out demonstrations
-bool selects_trust_scale(const TrainingRun& run) {
+}  // namespace
+
+bool chooses_trust_scale(const TrainingRun& run) {
   const TrainerConfig& config = run.config;
   if (!is_stable(config.weight_mode) || !(config.weight_support_scale > 0.0))
     return false;
@@ -150,7 +151,10 @@ bool selects_trust_scale(const TrainingRun& run) {
   return static_cast<std::int64_t>(distinct.size()) <= config.weight_support_held_out_episodes;
 }
 
-}  // namespace
+bool chooses_temperature(const TrainingRun& run) {
+  return run.config.weight_mode == WeightMode::kStableExponential &&
+         run.config.weight_temperature == 0.0;
+}
 
 // The two models are independent (the expert model's ADE term reads suboptimal data, not the
 // suboptimal model), so with two or more threads they train at the same time, one per thread,
@@ -194,7 +198,7 @@ bool train_density_models(TrainingRun& run, bool adversarial) {
 // P* again, on the kept demonstration groups only, so that its ratio at the held-out states is
 // an extrapolation, as it is at every state no demonstration visits
 bool train_validation_vae(TrainingRun& run, bool adversarial) {
-  if (!selects_trust_scale(run))
+  if (!chooses_trust_scale(run) && !chooses_temperature(run))
     return true;
   DensityModels& density = run.density;
   const std::vector<std::int64_t> groups =
@@ -207,12 +211,22 @@ bool train_validation_vae(TrainingRun& run, bool adversarial) {
     (rank[groups[k]] % 2 == 1 ? density.held_out_demo : density.kept_demo).push_back(run.demo[k]);
   constexpr std::size_t kMinimum = 8;
   if (density.held_out_demo.size() < kMinimum || density.kept_demo.size() < kMinimum) {
-    run.result.warnings.push_back(
-        "the trust region's scale was not chosen on held-out demonstrations (" +
-        std::to_string(density.held_out_demo.size()) + " held out, " +
-        std::to_string(density.kept_demo.size()) +
-        " kept; 8 of each needed): weight_support_scale " +
-        number_text(run.config.weight_support_scale) + " is used");
+    const bool scale = chooses_trust_scale(run), temperature = chooses_temperature(run);
+    const std::string what = scale && temperature ? "the trust region's scale and the weights' "
+                                                    "temperature were"
+                             : scale              ? "the trust region's scale was"
+                                                  : "the weights' temperature was";
+    const std::string used =
+        scale && temperature
+            ? "weight_support_scale " + number_text(run.config.weight_support_scale) +
+                  " and temperature 1 are used"
+        : scale
+            ? "weight_support_scale " + number_text(run.config.weight_support_scale) + " is used"
+            : "temperature 1 is used";
+    run.result.warnings.push_back(what + " not chosen on held-out demonstrations (" +
+                                  std::to_string(density.held_out_demo.size()) + " held out, " +
+                                  std::to_string(density.kept_demo.size()) +
+                                  " kept; 8 of each needed): " + used);
     density.held_out_demo.clear();
     density.kept_demo.clear();
     return true;

@@ -200,12 +200,19 @@ const TrainingAlgorithm* find_training_algorithm(Algorithm algorithm);
 /// stop (the phase that failed first names the cause).
 bool train_density_models(TrainingRun& run, bool adversarial);
 
-/// vae_validation when the trust region's scale is chosen on held-out demonstrations (stable
-/// weight modes, weight_support_scale > 0, at most weight_support_held_out_episodes
-/// demonstration episodes): splits the demonstrations' groups into kept and held-out, and
-/// trains P*_v on the kept ones as train_density_models() trains P* (`adversarial` alike).
-/// With fewer than 8 samples on either side it warns and leaves both lists empty. False when
-/// training must stop.
+/// Whether the trust region's scale is chosen on held-out demonstrations: stable weight modes,
+/// weight_support_scale > 0, at most weight_support_held_out_episodes demonstration episodes.
+bool chooses_trust_scale(const TrainingRun& run);
+
+/// Whether the exponential weights' temperature is chosen on held-out demonstrations
+/// (stable_exponential with weight_temperature 0, any number of demonstration episodes).
+bool chooses_temperature(const TrainingRun& run);
+
+/// vae_validation when the trust region's scale or the weights' temperature is chosen on
+/// held-out demonstrations (chooses_trust_scale(), chooses_temperature()): splits the
+/// demonstrations' groups into kept and held-out, and trains P*_v on the kept ones as
+/// train_density_models() trains P* (`adversarial` alike). With fewer than 8 samples on either side
+/// it warns and leaves both lists empty. False when training must stop.
 bool train_validation_vae(TrainingRun& run, bool adversarial);
 
 /// The weights phase (kPhaseWeights): both density models' log densities over every sample,

@@ -27,15 +27,24 @@ void references_of(const TrainingRun& run, const std::vector<std::int64_t>& samp
   gather(run.states, chosen, *states);
 }
 
-// The scale of the trust region that best predicts the held-out demonstrations' actions
-// (core/trust_region.h): for each candidate, the regression weights that the kept
-// demonstrations' model P*_v would give every sample not held out, with the trust measured
-// from the kept demonstrations, and the error of the weighted mean action of the 32 nearest
-// such samples at (at most 500) held-out states. The smallest scale wins ties. `errors`
-// receives (scale, error) per candidate, and (0, error) of uniform weights (plain BC) first.
-bool select_trust_scale(TrainingRun& run, const Eigen::VectorXd& suboptimal_log_density,
-                        int samples, double spread, double* scale,
-                        std::vector<std::pair<double, double>>* errors) {
+// What the held-out check chose: the trust region's scale and the exponential weights'
+// temperature, and the check's errors per candidate of each.
+struct HeldOutChoice {
+  double scale = 0.0;
+  double temperature = 1.0;
+  std::vector<std::pair<double, double>> scale_errors, temperature_errors;
+};
+
+// The trust region's scale and the weights' temperature that best predict the held-out
+// demonstrations' actions (core/trust_region.h): for each candidate pair, the regression
+// weights that the kept demonstrations' model P*_v would give every sample not held out, with
+// the trust measured from the kept demonstrations, and the error of the weighted mean action of
+// the 32 nearest such samples at (at most 500) held-out states. Only what is chosen varies
+// (chooses_trust_scale(), chooses_temperature()); the smallest scale, then the smallest
+// temperature, wins ties. The errors per candidate scale (at its best temperature) and per
+// candidate temperature (at its best scale) follow (0, error) of uniform weights (plain BC).
+bool choose_on_held_out(TrainingRun& run, const Eigen::VectorXd& suboptimal_log_density,
+                        int samples, double spread, HeldOutChoice* choice) {
   const TrainerConfig& config = run.config;
   const std::vector<std::int64_t>& held_out = run.density.held_out_demo;
   const std::int64_t size = run.dataset.size();
@@ -60,43 +69,73 @@ bool select_trust_scale(TrainingRun& run, const Eigen::VectorXd& suboptimal_log_
       run.density.validation, candidate_states, candidate_actions, std::min(samples, 16), rng);
   Eigen::VectorXd log_ratio(static_cast<Eigen::Index>(candidates.size()));
   for (std::size_t k = 0; k < candidates.size(); ++k) {
-    log_ratio(static_cast<Eigen::Index>(k)) = validation_log_density(static_cast<Eigen::Index>(k)) -
-                                              suboptimal_log_density(candidates[k]);
+    log_ratio(static_cast<Eigen::Index>(k)) =
+        validation_log_density(static_cast<Eigen::Index>(k)) -
+        config.weight_ratio_exponent * suboptimal_log_density(candidates[k]);
   }
   if (!log_ratio.allFinite()) {
     return run.fail(TrainingStatus::kDiverged,
                     "training diverged: non-finite log density ratio of the held-out check of the "
-                    "trust region; no model was written");
+                    "weights; no model was written");
   }
-  Eigen::MatrixXf kept_references;
-  std::vector<std::int64_t> kept_groups;  // not needed: the distances are to any kept state
-  references_of(run, run.density.kept_demo, &kept_references, &kept_groups);
-  const Eigen::VectorXd distances = nearest_distances(candidate_states, kept_references);
+  const bool trust_region = config.weight_support_scale > 0.0;
+  Eigen::VectorXd distances;
+  if (trust_region) {
+    Eigen::MatrixXf kept_references;
+    std::vector<std::int64_t> kept_groups;  // not needed: the distances are to any kept state
+    references_of(run, run.density.kept_demo, &kept_references, &kept_groups);
+    distances = nearest_distances(candidate_states, kept_references);
+  }
   const int neighbours_per_query = static_cast<int>(std::min<std::size_t>(32, candidates.size()));
   const Eigen::MatrixXi neighbours =
       nearest_neighbours(query_states, candidate_states, neighbours_per_query);
-  errors->clear();
-  errors->emplace_back(0.0, weighted_neighbour_error(neighbours, query_actions, candidate_actions,
-                                                     Eigen::VectorXd::Ones(log_ratio.size())));
-  double best = std::numeric_limits<double>::infinity();
-  for (double candidate : trust_scale_candidates()) {
-    const Eigen::VectorXd trust = trust_of(distances, std::max(1e-6, candidate * spread));
-    const Eigen::VectorXd weights = regression_weights(
-        log_ratio, config.weight_mode, config.weight_clip, config.weight_temperature,
-        config.weight_floor, trust, true, nullptr, nullptr);
-    const double error =
-        weighted_neighbour_error(neighbours, query_actions, candidate_actions, weights);
-    errors->emplace_back(candidate, error);
-    if (error < best) {
-      best = error;
-      *scale = candidate;
+  const double uniform_error = weighted_neighbour_error(
+      neighbours, query_actions, candidate_actions, Eigen::VectorXd::Ones(log_ratio.size()));
+  const std::vector<double> scales = chooses_trust_scale(run)
+                                         ? trust_scale_candidates()
+                                         : std::vector<double>{config.weight_support_scale};
+  const std::vector<double> temperatures = chooses_temperature(run)
+                                               ? weight_temperature_candidates()
+                                               : std::vector<double>{config.weight_temperature};
+  const double infinity = std::numeric_limits<double>::infinity();
+  std::vector<double> best_per_scale(scales.size(), infinity),
+      best_per_temperature(temperatures.size(), infinity);
+  double best = infinity;
+  for (std::size_t i = 0; i < scales.size(); ++i) {
+    const Eigen::VectorXd trust = trust_region
+                                      ? trust_of(distances, std::max(1e-6, scales[i] * spread))
+                                      : Eigen::VectorXd::Ones(log_ratio.size());
+    for (std::size_t j = 0; j < temperatures.size(); ++j) {
+      const Eigen::VectorXd weights =
+          regression_weights(log_ratio, config.weight_mode, config.weight_clip, temperatures[j],
+                             config.weight_floor, trust, trust_region, nullptr, nullptr);
+      const double error =
+          weighted_neighbour_error(neighbours, query_actions, candidate_actions, weights);
+      best_per_scale[i] = std::min(best_per_scale[i], error);
+      best_per_temperature[j] = std::min(best_per_temperature[j], error);
+      if (error < best) {
+        best = error;
+        choice->scale = scales[i];
+        choice->temperature = temperatures[j];
+      }
     }
+  }
+  if (chooses_trust_scale(run)) {
+    choice->scale_errors.emplace_back(0.0, uniform_error);
+    for (std::size_t i = 0; i < scales.size(); ++i)
+      choice->scale_errors.emplace_back(scales[i], best_per_scale[i]);
+  }
+  if (chooses_temperature(run)) {
+    choice->temperature_errors.emplace_back(0.0, uniform_error);
+    for (std::size_t j = 0; j < temperatures.size(); ++j)
+      choice->temperature_errors.emplace_back(temperatures[j], best_per_temperature[j]);
   }
   return true;
 }
 
-// log Z(s) = log mean_k exp(d(s, a_k) / T) * T for K actions a_k ~ P^(.|s) per sample
-Eigen::VectorXd state_baseline(TrainingRun& run, int samples, Rng& rng) {
+// log Z(s) = log mean_k exp(d(s, a_k) / T) * T for K actions a_k ~ P^(.|s) per sample, with
+// d = log P* - beta log P^ (beta = weight_ratio_exponent)
+Eigen::VectorXd state_baseline(TrainingRun& run, double temperature, int samples, Rng& rng) {
   ConditionalVae<float>& suboptimal = run.density.suboptimal;
   const int actions_per_state = run.config.weight_baseline_actions;
   const Eigen::Index count = run.states.cols();
@@ -109,9 +148,9 @@ Eigen::VectorXd state_baseline(TrainingRun& run, int samples, Rng& rng) {
   Eigen::MatrixXf latent(suboptimal.latent_dim(), expanded);
   rng.fill_normal(latent);
   const Eigen::MatrixXf actions = suboptimal.decode(states, latent);
-  const Eigen::VectorXd ratio = log_density_of(run.density.expert, states, actions, samples, rng) -
-                                log_density_of(suboptimal, states, actions, samples, rng);
-  const double temperature = run.config.weight_temperature;
+  const Eigen::VectorXd ratio =
+      log_density_of(run.density.expert, states, actions, samples, rng) -
+      run.config.weight_ratio_exponent * log_density_of(suboptimal, states, actions, samples, rng);
   Eigen::VectorXd baseline(count);
   for (Eigen::Index i = 0; i < count; ++i) {
     const Eigen::ArrayXd scaled =
@@ -131,15 +170,13 @@ bool stable_sample_weights(TrainingRun& run, const Eigen::VectorXd& log_ratio,
   const Dataset& dataset = run.dataset;
   TrainingResult& result = run.result;
   bool degenerate = false;
-  Eigen::VectorXd centred = log_ratio;
-  if (config.weight_baseline_actions > 0) {
-    centred -= state_baseline(run, samples, rng);
-  }
   // the trust region (if any) is also the share with which each sample counts in the
   // weights' normalisation: weights are relative to where the ratio is trusted
   const bool trust_region = config.weight_support_scale > 0.0;
-  double scale = config.weight_support_scale, bandwidth = 0.0;
-  std::vector<std::pair<double, double>> scale_errors;
+  HeldOutChoice choice;
+  choice.scale = config.weight_support_scale;
+  choice.temperature = config.weight_temperature > 0.0 ? config.weight_temperature : 1.0;
+  double bandwidth = 0.0;
   Eigen::MatrixXf references;  // the demonstration states the region is measured from
   double spread = 0.0;
   if (trust_region) {
@@ -147,19 +184,33 @@ bool stable_sample_weights(TrainingRun& run, const Eigen::VectorXd& log_ratio,
     references_of(run, run.demo, &references, &groups);
     spread = demonstration_spread(references, groups);
   }
-  if (trust_region && !run.density.held_out_demo.empty() &&
-      !select_trust_scale(run, suboptimal_log_density, samples, spread, &scale, &scale_errors)) {
+  if (!run.density.held_out_demo.empty() &&
+      !choose_on_held_out(run, suboptimal_log_density, samples, spread, &choice)) {
     return false;
   }
+  Eigen::VectorXd centred = log_ratio;
+  if (config.weight_baseline_actions > 0) {
+    centred -= state_baseline(run, choice.temperature, samples, rng);
+  }
+  if (config.weight_demonstration_median && !run.demo.empty()) {
+    std::vector<double> demo_ratios;
+    for (std::int64_t i : run.demo)
+      demo_ratios.push_back(centred(i));
+    const std::size_t middle = demo_ratios.size() / 2;
+    std::nth_element(demo_ratios.begin(), demo_ratios.begin() + middle, demo_ratios.end());
+    for (std::int64_t i : run.demo)
+      centred(i) = demo_ratios[middle];
+  }
   if (trust_region)
-    bandwidth = std::max(1e-6, scale * spread);
+    bandwidth = std::max(1e-6, choice.scale * spread);
   const Eigen::VectorXd trust = trust_region
                                     ? trust_of(nearest_distances(run.states, references), bandwidth)
                                     : Eigen::VectorXd::Ones(dataset.size());
   Eigen::VectorXd raw;
+  double at_bound = 0.0;
   const Eigen::VectorXd weights =
-      regression_weights(centred, config.weight_mode, config.weight_clip, config.weight_temperature,
-                         config.weight_floor, trust, trust_region, &degenerate, &raw);
+      regression_weights(centred, config.weight_mode, config.weight_clip, choice.temperature,
+                         config.weight_floor, trust, trust_region, &degenerate, &raw, &at_bound);
   if (degenerate) {
     result.warnings.push_back(
         "every density ratio log P* - log P^ is <= 0: the weights fall back to uniform "
@@ -167,19 +218,24 @@ bool stable_sample_weights(TrainingRun& run, const Eigen::VectorXd& log_ratio,
   }
   const double low = config.weight_mode == WeightMode::kStableClipped ? 0.0 : -1.0;
   const WeightStatistics raw_statistics =
-      weight_statistics(raw, dataset.sources, low, config.weight_clip);
-  // the statistics describe the weights the regression uses; the clipped fractions are
-  // those of the ratio's weights before the floor and the trust region
+      weight_statistics(raw, dataset.sources, low, std::numeric_limits<double>::infinity());
+  // the statistics describe the weights the regression uses: the share clipped high is the
+  // share at the bound weight_clip; the share clipped low is the ratio's (stable_clipped: a
+  // ratio <= 0) before the floor and the trust region
   result.weights =
       weight_statistics(weights, dataset.sources, -std::numeric_limits<double>::infinity(),
                         std::numeric_limits<double>::infinity());
   result.weights.fraction_clipped_low = raw_statistics.fraction_clipped_low;
-  result.weights.fraction_clipped_high = raw_statistics.fraction_clipped_high;
+  result.weights.fraction_clipped_high = at_bound;
+  if (config.weight_mode == WeightMode::kStableExponential) {
+    result.weights.temperature = choice.temperature;
+    result.weights.temperature_errors = choice.temperature_errors;
+  }
   if (trust_region) {
-    result.weights.trust_scale = scale;
+    result.weights.trust_scale = choice.scale;
     result.weights.trust_bandwidth = bandwidth;
     result.weights.auxiliary_trust = mean_over(trust, dataset.sources, Source::kSuboptimal);
-    result.weights.held_out_errors = scale_errors;
+    result.weights.held_out_errors = choice.scale_errors;
   }
   run.sample_weights = weights.cast<float>();
   result.sample_weights = run.sample_weights;
@@ -214,7 +270,8 @@ bool compute_weights(TrainingRun& run) {
             log_density_of(run.density.expert, run.states, run.actions, samples, expert_rng);
       });
   Rng& rng = expert_rng;  // the baseline continues the expert's stream
-  const Eigen::VectorXd log_ratio = expert_log_density - suboptimal_log_density;
+  const Eigen::VectorXd log_ratio =
+      expert_log_density - config.weight_ratio_exponent * suboptimal_log_density;
   if (!log_ratio.allFinite()) {
     return run.fail(TrainingStatus::kDiverged,
                     "training diverged: non-finite log density ratio after the density models; "
@@ -235,6 +292,8 @@ bool compute_weights(TrainingRun& run) {
   Metrics figures = {{"weight_mean", result.weights.mean},
                      {"separation_auc", result.weights.separation_auc},
                      {"importance_samples", static_cast<double>(samples)}};
+  if (result.weights.temperature > 0.0)
+    figures.emplace_back("weight_temperature", result.weights.temperature);
   if (result.weights.trust_bandwidth > 0.0) {
     figures.emplace_back("trust_scale", result.weights.trust_scale);
     figures.emplace_back("trust_bandwidth", result.weights.trust_bandwidth);
