@@ -206,39 +206,59 @@ void compare_blas(int hidden, int columns, int threads) {
   std::fflush(stdout);
 }
 
-// The float32 FMA peak of one core: 12 independent chains of 256-bit fused multiply-adds on
-// registers only (AVX2 and FMA, compiled for them here alone and run only where the CPU has
-// them; 0 elsewhere), the best of 10 runs of 0.4 GFLOP each. No product can run faster.
-__attribute__((target("avx2,fma"))) double fma_peak_gflops_avx2() {
-  __m256 chains[12];
-  for (int j = 0; j < 12; ++j)
-    chains[j] = _mm256_set1_ps(static_cast<float>(j));
-  const __m256 x = _mm256_set1_ps(1.0000001f), y = _mm256_set1_ps(0.9999999f);
-  constexpr long kIterations = 2000000;
-  double best = 0.0;
-  for (int run = 0; run < 10; ++run) {
-    const auto start = Clock::now();
-    for (long i = 0; i < kIterations; ++i) {
-      for (int j = 0; j < 12; ++j)
-        chains[j] = _mm256_fmadd_ps(x, y, chains[j]);
-    }
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    best = std::max(best, kIterations * 12.0 * 16.0 / seconds / 1e9);
-  }
-  // the chains' values leave the loop, so that it is not removed
-  __m256 sum = chains[0];
-  for (int j = 1; j < 12; ++j)
-    sum = _mm256_add_ps(sum, chains[j]);
-  volatile float sink = _mm256_cvtss_f32(sum);
-  (void)sink;
+// The float32 FMA peak of one core at one vector width: 12 independent chains of fused
+// multiply-adds on registers only (each function compiled for its ISA alone and run only where
+// the CPU has it), the best of 10 runs of 2M iterations. No product of that width can run
+// faster. The two bodies differ only in the vector type and its intrinsics.
+#define ADR_FMA_PEAK_BODY(Vector, set1, fmadd, add, first, lanes)                       \
+  Vector chains[12];                                                                    \
+  for (int j = 0; j < 12; ++j)                                                          \
+    chains[j] = set1(static_cast<float>(j));                                            \
+  const Vector x = set1(1.0000001f), y = set1(0.9999999f);                              \
+  constexpr long kIterations = 2000000;                                                 \
+  double best = 0.0;                                                                    \
+  for (int run = 0; run < 10; ++run) {                                                  \
+    const auto start = Clock::now();                                                    \
+    for (long i = 0; i < kIterations; ++i) {                                            \
+      for (int j = 0; j < 12; ++j)                                                      \
+        chains[j] = fmadd(x, y, chains[j]);                                             \
+    }                                                                                   \
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count(); \
+    best = std::max(best, kIterations * 12.0 * 2.0 * (lanes) / seconds / 1e9);          \
+  }                                                                                     \
+  /* the chains' values leave the loop, so that it is not removed */                    \
+  Vector sum = chains[0];                                                               \
+  for (int j = 1; j < 12; ++j)                                                          \
+    sum = add(sum, chains[j]);                                                          \
+  volatile float sink = first(sum);                                                     \
+  (void)sink;                                                                           \
   return best;
+
+// 256-bit FMAs: the AVX2 product kernel's instructions
+__attribute__((target("avx2,fma"))) double fma_peak_gflops_avx2() {
+  ADR_FMA_PEAK_BODY(__m256, _mm256_set1_ps, _mm256_fmadd_ps, _mm256_add_ps, _mm256_cvtss_f32, 8)
 }
 
-double fma_peak_gflops() {
-  __builtin_cpu_init();
-  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma"))
-    return 0.0;
-  return fma_peak_gflops_avx2();
+// 512-bit FMAs: the AVX-512 product kernel's instructions
+__attribute__((target("avx512f"))) double fma_peak_gflops_avx512() {
+  ADR_FMA_PEAK_BODY(__m512, _mm512_set1_ps, _mm512_fmadd_ps, _mm512_add_ps, _mm512_cvtss_f32, 16)
+}
+#undef ADR_FMA_PEAK_BODY
+
+// The peak of each ISA the product kernels dispatch to (0 where the CPU lacks it).
+struct FmaPeaks {
+  double avx2 = 0.0, avx512 = 0.0;
+  /// the peak of the widest kernel this CPU runs: what a product's share is measured against
+  double widest() const { return std::max(avx2, avx512); }
+};
+
+FmaPeaks fma_peaks() {
+  FmaPeaks peaks;
+  if (gemm_kernel_supported(GemmKernel::kAvx2))
+    peaks.avx2 = fma_peak_gflops_avx2();
+  if (gemm_kernel_supported(GemmKernel::kAvx512))
+    peaks.avx512 = fma_peak_gflops_avx512();
+  return peaks;
 }
 
 // Floating-point operations of one ELBO step with gradients (products only): each layer's
@@ -498,8 +518,16 @@ int main(int argc, char** argv) {
 
   std::printf("gemm_gflops: 750x750x256 %.1f  750x750x2560 %.1f\n", gemm_rate(750, 750, 256, 30),
               gemm_rate(750, 750, 2560, 10));
-  std::printf("fma_peak_gflops_per_core: %.1f   (AVX2 FMA on registers only, one thread)\n",
-              fma_peak_gflops());
+  const FmaPeaks peaks = fma_peaks();
+  std::printf(
+      "fma_peak_gflops_per_core: %.1f   (the widest ISA the product kernels dispatch to here, "
+      "FMA on registers only, one thread)\n",
+      peaks.widest());
+  std::printf("fma_peak_gflops_per_core_avx2: %.1f\n", peaks.avx2);
+  if (peaks.avx512 > 0.0)
+    std::printf("fma_peak_gflops_per_core_avx512: %.1f\n", peaks.avx512);
+  else
+    std::printf("fma_peak_gflops_per_core_avx512: n/a (no AVX-512F on this CPU)\n");
   std::fflush(stdout);
   compare_blas(750, 256, threads);
   compare_blas(750, 2560, threads);

@@ -13,12 +13,21 @@
 //     action anyway) and a model of the default network sizes; the echo and process clients
 //     handle their answers inline too (on the network thread); next to them the policy alone
 //     (PolicyRuntime::act, no ROS), timed the same way: the floor of the machine.
+//     Then, unless --no-realtime, quiet and under `stress-ng --cpu <cores>`, with this
+//     client's threads SCHED_FIFO at --priority (the driver, as under `chrt -f`):
+//       echo_fifo  the responder under `chrt -f <priority>`;
+//       process_rt policy_server_node with ~realtime_priority <priority>;
+//       process    the same server without it;
+//       queued_rt, inline_rt  the nodelets of 1. with ~realtime_priority <priority>;
+//     p50 / p99 / p99.9 / max and the targets (process_rt: p99 <= 1.5x echo_fifo's, p99.9
+//     <= 2x, every observation answered; inline_rt: p99 <= 30 us under load).
 //  2. lockstep control steps per second on the pendulum (/use_sim_time false):
 //       two processes  sim_node and policy_server_node, each its own process;
 //       queued         SimNodelet and PolicyServerNodelet in this process, ordinary queues;
 //       inline         the same with ~inline_callbacks;
 //       in-process     adr_evaluate's loop (Environment + PolicyRuntime, no ROS): the bound.
-//   nodelet_benchmark [--observations N (5000)] [--seconds S (4)]
+//   nodelet_benchmark [--observations N (5000)] [--seconds S (4)] [--no-realtime]
+//                     [--priority P (50)]
 #include <adr_imitation/Observation.h>
 #include <nodelet/loader.h>
 #include <ros/callback_queue.h>
@@ -113,19 +122,116 @@ void set_server_params(const std::string& ns, const std::string& model_path,
   ros::param::set(ns + "/policy_server/stale_timeout", 0.0);
 }
 
+// 1b: the real-time answerers, quiet and loaded, the client's threads SCHED_FIFO `priority`
+void realtime_round_trips(nodelet::Loader& loader, const core::Model& model,
+                          const std::string& model_path, int action_dim, int observations,
+                          int priority, const std::vector<pid_t>& client_threads) {
+  const Eigen::VectorXd state = model.normalizer.state_mean;
+  const std::string fifo = std::to_string(priority);
+  for (const char* ns : {"/process_rt", "/queued_rt", "/inline_rt"}) {
+    set_server_params(ns, model_path, std::string(ns) == "/inline_rt");
+    ros::param::set(std::string(ns) + "/policy_server/realtime_priority", priority);
+  }
+  const pid_t echo = spawn({"/usr/bin/chrt", "-f", fifo, RESPONDER_BIN, "__ns:=echo_fifo",
+                            "__name:=echo", "_action_dim:=" + std::to_string(action_dim)});
+  const pid_t server = spawn({POLICY_SERVER_BIN, "__ns:=process_rt", "__name:=policy_server"});
+  const nodelet::M_string no_remappings;
+  const std::vector<std::string> no_args;
+  // loaded while this thread is at normal priority: the nodelets' loader and OOD threads
+  // inherit it
+  for (const char* ns : {"/queued_rt", "/inline_rt"})
+    loader.load(std::string(ns) + "/policy_server", "adr_imitation/PolicyServerNodelet",
+                no_remappings, no_args);
+  const int state_dim = static_cast<int>(state.size());
+  {
+    RoundTripClient e_echo("echo_fifo", state_dim, 0, true), e_rt("process_rt", state_dim, 0, true),
+        e_process("process", state_dim, 0, true), e_queued("queued_rt", state_dim),
+        e_inline("inline_rt", state_dim, 0, true);
+    const std::vector<RoundTripClient*> endpoints = {&e_echo, &e_rt, &e_process, &e_queued,
+                                                     &e_inline};
+    if (!wait_connected(endpoints)) {
+      std::printf("a real-time answerer did not connect\n");
+    } else {
+      const std::string cores = std::to_string(std::thread::hardware_concurrency());
+      for (const bool loaded : {false, true}) {
+        const pid_t stress = loaded ? spawn({"/usr/bin/stress-ng", "--cpu", cores, "--quiet"}) : -1;
+        if (loaded)
+          std::this_thread::sleep_for(std::chrono::seconds(1));
+        // the floor: the policy alone, timed in the same blocks on this (SCHED_FIFO) thread
+        const core::PolicyRuntime policy(model);
+        Eigen::VectorXd observation(state_dim), action(action_dim);
+        std::vector<double> alone_us;
+        bench::set_thread_scheduling(client_threads, priority);
+        bench::run_interleaved(endpoints, observations, state, [&](int done, int count) {
+          for (int i = 0; i < count; ++i) {
+            const double start = now_seconds();
+            for (int k = 0; k < state_dim; ++k)
+              observation(k) = state(k) + 1e-4 * ((done + i) % 100);
+            policy.act(observation, action);
+            alone_us.push_back((now_seconds() - start) * 1e6);
+          }
+        });
+        bench::set_thread_scheduling(client_threads, 0);
+        stop_group(stress);
+        std::printf("\nreal time, %s, client SCHED_FIFO %d (%d each, blocks of 250):\n",
+                    loaded ? ("stress-ng --cpu " + cores).c_str() : "quiet", priority,
+                    observations);
+        std::printf("  %-10s %9s %9s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "p99.9 us",
+                    "max us", "p99 warm", "missed");
+        for (const RoundTripClient* e : endpoints) {
+          const auto& rt = e->round_trips();
+          std::printf("  %-10s %9.1f %9.1f %9.1f %9.1f %9.1f %8d\n", e->name().c_str(),
+                      percentile(rt, 0.5), percentile(rt, 0.99), percentile(rt, 0.999),
+                      rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()),
+                      percentile(warm(rt), 0.99), e->missed());
+        }
+        std::printf("  %-10s %9.1f %9.1f %9.1f %9.1f %9.1f %8s  (the policy alone, no ROS)\n",
+                    "alone", percentile(alone_us, 0.5), percentile(alone_us, 0.99),
+                    percentile(alone_us, 0.999),
+                    *std::max_element(alone_us.begin(), alone_us.end()),
+                    percentile(warm(alone_us), 0.99), "-");
+        const auto& echo_rt = e_echo.round_trips();
+        const auto& server_rt = e_rt.round_trips();
+        const double p99_ratio = percentile(server_rt, 0.99) / percentile(echo_rt, 0.99);
+        const double p999_ratio = percentile(server_rt, 0.999) / percentile(echo_rt, 0.999);
+        const double inline_p99 = percentile(e_inline.round_trips(), 0.99);
+        std::printf(
+            "  process_rt: p99 %.2fx echo_fifo (target <= 1.5: %s), p99.9 %.2fx (target <= 2: "
+            "%s), %d unanswered; process (no option): p99 %.2fx\n",
+            p99_ratio, p99_ratio <= 1.5 ? "met" : "MISSED", p999_ratio,
+            p999_ratio <= 2.0 ? "met" : "MISSED", e_rt.missed(),
+            percentile(e_process.round_trips(), 0.99) / percentile(echo_rt, 0.99));
+        std::printf("  inline_rt: p99 %.1f us (target <= 30%s: %s)\n", inline_p99,
+                    loaded ? " under load" : "", inline_p99 <= 30.0 ? "met" : "MISSED");
+      }
+    }
+  }
+  loader.unload("/queued_rt/policy_server");
+  loader.unload("/inline_rt/policy_server");
+  stop_group(server);
+  stop_group(echo);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int observations = 5000;
   double seconds = 4.0;
+  bool with_realtime = true;
+  int priority = 50;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--observations") == 0 && i + 1 < argc) {
       observations = std::max(250, std::atoi(argv[++i]));
     } else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) {
       seconds = std::max(1.0, std::atof(argv[++i]));
+    } else if (std::strcmp(argv[i], "--no-realtime") == 0) {
+      with_realtime = false;
+    } else if (std::strcmp(argv[i], "--priority") == 0 && i + 1 < argc) {
+      priority = std::min(99, std::max(1, std::atoi(argv[++i])));
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
-          "usage: nodelet_benchmark [--observations N (5000)] [--seconds S (4)]\n"
+          "usage: nodelet_benchmark [--observations N (5000)] [--seconds S (4)] "
+          "[--no-realtime] [--priority P (50)]\n"
           "Round trips and lockstep steps/s of the nodelets against separate processes, in one\n"
           "run, on a private roscore.\n");
       return 0;
@@ -152,6 +258,15 @@ int main(int argc, char** argv) {
   ros::param::set("/use_sim_time", false);
   ros::AsyncSpinner spinner(2);
   spinner.start();
+  // the client's threads (main, spinners, roscpp's), before the manager's are started
+  const std::vector<pid_t> client_threads = bench::thread_ids();
+  if (with_realtime && (!bench::set_thread_scheduling(client_threads, priority) ||
+                        !bench::set_thread_scheduling(client_threads, 0))) {
+    std::printf("SCHED_FIFO %d not permitted (CAP_SYS_NICE or rtprio): no real-time runs\n",
+                priority);
+    bench::set_thread_scheduling(client_threads, 0);
+    with_realtime = false;
+  }
   nodelet::Loader loader(false);
   const nodelet::M_string no_remappings;
   const std::vector<std::string> no_args;
@@ -214,6 +329,10 @@ int main(int argc, char** argv) {
   }
   loader.unload("/queued/policy_server");
   loader.unload("/inline/policy_server");
+  if (with_realtime) {
+    realtime_round_trips(loader, model, model_path, action_dim, observations, priority,
+                         client_threads);
+  }
   stop_group(server);
   stop_group(echo);
 

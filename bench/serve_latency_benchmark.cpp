@@ -1,5 +1,5 @@
 // The policy server against the transport floor (prints figures; not a test). One invocation
-// runs three answerers side by side, each in its own process and namespace on a private
+// runs its answerers side by side, each in its own process and namespace on a private
 // roscore, and measures them interleaved in blocks, closed loop (one observation in flight):
 //   echo       a C++ node that answers each observation with a fixed action (sim_responder):
 //              the floor any ROS server pays for two TCPROS messages;
@@ -10,11 +10,18 @@
 // 11-dim observations, 3-dim actions, a model with the default network sizes (policy 256-256,
 // VAEs 256-256; a few training steps: the cost does not depend on the weights). The whole set
 // runs on a quiet machine, then again with `stress-ng --cpu <cores>` loading every core.
-// Figures: round-trip p50 / p99 / max and their ratios to the echo of the same phase, answers
-// missing after 1 s, and CPU time per observation of each answerer process (all its threads,
-// from /proc/<pid>/task/*/schedstat).
-//   serve_latency_benchmark [--observations N] [--no-load] [--server-arg _name:=value ...]
-// (--server-arg: extra parameters for the "defaults" server, for experiments)
+// Figures: round-trip p50 / p99 / p99.9 / max and their ratios to the echo of the same phase,
+// answers missing after 1 s, and CPU time per observation of each answerer process (all its
+// threads, from /proc/<pid>/task/*/schedstat).
+// Real time (unless --no-realtime), quiet and loaded, with this client's threads SCHED_FIFO at
+// --priority (the robot's driver, as under `chrt -f`):
+//   echo_fifo  the echo under `chrt -f <priority>` (every thread SCHED_FIFO): the floor;
+//   realtime   policy_server_node with ~realtime_priority <priority>;
+//   defaults   the same server without it.
+//   serve_latency_benchmark [--observations N] [--no-load] [--no-realtime] [--priority P]
+//                           [--server-arg _name:=value ...] [--realtime-arg _name:=value ...]
+// (--server-arg, --realtime-arg: extra parameters for the "defaults" and the "realtime"
+// server, for experiments)
 #include <ros/ros.h>
 
 #include <algorithm>
@@ -52,7 +59,7 @@ core::Model train_default_size_model() {
 struct PhaseResult {
   std::string phase;
   std::vector<std::string> names;
-  std::vector<double> p50, p99, max, cpu;
+  std::vector<double> p50, p99, p999, max, cpu;
   std::vector<int> missed;
 };
 
@@ -66,6 +73,7 @@ PhaseResult run_phase(const char* phase, std::vector<RoundTripClient*>& endpoint
     out.names.push_back(e->name());
     out.p50.push_back(percentile(rt, 0.5));
     out.p99.push_back(percentile(rt, 0.99));
+    out.p999.push_back(percentile(rt, 0.999));
     out.max.push_back(rt.empty() ? 0.0 : *std::max_element(rt.begin(), rt.end()));
     out.cpu.push_back(e->cpu_per_observation_us());
     out.missed.push_back(e->missed());
@@ -73,16 +81,45 @@ PhaseResult run_phase(const char* phase, std::vector<RoundTripClient*>& endpoint
   return out;
 }
 
+// one row per answerer: percentiles, ratios to row 0 (the phase's echo), CPU, missed answers
+void print_table(const PhaseResult& r) {
+  std::printf("  %-9s %9s %9s %10s %10s %8s %8s %9s %10s %7s\n", "answerer", "p50 us", "p99 us",
+              "p99.9 us", "max us", "p50/echo", "p99/echo", "p999/echo", "cpu us/obs", "missed");
+  for (std::size_t i = 0; i < r.names.size(); ++i) {
+    std::printf("  %-9s %9.1f %9.1f %10.1f %10.1f %8.2f %8.2f %9.2f %10.1f %7d\n",
+                r.names[i].c_str(), r.p50[i], r.p99[i], r.p999[i], r.max[i], r.p50[i] / r.p50[0],
+                r.p99[i] / r.p99[0], r.p999[i] / r.p999[0], r.cpu[i], r.missed[i]);
+  }
+}
+
+// rows: echo_fifo, realtime, defaults; `quiet_defaults_p50`: the defaults' p50 of the quiet
+// phase with this client at normal priority (0 under load)
+void print_realtime_phase(const PhaseResult& r, int observations, bool loaded, int priority,
+                          double quiet_defaults_p50) {
+  std::printf("\n%s, client SCHED_FIFO %d (%d observations each, interleaved in blocks of 250):\n",
+              r.phase.c_str(), priority, observations);
+  print_table(r);
+  const double p99_ratio = r.p99[1] / r.p99[0], p999_ratio = r.p999[1] / r.p999[0];
+  if (loaded) {
+    std::printf(
+        "  realtime: p99 %.2fx echo_fifo (target <= 1.5: %s), p99.9 %.2fx (target <= 2: %s), "
+        "%d unanswered (target 0: %s)\n",
+        p99_ratio, p99_ratio <= 1.5 ? "met" : "MISSED", p999_ratio,
+        p999_ratio <= 2.0 ? "met" : "MISSED", r.missed[1], r.missed[1] == 0 ? "met" : "MISSED");
+    std::printf("  without the option (defaults): p99 %.2fx echo_fifo, p99.9 %.2fx\n",
+                r.p99[2] / r.p99[0], r.p999[2] / r.p999[0]);
+  } else {
+    std::printf(
+        "  realtime: p50 %.2fx defaults in this phase (no regression, target <= 1.1: %s); the "
+        "defaults' p50 with the client at normal priority: %.1f us\n",
+        r.p50[1] / r.p50[2], r.p50[1] <= 1.1 * r.p50[2] ? "met" : "MISSED", quiet_defaults_p50);
+  }
+}
+
 void print_phase(const PhaseResult& r, int observations, bool loaded) {
   std::printf("\n%s (%d observations each, interleaved in blocks of 250):\n", r.phase.c_str(),
               observations);
-  std::printf("  %-9s %9s %9s %10s %8s %8s %10s %8s\n", "answerer", "p50 us", "p99 us", "max us",
-              "p50/echo", "p99/echo", "cpu us/obs", "missed");
-  for (std::size_t i = 0; i < r.names.size(); ++i) {
-    std::printf("  %-9s %9.1f %9.1f %10.1f %8.2f %8.2f %10.1f %8d\n", r.names[i].c_str(), r.p50[i],
-                r.p99[i], r.max[i], r.p50[i] / r.p50[0], r.p99[i] / r.p99[0], r.cpu[i],
-                r.missed[i]);
-  }
+  print_table(r);
   // targets for the server with its defaults (row 1), as ratios to the echo floor (row 0)
   const double p50_ratio = r.p50[1] / r.p50[0], p99_ratio = r.p99[1] / r.p99[0];
   const double cpu_extra = r.cpu[1] - r.cpu[0];
@@ -104,19 +141,27 @@ void print_phase(const PhaseResult& r, int observations, bool loaded) {
 
 int main(int argc, char** argv) {
   int observations = 5000;
-  bool with_load = true;
-  std::vector<std::string> extra_args;
+  bool with_load = true, with_realtime = true;
+  int priority = 50;
+  std::vector<std::string> extra_args, realtime_args;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--observations") == 0 && i + 1 < argc) {
       observations = std::max(250, std::atoi(argv[++i]));
     } else if (std::strcmp(argv[i], "--no-load") == 0) {
       with_load = false;
+    } else if (std::strcmp(argv[i], "--no-realtime") == 0) {
+      with_realtime = false;
+    } else if (std::strcmp(argv[i], "--priority") == 0 && i + 1 < argc) {
+      priority = std::min(99, std::max(1, std::atoi(argv[++i])));
+    } else if (std::strcmp(argv[i], "--realtime-arg") == 0 && i + 1 < argc) {
+      realtime_args.push_back(argv[++i]);
     } else if (std::strcmp(argv[i], "--server-arg") == 0 && i + 1 < argc) {
       extra_args.push_back(argv[++i]);
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
           "usage: serve_latency_benchmark [--observations N (5000)] [--no-load] "
-          "[--server-arg _name:=value ...]\n");
+          "[--no-realtime] [--priority P (50)] [--server-arg _name:=value ...] "
+          "[--realtime-arg _name:=value ...]\n");
       return 0;
     }
   }
@@ -138,13 +183,39 @@ int main(int argc, char** argv) {
                                "_model_path:=" + model_path, "_ood_enabled:=false"});
   const pid_t ood_every = spawn({POLICY_SERVER_BIN, "__ns:=ood_every", "__name:=policy_server",
                                  "_model_path:=" + model_path, "_ood_max_rate:=0"});
+  // real time: the echo with every thread SCHED_FIFO, the server with the option
+  const std::string fifo = std::to_string(priority);
+  const pid_t echo_fifo = with_realtime
+                              ? spawn({"/usr/bin/chrt", "-f", fifo, RESPONDER_BIN,
+                                       "__ns:=echo_fifo", "__name:=echo", "_action_dim:=3"})
+                              : -1;
+  std::vector<std::string> realtime_command = {
+      POLICY_SERVER_BIN, "__ns:=realtime", "__name:=policy_server", "_model_path:=" + model_path,
+      "_realtime_priority:=" + fifo};
+  realtime_command.insert(realtime_command.end(), realtime_args.begin(), realtime_args.end());
+  const pid_t realtime = with_realtime ? spawn(realtime_command) : -1;
   ros::AsyncSpinner spinner(1);
   spinner.start();
   {
     RoundTripClient e_echo("echo", 11, echo), e_defaults("defaults", 11, defaults),
-        e_off("ood_off", 11, ood_off), e_every("ood_every", 11, ood_every);
+        e_off("ood_off", 11, ood_off), e_every("ood_every", 11, ood_every),
+        e_echo_fifo("echo_fifo", 11, echo_fifo), e_realtime("realtime", 11, realtime);
     std::vector<RoundTripClient*> endpoints = {&e_echo, &e_defaults, &e_off, &e_every};
-    if (!bench::wait_connected(endpoints)) {
+    std::vector<RoundTripClient*> realtime_endpoints = {&e_echo_fifo, &e_realtime, &e_defaults};
+    // this client's threads (main, spinner, roscpp's): SCHED_FIFO for the real-time phases
+    const std::vector<pid_t> client_threads = bench::thread_ids();
+    if (with_realtime && !bench::set_thread_scheduling(client_threads, 0)) {
+      std::printf("cannot set this process's scheduling: no real-time phases\n");
+      with_realtime = false;
+    }
+    if (with_realtime && (!bench::set_thread_scheduling(client_threads, priority) ||
+                          !bench::set_thread_scheduling(client_threads, 0))) {
+      std::printf("SCHED_FIFO %d not permitted (CAP_SYS_NICE or rtprio): no real-time phases\n",
+                  priority);
+      with_realtime = false;
+    }
+    if (!bench::wait_connected(endpoints) ||
+        (with_realtime && !bench::wait_connected(realtime_endpoints))) {
       std::printf("an answerer did not connect\n");
     } else {
       const Eigen::VectorXd state = model.normalizer.state_mean;
@@ -152,6 +223,15 @@ int main(int argc, char** argv) {
                   std::thread::hardware_concurrency());
       const PhaseResult quiet = run_phase("quiet machine", endpoints, observations, state);
       print_phase(quiet, observations, false);
+      // each real-time phase with the client's threads SCHED_FIFO, back to normal after it
+      auto run_realtime_phase = [&](const std::string& phase, bool loaded) {
+        bench::set_thread_scheduling(client_threads, priority);
+        const PhaseResult r = run_phase(phase.c_str(), realtime_endpoints, observations, state);
+        bench::set_thread_scheduling(client_threads, 0);
+        print_realtime_phase(r, observations, loaded, priority, loaded ? 0.0 : quiet.p50[1]);
+      };
+      if (with_realtime)
+        run_realtime_phase("quiet machine, real time", false);
       if (with_load) {
         const std::string cores = std::to_string(std::thread::hardware_concurrency());
         const pid_t stress = spawn({"/usr/bin/stress-ng", "--cpu", cores, "--quiet"});
@@ -159,9 +239,11 @@ int main(int argc, char** argv) {
         if (waitpid(stress, nullptr, WNOHANG) != 0) {
           std::printf("\nstress-ng did not start (scripts/install_deps.sh --bench installs it)\n");
         } else {
-          const PhaseResult loaded =
-              run_phase(("stress-ng --cpu " + cores).c_str(), endpoints, observations, state);
+          const std::string load = "stress-ng --cpu " + cores;
+          const PhaseResult loaded = run_phase(load.c_str(), endpoints, observations, state);
           print_phase(loaded, observations, true);
+          if (with_realtime)
+            run_realtime_phase(load + ", real time", true);
         }
         stop_group(stress);
       }
@@ -169,6 +251,8 @@ int main(int argc, char** argv) {
     spinner.stop();
   }
   ros::shutdown();
+  stop_group(realtime);
+  stop_group(echo_fifo);
   stop_group(ood_every);
   stop_group(ood_off);
   stop_group(defaults);

@@ -17,6 +17,9 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/serve/serve_${name}.test ARGS use_nodelets:=true
                 DEPENDENCIES serve_rostest adr_nodelets)
   endforeach()
+  # ~realtime_priority in a manager: the manager's threads
+  add_rostest(test/serve/serve_realtime.test ARGS use_nodelets:=true
+              DEPENDENCIES serve_realtime_rostest adr_nodelets)
   foreach(name node realtime command late_listener)
     add_rostest(test/sim/sim_${name}.test ARGS use_nodelets:=true
                 DEPENDENCIES sim_${name}_rostest adr_nodelets)

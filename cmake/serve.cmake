@@ -9,9 +9,10 @@ add_library(adr_serve
   src/serve/statistics.cpp
   src/serve/rate_band.cpp
   src/serve/input_monitor.cpp
-  src/serve/serving_core.cpp)
+  src/serve/serving_core.cpp
+  src/serve/realtime.cpp)
 target_include_directories(adr_serve PUBLIC include)
-target_link_libraries(adr_serve PUBLIC adr_core)
+target_link_libraries(adr_serve PUBLIC adr_core Threads::Threads)
 target_compile_options(adr_serve PRIVATE -O3)
 
 if(CATKIN_ENABLE_TESTING)
@@ -25,6 +26,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(serve_input_monitor_test adr_serve GTest::gtest_main)
   catkin_add_gtest(serve_rate_band_test test/serve/test_rate_band.cpp)
   target_link_libraries(serve_rate_band_test adr_serve GTest::gtest_main)
+  catkin_add_gtest(serve_realtime_test test/serve/test_realtime.cpp)
+  target_link_libraries(serve_realtime_test adr_serve GTest::gtest_main Threads::Threads)
 endif()
 
 # --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
@@ -63,6 +66,20 @@ if(CATKIN_ENABLE_TESTING)
           failed_start reconfigure dead_input action_rate)
     add_rostest(test/serve/serve_${name}.test DEPENDENCIES serve_field_rostest)
   endforeach()
+  # ~realtime_priority: the act path's threads SCHED_FIFO, the others not, locked memory; a
+  # process without the permission stops or runs without it, saying so
+  add_rostest_gtest(serve_realtime_rostest test/serve/serve_realtime.test
+                    test/serve/serve_realtime_rostest.cpp)
+  target_link_libraries(serve_realtime_rostest adr_serve ${catkin_LIBRARIES} GTest::gtest
+                        Threads::Threads)
+  target_include_directories(serve_realtime_rostest PRIVATE include)
+  target_compile_definitions(serve_realtime_rostest
+                             PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>"
+                                     SIM_NODE_BIN="$<TARGET_FILE:sim_node>")
+  add_dependencies(serve_realtime_rostest policy_server_node sim_node
+                   ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  add_rostest(test/serve/serve_realtime_refused.test DEPENDENCIES serve_realtime_rostest)
+  add_rostest(test/serve/serve_realtime_sim.test DEPENDENCIES serve_realtime_rostest)
   # the message pool of the zero-copy publications and the inline callback queue
   catkin_add_gtest(message_pool_test test/serve/test_message_pool.cpp)
   target_include_directories(message_pool_test PRIVATE include)

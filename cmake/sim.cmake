@@ -49,7 +49,8 @@ target_link_libraries(adr_ros_common ${catkin_LIBRARIES})
 add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp src/ros/sim_bag_writer.cpp)
 target_include_directories(adr_sim_ros PUBLIC include)
 target_include_directories(adr_sim_ros SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(adr_sim_ros adr_sim adr_ros_common ${catkin_LIBRARIES})
+# adr_serve: serve/realtime.h, the scheduling and memory locking of ~realtime_priority
+target_link_libraries(adr_sim_ros adr_sim adr_serve adr_ros_common ${catkin_LIBRARIES})
 add_dependencies(adr_sim_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # the simulator node (thin main)

@@ -106,6 +106,13 @@ episodes:
   action_gap: 1.5
   # true: leave episodes with gaps out of the dataset (counted as gap_episodes)
   drop_with_gaps: false
+  # per role (optional): the demonstration bags and the suboptimal bags can split their own
+  # way; each block takes the keys above, and a key it leaves out comes from this block. E.g.
+  # operator demonstrations recorded one per bag without a marker, beside logs with markers:
+  # demonstrations:
+  #   split: per_bag
+  # suboptimal:
+  #   split: topic
 
 # --- rewards (optional; needed by bc_top, reported as episode returns) --------------------------
 #   source: none

@@ -41,7 +41,9 @@
 # Threads: observations, the action, the timers and diagnostics run on one control thread; the
 # action is computed on it without any thread team (Eigen's products are limited to the
 # calling thread), and the OOD score after the action is published (before it only with
-# ood_safe_action). Loads, announcements and reconfigurations run on a loader thread.
+# ood_safe_action). Loads, announcements and reconfigurations run on a loader thread. With
+# realtime_priority (below) the act path gets a SCHED_FIFO thread of its own and diagnostics
+# stay on the normal-priority one.
 
 # --- model ---
 
@@ -97,6 +99,28 @@ queue_size: 10
 # makes the round trip a function call inside their publish() (the launch files set it with
 # use_nodelets:=true); from another process the act path then runs on roscpp's network thread.
 inline_callbacks: false
+
+# --- real time ---
+
+# SCHED_FIFO priority (1-99) of the act path; 0 = normal priority. The threads that receive an
+# observation, act on it and publish the action run SCHED_FIFO at this priority, and the
+# process's memory is locked (mlockall(MCL_CURRENT | MCL_FUTURE)) with their stacks
+# pre-faulted, so that CPU-bound load at normal priority no longer delays the answer:
+#   adr_act   the control thread: observation callbacks, the fixed-rate, watchdog and clock
+#             timers (a control queue of their own);
+#   ros_poll  roscpp's network thread: reads the observations of other processes and writes
+#             the actions to them;
+#   with inline_callbacks, a thread that delivers an observation inline (a publisher's, in a
+#   nodelet manager) from its first observation on.
+# The loader, the OOD worker, diagnostics and dynamic_reconfigure stay at normal priority. In a
+# nodelet manager the memory lock and the network thread's priority apply to the whole manager.
+# Needs CAP_SYS_NICE or an rtprio limit (limits.conf: "@realtime - rtprio 98"), and
+# CAP_IPC_LOCK or "memlock unlimited"; docs/serving.md says what this does and does not
+# promise on a kernel without PREEMPT_RT. /diagnostics shows "real time" and the locked memory.
+realtime_priority: 0
+# Without that permission: true = refuse to start, naming what is missing (exit code 1, or a
+# nodelet that stays idle); false = run at normal priority and say so with a warning.
+realtime_required: true
 
 # --- acting ---
 

@@ -22,6 +22,15 @@ lockstep_timeout: 1.0
 # realtime: simulated seconds per wall second.
 real_time_factor: 1.0
 
+# realtime: run the loop thread under SCHED_FIFO at this priority (1-99; 0 = off), with the
+# process's memory locked and its stack pre-faulted (docs/simulator.md). Needs CAP_SYS_NICE or an
+# rtprio limit (limits.conf); ignored with a warning in lockstep mode.
+realtime_priority: 0
+
+# Without the permission for realtime_priority: true stops the node and names what is missing;
+# false runs the loop at normal priority with a warning.
+realtime_required: true
+
 # Start the next episode as soon as one ends; when false the node waits for ~reset.
 auto_reset: true
 

@@ -84,6 +84,15 @@ episodes: {split: time_gap, gap: 0.5, min_length: 3, action_gap: 2.5, drop_with_
 reward: {source: topic, topic: /reward}
 bags: {demonstrations: [a.bag], suboptimal: []}
 )");
+  write_text(dir + "/data_spec/per_role.yaml",
+             R"(action: {topic: /adr/action, type: adr_imitation/Action}
+episodes:
+  split: topic
+  topic: /adr/episode_result
+  demonstrations: {split: time_gap, gap: 2.0}
+  suboptimal: {min_length: 5}
+reward: {source: episode_return}
+)");
 
   write_bag(dir + "/bag_check/plain.bag", rosbag::compression::Uncompressed);
   write_bag(dir + "/bag_check/lz4.bag", rosbag::compression::LZ4);

@@ -26,6 +26,8 @@
   <arg name="action_topic" default=""/>
   <arg name="use_nodelets" default="false"/>
   <arg name="manager" default=""/>
+  <!-- the act path SCHED_FIFO at this priority, memory locked (1-99; 0: the params file's) -->
+  <arg name="realtime_priority" default="0"/>
   <arg name="own_manager"
        value="$(eval str(arg('use_nodelets')).lower() in ('true', '1') and not arg('manager'))"/>
   <arg name="manager_name" value="$(eval arg('manager') or 'adr_nodelet_manager')"/>
@@ -36,6 +38,8 @@
     <param if="$(eval arg('command_topic') != '')" name="command_topic"
            value="$(arg command_topic)"/>
     <param if="$(eval arg('action_topic') != '')" name="action_topic" value="$(arg action_topic)"/>
+    <param if="$(eval int(arg('realtime_priority')) > 0)" name="realtime_priority"
+           value="$(arg realtime_priority)"/>
   </group>
   <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
         args="manager" output="screen" required="true"/>

@@ -9,6 +9,8 @@
   <arg name="rviz" default="false"/>
   <arg name="use_nodelets" default="false"/>
   <arg name="manager" default=""/>
+  <!-- mode realtime: the loop SCHED_FIFO at this priority, memory locked (1-99; 0: off) -->
+  <arg name="realtime_priority" default="0"/>
   <arg name="own_manager"
        value="$(eval str(arg('use_nodelets')).lower() in ('true', '1') and not arg('manager'))"/>
   <arg name="manager_name" value="$(eval arg('manager') or 'adr_nodelet_manager')"/>
@@ -18,6 +20,8 @@
     <rosparam command="load" file="$(find adr_imitation)/config/sim_node.yaml"/>
     <param name="task" value="$(arg task)"/>
     <param name="mode" value="$(arg mode)"/>
+    <param if="$(eval int(arg('realtime_priority')) > 0)" name="realtime_priority"
+           value="$(arg realtime_priority)"/>
   </group>
   <node if="$(arg own_manager)" pkg="nodelet" type="nodelet" name="$(arg manager_name)"
         args="manager" output="screen" required="true"/>

@@ -172,6 +172,18 @@ std::string make_summary(const TrainingOutcome& outcome, const core::TrainerConf
         out << "\n";
       }
     }
+    if (w.temperature > 0.0) {
+      out << "  weight temperature: " << format("%g", w.temperature)
+          << (w.temperature_errors.empty() ? " (weight_temperature)" : " (held out)");
+      if (!w.temperature_errors.empty()) {
+        out << "; held-out action error by temperature:";
+        for (const auto& [temperature, error] : w.temperature_errors) {
+          out << " " << (temperature > 0.0 ? format("%g", temperature) : std::string("uniform"))
+              << " " << format("%.4g", error);
+        }
+      }
+      out << "\n";
+    }
   }
   if (!outcome.shares.empty())
     out << describe_weight_shares(outcome.report, outcome.shares);

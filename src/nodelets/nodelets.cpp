@@ -9,7 +9,10 @@
 //                        served by two spinner threads of its own
 //   PolicyServerNodelet  the control path (observation callbacks, timers) on the nodelet's
 //                        single-threaded queue, served by the manager's worker threads one
-//                        callback at a time; the loader and OOD threads as in the node
+//                        callback at a time; the loader and OOD threads as in the node.
+//                        With ~realtime_priority the control path moves to a SCHED_FIFO
+//                        thread of the server's own (the manager's workers keep diagnostics),
+//                        and the manager's memory is locked
 // With ~inline_callbacks (set by the launch files with use_nodelets) the simulator's actions
 // and the server's observations are handled in the thread that delivers them whenever the node
 // is free: the round trip becomes nested function calls (ros_common::InlineCallbackQueue).

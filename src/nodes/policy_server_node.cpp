@@ -18,7 +18,8 @@ input; diagnostics and dynamic_reconfigure.
               ~load_policy or an announcement), and every other one documented in
               config/policy_server_template.yaml, e.g. _stale_timeout:=0.5
               _observation_grace_period:=5.0; an unknown name is reported with the nearest
-              known one
+              known one; ~realtime_priority (1-99) runs the act path SCHED_FIFO with locked
+              memory (docs/serving.md)
 )";
 }  // namespace
 

@@ -17,7 +17,8 @@ states, markers and episode results.
   parameters: ~task, ~mode (lockstep|realtime), ~lockstep_timeout, ~real_time_factor,
               ~auto_reset, ~seed, ~max_episode_steps, ~max_episodes, ~max_control_steps,
               ~start_paused, ~tf_every, ~markers_every, ~behaviour_label,
-              ~inline_callbacks, ~wait_for_result_subscribers
+              ~inline_callbacks, ~wait_for_result_subscribers, ~realtime_priority
+              (realtime mode: the loop SCHED_FIFO), ~realtime_required
               (config/sim_node.yaml documents each; a wrong type or range stops the
               node naming the parameter, an unknown name is reported with the nearest known one)
 )";

@@ -1,5 +1,6 @@
 #include "adr_imitation/ros/policy_server.h"
 
+#include <ros/poll_manager.h>
 #include <sys/stat.h>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/steady_clock.h"
 #include "adr_imitation/ros/throttle.h"
+#include "adr_imitation/serve/realtime.h"
 
 namespace adr_imitation::ros_serve {
 
@@ -83,6 +85,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
   // The act path runs on the calling thread: Eigen's products never fork a thread team here
   // (with OpenMP, every OOD evaluation would otherwise wake a team that waits for a busy core).
   Eigen::setNbThreads(1);
+  if (!prepare_realtime())
+    return;
   live_safety_ = params_.safety;
   if (!input_ && !make_input())
     return;
@@ -120,15 +124,22 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
                                                 &PolicyServerNode::on_model_update, this);
   }
   start_reconfigure_server();
+  loader_name_timer_ = loader_private.createWallTimer(
+      ros::WallDuration(0.001),
+      [](const ros::WallTimerEvent&) { serve::name_current_thread("adr_loader"); }, true);
   loader_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &loader_queue_);
   loader_spinner_->start();
 
   // observations, timers, diagnostics (all on the control queue, each under control_mutex_;
   // inline, observations run in the delivering thread whenever the control path is free)
-  ros::NodeHandle input_node(node_);
+  // real time: on the control queue, which the control thread serves at ~realtime_priority
+  ros::NodeHandle control_node(node_);
+  if (realtime_)
+    control_node.setCallbackQueue(&control_queue_);
+  ros::NodeHandle input_node(control_node);
   if (params_.inline_callbacks) {
-    inline_queue_ =
-        std::make_unique<ros_common::InlineCallbackQueue>(control_mutex_, node_.getCallbackQueue());
+    inline_queue_ = std::make_unique<ros_common::InlineCallbackQueue>(
+        control_mutex_, control_node.getCallbackQueue());
     input_node.setCallbackQueue(inline_queue_.get());
   }
   input_->start(
@@ -136,15 +147,15 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
       [this](const ObservationSample& sample) { on_sample(sample); },
       [this](const ros::Time& now) { check_clock(now); });
   if (params_.mode == ServeMode::kFixedRate) {
-    rate_timer_ = node_.createSteadyTimer(ros::WallDuration(1.0 / params_.rate),
-                                          &PolicyServerNode::on_rate_tick, this);
+    rate_timer_ = control_node.createSteadyTimer(ros::WallDuration(1.0 / params_.rate),
+                                                 &PolicyServerNode::on_rate_tick, this);
   } else if (params_.watchdog_rate > 0.0) {
     // always created: stale_timeout can be switched on at run time (dynamic_reconfigure)
-    watchdog_timer_ = node_.createSteadyTimer(ros::WallDuration(1.0 / params_.watchdog_rate),
-                                              &PolicyServerNode::on_watchdog, this);
+    watchdog_timer_ = control_node.createSteadyTimer(ros::WallDuration(1.0 / params_.watchdog_rate),
+                                                     &PolicyServerNode::on_watchdog, this);
   }
   clock_timer_ =
-      node_.createSteadyTimer(ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) {
+      control_node.createSteadyTimer(ros::WallDuration(0.05), [this](const ros::SteadyTimerEvent&) {
         std::lock_guard<std::recursive_mutex> control(control_mutex_);
         check_clock(ros::Time::now(), false);  // backward steps only: see time_jump.h
         input_->poll(steady_seconds());
@@ -160,6 +171,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
   }
   input_timer_ =
       node_.createSteadyTimer(ros::WallDuration(0.25), &PolicyServerNode::on_input_check, this);
+  if (realtime_)
+    start_realtime_threads();
   ROS_INFO("adr policy server: %s, observations: %s, actions: %s%s%s%s",
            params_.mode == ServeMode::kFixedRate ? "fixed rate" : "every observation",
            input_->describe().c_str(), params_.publish_action ? action_pub_.getTopic().c_str() : "",
@@ -202,8 +215,83 @@ bool PolicyServerNode::make_input() {
   return input_ != nullptr;
 }
 
+bool PolicyServerNode::prepare_realtime() {
+  const int priority = params_.realtime_priority;
+  if (priority == 0) {
+    realtime_state_ = "off (~realtime_priority 0)";
+    return true;
+  }
+  const serve::RealtimeStatus status = serve::prepare_realtime(priority);
+  const std::string name = "~realtime_priority " + std::to_string(priority);
+  if (!status.ok() && params_.realtime_required) {
+    error_ = name + ": " + status.message() +
+             "; not starting (~realtime_required true; false runs without it)";
+    return false;
+  }
+  realtime_ = status.scheduling;
+  // a mutex held by a normal-priority callback (diagnostics) lends it the act path's priority
+  if (realtime_ && !serve::make_priority_inheriting(control_mutex_))
+    ROS_WARN("adr policy server: the control mutex does not inherit priority on this system");
+  // what is in force, for the log and diagnostics
+  realtime_state_ = realtime_ ? "SCHED_FIFO " + std::to_string(priority) : "normal priority";
+  realtime_state_ += status.memory_locked ? ", memory locked" : ", memory not locked";
+  if (!status.ok()) {
+    ROS_WARN("adr policy server: %s: %s; running with %s (~realtime_required false)", name.c_str(),
+             status.message().c_str(), realtime_state_.c_str());
+    realtime_state_ += " (" + status.message() + ")";
+    return true;
+  }
+  ROS_INFO(
+      "adr policy server: %s: the act path (control thread, network thread, inline delivery) "
+      "runs SCHED_FIFO %d, memory locked; loader, OOD worker and diagnostics at normal "
+      "priority",
+      name.c_str(), priority);
+  return true;
+}
+
+void PolicyServerNode::start_realtime_threads() {
+  control_running_ = true;
+  control_thread_ = std::thread([this] {
+    serve::name_current_thread("adr_act");
+    ensure_realtime_thread("control thread");
+    while (control_running_.load(std::memory_order_acquire) && ros::ok())
+      control_queue_.callAvailable(ros::WallDuration(0.1));
+  });
+  // roscpp's network thread calls its listeners on every poll (at least every 100 ms)
+  poll_listener_ = ros::PollManager::instance()->addPollThreadListener([this] {
+    if (!poll_thread_switched_.exchange(true, std::memory_order_acq_rel)) {
+      serve::name_current_thread("ros_poll");
+      ensure_realtime_thread("network thread");
+    }
+  });
+}
+
+void PolicyServerNode::ensure_realtime_thread(const char* role) {
+  // per thread: the highest priority this thread was switched to (raise only)
+  static thread_local int switched_priority = 0;
+  const int priority = params_.realtime_priority;
+  if (!realtime_ || switched_priority >= priority)
+    return;
+  switched_priority = priority;
+  const std::string error = serve::make_current_thread_fifo(priority);
+  serve::prefault_stack();
+  if (!error.empty()) {
+    ROS_ERROR("adr policy server: the %s stays at %s: %s", role,
+              serve::describe_current_thread_scheduling().c_str(), error.c_str());
+  } else {
+    ROS_INFO("adr policy server: the %s runs %s", role,
+             serve::describe_current_thread_scheduling().c_str());
+  }
+}
+
 PolicyServerNode::~PolicyServerNode() {
-  // first: no observation may arrive (inline, from a publisher's thread) while members go
+  // the real-time threads first: no act while members go
+  if (poll_listener_.connected())
+    ros::PollManager::instance()->removePollThreadListener(poll_listener_);
+  control_running_ = false;
+  if (control_thread_.joinable())
+    control_thread_.join();
+  // then: no observation may arrive (inline, from a publisher's thread) while members go
   if (input_)
     input_->stop();
   ood_worker_.reset();  // joins the OOD thread before the publishers it uses go
@@ -314,6 +402,9 @@ void PolicyServerNode::check_clock(const ros::Time& now, bool at_observation) {
 }
 
 void PolicyServerNode::on_sample(const ObservationSample& sample) {
+  // an observation delivered inline runs the act on the delivering thread: at the act path's
+  // priority from its first one on (a no-op on the threads already switched)
+  ensure_realtime_thread("thread delivering observations inline");
   const double start = steady_seconds();
   if (sample.timeline_restarted) {
     core_.reset_input();
@@ -578,6 +669,8 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
   status.add("time jumps forward", time_jumps_.forward_jumps());
   status.add("observation timeline restarts", timeline_restarts_);
   status.add("compute threads", Eigen::nbThreads());
+  status.add("real time", realtime_state_);
+  status.add("locked memory (kB)", serve::locked_memory_kb());
   status.add("observations from", input_ ? input_->describe() : std::string());
   status.add("mode", params_.mode == ServeMode::kFixedRate ? "fixed_rate" : "every_observation");
   if (policy != nullptr) {

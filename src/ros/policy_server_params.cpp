@@ -78,6 +78,13 @@ ParamsReport read_params(const ros::NodeHandle& private_node, PolicyServerParams
   p.get("queue_size", &out.queue_size);
   p.require_at_least("queue_size", out.queue_size, 1);
   p.get("inline_callbacks", &out.inline_callbacks);
+  p.get("realtime_priority", &out.realtime_priority);
+  p.require_at_least("realtime_priority", out.realtime_priority, 0, " (0 = off)");
+  if (p.ok() && out.realtime_priority > 99) {
+    p.fail("~realtime_priority must be <= 99 (a SCHED_FIFO priority, 0 = off), got " +
+           std::to_string(out.realtime_priority));
+  }
+  p.get("realtime_required", &out.realtime_required);
   p.get("publish_ood", &out.publish_ood);
   p.get("diagnostic_period", &out.diagnostic_period);
   p.require_at_least("diagnostic_period", out.diagnostic_period, 0.0, false,

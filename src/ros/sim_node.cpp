@@ -9,6 +9,7 @@
 #include "adr_imitation/ros/parameter_reader.h"
 #include "adr_imitation/ros/sim_ros.h"
 #include "adr_imitation/ros/throttle.h"
+#include "adr_imitation/serve/realtime.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 
 namespace adr_imitation::ros_sim {
@@ -58,6 +59,13 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   p.get("inline_callbacks", &inline_callbacks_);
   p.get("wait_for_result_subscribers", &wait_for_result_subscribers_);
   p.require_at_least("wait_for_result_subscribers", wait_for_result_subscribers_, 0);
+  p.get("realtime_priority", &realtime_priority_);
+  p.require_at_least("realtime_priority", realtime_priority_, 0, " (0 = off)");
+  if (p.ok() && realtime_priority_ > 99) {
+    p.fail("~realtime_priority must be <= 99 (a SCHED_FIFO priority, 0 = off), got " +
+           std::to_string(realtime_priority_));
+  }
+  p.get("realtime_required", &realtime_required_);
   ros::param::param("/use_sim_time", use_sim_time_, false);
   if (!p.ok()) {
     error_ = p.error();
@@ -69,6 +77,8 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   max_episodes_ = max_episodes;
   max_control_steps_ = max_control_steps;
   paused_ = start_paused;
+  if (!prepare_realtime())
+    return;
 
   auto loaded = sim::Environment::load(sim::builtin_task_path(task));
   if (!loaded.ok()) {
@@ -122,6 +132,39 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
 }
 
 SimNode::~SimNode() = default;
+
+bool SimNode::prepare_realtime() {
+  if (realtime_priority_ == 0)
+    return true;
+  if (mode_ != Mode::kRealtime) {
+    ROS_WARN(
+        "adr sim: ~realtime_priority %d is for ~mode realtime; the lockstep loop runs at normal "
+        "priority",
+        realtime_priority_);
+    return true;
+  }
+  const serve::RealtimeStatus status = serve::prepare_realtime(realtime_priority_);
+  const std::string name = "~realtime_priority " + std::to_string(realtime_priority_);
+  if (!status.ok() && realtime_required_) {
+    error_ = name + ": " + status.message() +
+             "; not starting (~realtime_required true; false runs without it)";
+    return false;
+  }
+  realtime_ = status.scheduling;
+  // a callback holding the state's mutex lends it the loop's priority while the loop waits
+  if (realtime_ && !serve::make_priority_inheriting(mutex_))
+    ROS_WARN("adr sim: the state mutex does not inherit priority on this system");
+  if (!status.ok()) {
+    ROS_WARN("adr sim: %s: %s; the loop runs %s, memory %s (~realtime_required false)",
+             name.c_str(), status.message().c_str(),
+             realtime_ ? "SCHED_FIFO" : "at normal priority",
+             status.memory_locked ? "locked" : "not locked");
+    return true;
+  }
+  ROS_INFO("adr sim: %s: the real-time loop runs SCHED_FIFO %d, memory locked", name.c_str(),
+           realtime_priority_);
+  return true;
+}
 
 void SimNode::stop() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
@@ -232,6 +275,14 @@ void SimNode::run_lockstep(std::unique_lock<std::recursive_mutex>& lock) {
 // Real time: fixed rate (control period / real-time factor), zero-order hold of the latest
 // action; the measured real-time factor is published once per wall second.
 void SimNode::run_realtime(std::unique_lock<std::recursive_mutex>& lock) {
+  if (realtime_) {
+    // this thread only: the spinner threads started before it stay at normal priority
+    serve::name_current_thread("adr_sim_loop");
+    const std::string error = serve::make_current_thread_fifo(realtime_priority_);
+    serve::prefault_stack();
+    if (!error.empty())
+      ROS_ERROR("adr sim: the real-time loop stays at normal priority: %s", error.c_str());
+  }
   const ros::WallDuration period(env_->control_period() / real_time_factor_);
   ros::WallTime next = ros::WallTime::now();
   ros::WallTime window_wall = next;

@@ -169,6 +169,10 @@ TEST_F(TrainingJob, TheSummaryListsEveryHyperparameterThatDiffersFromThePreset) 
       "    progress_interval = 20 (default 100)\n";
   EXPECT_NE(outcome.summary.find(block), std::string::npos) << outcome.summary;
   EXPECT_NE(read_bytes(outcome.report_path).find(block), std::string::npos);
+  // the temperature the weights used, and where it came from
+  EXPECT_NE(outcome.summary.find("  weight temperature: 4 (weight_temperature)\n"),
+            std::string::npos)
+      << outcome.summary;
   core::Model model;
   ASSERT_TRUE(core::load_model(outcome.model_path, &model).ok);
   ASSERT_FALSE(model.training_config.empty());

@@ -18,6 +18,19 @@
 // (or rebuilds the running one with new limits) and hands them to the control path through a
 // lock-free slot, so control never waits for a load or a reconfiguration.
 //
+// Real time (~realtime_priority > 0): the act path runs SCHED_FIFO at that priority, the
+// process's memory locked (mlockall). The observation callbacks and the fixed-rate, watchdog
+// and clock timers then go to a control queue of their own, served by a control thread
+// ("adr_act") at that priority; roscpp's network thread ("ros_poll"), which reads the
+// observations of other processes and writes the actions to them, switches itself at its next
+// poll; a thread that delivers an observation inline (~inline_callbacks: the publisher's, in
+// a nodelet manager) switches itself when it first runs the act. Diagnostics and the input
+// and action-rate checks stay on the node's queue at normal priority, like the loader
+// ("adr_loader") and the OOD worker (nice 19); the control mutex inherits priority, so a
+// normal-priority holder runs at the act path's priority while the act path waits for it.
+// Without the permission the node says so by name at start-up, and stops
+// (~realtime_required, the default) or runs at normal priority.
+//
 // Time: ROS time moving backwards (a simulator restart, a second `rosbag play --clock`), or
 // forwards by more than ~time_jump_forward_threshold, clears the stored messages and the
 // fixed-rate observation; the next complete observation is served by the policy again.
@@ -43,10 +56,13 @@
 #include <ros/ros.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
+#include <boost/signals2/connection.hpp>
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 
 #include "adr_imitation/ros/inline_callback_queue.h"
 #include "adr_imitation/ros/message_pool.h"
@@ -78,11 +94,20 @@ class PolicyServerNode {
   /// says why, or what was loaded.
   bool load(const std::string& path, std::string* message);
 
-  /// Spins the control thread until shutdown (the loader thread spins by itself).
+  /// Spins the node's queue until shutdown (the loader thread, and with ~realtime_priority
+  /// the control thread, spin by themselves).
   void spin();
 
  private:
   bool make_input();
+  // ~realtime_priority: checks the permission, locks the memory; false (error_ set) when
+  // missing and ~realtime_required
+  bool prepare_realtime();
+  // ~realtime_priority: the control thread and roscpp's network thread at that priority
+  void start_realtime_threads();
+  // the calling thread at ~realtime_priority, once per thread (inline delivery, the network
+  // thread)
+  void ensure_realtime_thread(const char* role);
   void start_reconfigure_server();
   void on_sample(const ObservationSample& sample);
   void on_rate_tick(const ros::SteadyTimerEvent&);
@@ -117,12 +142,22 @@ class PolicyServerNode {
   PolicyServerParams params_;
   ros::WallTime start_time_;            // announcements of older files do not replace ~model_path
   std::recursive_mutex control_mutex_;  // held by every control-path callback
+  // ~realtime_priority: the act path's callbacks and timers, spun by control_thread_ (declared
+  // before the subscriptions and timers that use it)
+  ros::CallbackQueue control_queue_;
+  std::thread control_thread_;
+  std::atomic<bool> control_running_{false};
+  bool realtime_ = false;       // the act path runs SCHED_FIFO at params_.realtime_priority
+  std::string realtime_state_;  // for diagnostics: "SCHED_FIFO 50, memory locked", "off", why
+  boost::signals2::connection poll_listener_;  // roscpp's network thread switching itself
+  std::atomic<bool> poll_thread_switched_{false};
   std::unique_ptr<ros_common::InlineCallbackQueue> inline_queue_;  // ~inline_callbacks
   std::unique_ptr<ObservationInput> input_;  // after the queue its subscriptions use
   serve::ServingCore core_;
 
   // loader side
   ros::CallbackQueue loader_queue_;
+  ros::WallTimer loader_name_timer_;  // names the loader thread once (after its queue: goes first)
   std::unique_ptr<ros::AsyncSpinner> loader_spinner_;
   ros::ServiceServer load_service_;
   ros::Subscriber model_update_sub_;

@@ -41,6 +41,12 @@ struct PolicyServerParams {
   /// Handle an observation in the thread that delivers it when the control path is free
   /// (a function call inside the publisher's publish() in a nodelet manager), else queue it.
   bool inline_callbacks = false;
+  /// SCHED_FIFO priority (1-99) of the act path's threads (observation delivery, act,
+  /// publish), with the process's memory locked; 0 = normal priority.
+  int realtime_priority = 0;
+  /// Without the permission ~realtime_priority needs (CAP_SYS_NICE or rtprio, CAP_IPC_LOCK or
+  /// memlock): refuse to start (true), or run without it and say so (false).
+  bool realtime_required = true;
   bool publish_ood = true;
   double diagnostic_period = 1.0;  ///< seconds (wall)
   /// ROS time moving forward by more than this between two checks (20 Hz, and every

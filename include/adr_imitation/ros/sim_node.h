@@ -23,6 +23,13 @@
 //                         is free to take it (default false; launch files set it with
 //                         use_nodelets): in a nodelet manager the policy's answer then arrives
 //                         as a function call inside the observation's publication
+//   ~realtime_priority    realtime mode: the loop thread runs SCHED_FIFO at this priority
+//                         (1-99), the process's memory locked, so that it steps on time under
+//                         CPU load (default 0 = normal priority; ignored, with a warning, in
+//                         lockstep); subscriptions and services stay at normal priority
+//   ~realtime_required    without the permission for ~realtime_priority (CAP_SYS_NICE or an
+//                         rtprio limit): refuse to start (default true), or run at normal
+//                         priority and say so
 //   /use_sim_time         when true, /clock is published (simulated time, monotonic across
 //                         resets) and every stamp is simulated time; otherwise stamps are wall
 //                         time
@@ -96,6 +103,9 @@ class SimNode {
 
   void run_lockstep(std::unique_lock<std::recursive_mutex>& lock);
   void run_realtime(std::unique_lock<std::recursive_mutex>& lock);
+  // ~realtime_priority: checks the permission and locks the memory; false (error_ set) when
+  // missing and ~realtime_required
+  bool prepare_realtime();
   // steps with `action`, publishes, handles the episode end; lock held
   void step_locked(const Eigen::VectorXd& action);
   void start_episode_locked(std::uint64_t seed);
@@ -136,6 +146,9 @@ class SimNode {
   std::string behaviour_label_ = "policy";
 
   bool inline_callbacks_ = false;
+  int realtime_priority_ = 0;  // realtime mode: the loop thread's SCHED_FIFO priority
+  bool realtime_required_ = true;
+  bool realtime_ = false;  // permitted: run_realtime() switches its thread
 
   // state, guarded by mutex_
   std::condition_variable_any wake_;
