@@ -118,9 +118,10 @@ preset: default
 # weight_temperature: 1   # T of stable_exponential; 0 = chosen on held-out demonstrations
                           # among 1, 2, 4, 8 (one more VAE training)
 # weight_ratio_exponent: 1  # beta of log P* - beta log P^ (1 = ADR's ratio, 0 = P* alone)
-# weight_demonstration_median: false  # every demonstration sample weighs the median of the
-                          # demonstrations' ratio weights (the ratio then weights the
-                          # auxiliary data only)
+# weight_demonstration_median: true  # every demonstration sample weighs the median of the
+                          # demonstrations' ratio weights: the ratio then weights the
+                          # auxiliary data, and an imperfect demonstrator's mistakes (the
+                          # largest ratios) cannot collect the demonstrations' weight
 
 # --- policy -----------------------------------------------------------------------------------
 # policy_hidden: 256,256

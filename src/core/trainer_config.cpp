@@ -27,6 +27,7 @@ TrainerConfig TrainerConfig::reference() {
   config.reference_weight_samples = 1;
   config.weight_baseline_actions = 0;
   config.weight_support_scale = 0.0;
+  config.weight_demonstration_median = false;
   config.weighted_sampling = false;
   config.policy_cosine_decay = false;
   return config;

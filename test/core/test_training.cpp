@@ -299,6 +299,35 @@ TEST(Trainer, WeightClipBoundsTheRegressionWeightsAndItsShareIsTrue) {
             "is 1; got 0.5)");
 }
 
+// The default gives every demonstration sample the median of the demonstrations' ratios: they
+// weigh alike (their trust is 1), so a few demonstration steps with an outlying ratio (an
+// imperfect demonstrator's mistakes) cannot take the demonstrations' weight; with the option
+// off they weigh by their own ratios.
+TEST(Trainer, DemonstrationsWeighTheirMedianRatioByDefault) {
+  const SyntheticProblem problem = small_problem(5);
+  TrainerConfig config = TrainerConfig::quick();
+  config.vae_steps = 200;
+  config.policy_steps = 10;
+  EXPECT_TRUE(config.weight_demonstration_median);
+  EXPECT_FALSE(TrainerConfig::reference().weight_demonstration_median);
+  const auto demo = problem.dataset.indices_of(Source::kDemonstration);
+  const auto spread = [&](const TrainingResult& result) {
+    float low = result.sample_weights(demo[0]), high = low;
+    for (std::int64_t i : demo) {
+      low = std::min(low, result.sample_weights(i));
+      high = std::max(high, result.sample_weights(i));
+    }
+    return high / low;
+  };
+  const TrainingResult median = train(problem.dataset, config);
+  ASSERT_TRUE(median.ok()) << median.message;
+  EXPECT_NEAR(spread(median), 1.0f, 1e-5f);
+  config.weight_demonstration_median = false;
+  const TrainingResult own = train(problem.dataset, config);
+  ASSERT_TRUE(own.ok()) << own.message;
+  EXPECT_GT(spread(own), 1.5f);
+}
+
 // Two demonstration episodes 10 apart (1-D states) set the trust region's bandwidth: auxiliary
 // samples midway between them (distance ~5) keep their density-ratio weights, samples 90 away
 // are blended all the way to one common weight. A bandwidth from each state's nearest neighbour

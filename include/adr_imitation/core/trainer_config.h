@@ -100,8 +100,11 @@ struct TrainerConfig {
   double weight_ratio_exponent = 1.0;
   /// Stable modes: give every demonstration sample the median of the demonstrations' log
   /// ratios, so that the density ratio weights the auxiliary data and never singles out a few
-  /// demonstration steps (an imperfect demonstrator's mistakes have the largest ratio).
-  bool weight_demonstration_median = false;
+  /// demonstration steps: an imperfect demonstrator's mistakes, which P* has seen and the
+  /// auxiliary data never takes, have the largest ratio. Default on since 2026-12-18 (36 cells,
+  /// one seed: imperfect demonstrations +21 and +13 points at LfD(1) and LfD(5), clean
+  /// demonstrations unchanged; docs/evaluation.md); the reference preset turns it off.
+  bool weight_demonstration_median = true;
   /// Added to every stable weight before the mean normalisation: a floor that keeps samples the
   /// density ratio rejects in the regression at a small share (states only D^ visits keep data).
   double weight_floor = 0.0;
