@@ -14,8 +14,18 @@ ADR_SKIP_BUILD=1 "$repo/scripts/run_benchmark.sh" --tasks pendulum,reacher --reg
 fail() { echo "FAIL: $*" >&2; exit 1; }
 rows=$(awk -F, 'NR > 1 && $7 != "nan" && $7 != "" { n++ } END { print n + 0 }' "$out/results.csv")
 ((rows == 16)) || fail "results.csv has $rows scored trainings, expected 16"
-table=$(grep -c '^| \(pendulum\|reacher\) | \(medium\|replay\) | LfD(5) |' "$out/results.md")
-((table == 4)) || fail "results.md has $table rows, expected 4"
+# the score table (up to its first blank line), then the weight diagnostic: one row per cell of
+# the weighting algorithm (bc_all has no weights), then the training time per algorithm
+scores=$(awk '/^$/ && n { exit } /^\| (pendulum|reacher) \| (medium|replay) \| LfD\(5\) \|/ { n++ } END { print n + 0 }' \
+  "$out/results.md")
+((scores == 4)) || fail "results.md's score table has $scores rows, expected 4"
+shares=$(grep -c '^| \(pendulum\|reacher\) | \(medium\|replay\) | LfD(5) | adr:stable_exponential |' \
+  "$out/results.md")
+((shares == 4)) || fail "results.md's weight shares have $shares rows, expected 4"
+grep -q '^| adr:stable_exponential | [0-9.]* | [0-9.]* | 8 |$' "$out/results.md" ||
+  fail "results.md has no training time row of the 8 ADR trainings"
+grep -q '^pendulum,replay,5,adr:stable_exponential,0,weight_share,0,noisy_expert,' \
+  "$out/metrics.csv" || fail "metrics.csv has no weight share of the noisy expert's episodes"
 trainings=$(awk -F, 'NR > 1 && $6 == "policy" && $8 == "loss" { print $1 $2 $3 $4 $5 }' \
   "$out/metrics.csv" | sort -u | wc -l)
 ((trainings == 16)) || fail "metrics.csv has the policy loss of $trainings trainings, expected 16"
