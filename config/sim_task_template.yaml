@@ -54,8 +54,11 @@ reset:
     - {mocap_body: target, low: [0.2, -0.2, 0.0], high: [0.6, 0.2, 0.3], norm_range: [0.3, 0.6]}
     - {joints: [target_x], low: [-0.5], high: [0.5]}
 
-# Optional: a scripted expert (built-in tasks only), the degraded-behaviour parameters, and the
-# reference returns that define normalised scores 100 * (R - random) / (expert - random).
+# Optional: a scripted expert (built-in tasks only), the parameters of the perturbed experts
+# (the degraded behaviour, the imperfect demonstrator, the failing demonstrator; same keys), and
+# the reference returns that define normalised scores 100 * (R - random) / (expert - random).
 # expert: pendulum_swingup
 # degraded: {noise_std: 0.3, gain_scale: 0.5, delay_steps: 2, random_prob: 0.2}
+# imperfect: {noise_std: 0.2, random_prob: 0.05}
+# failing: {noise_std: 0.6, random_prob: 0.6}
 # reference_returns: {expert: 100.0, random: -50.0}

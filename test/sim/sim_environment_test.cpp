@@ -440,8 +440,10 @@ TEST(SimEnvironment, EveryYamlErrorIsNamed) {
       {"frame_skip: 2", "frame_skip: two", "task.yaml: frame_skip: expected an integer"},
       {"max_episode_steps: 3", "max_episode_step: 3",
        "task.yaml: task: unknown key 'max_episode_step' (allowed: action, degraded, expert, "
-       "frame_skip, imperfect, max_episode_steps, model, name, observation, reference_returns, "
-       "reset, reward, termination)"},
+       "failing, frame_skip, imperfect, max_episode_steps, model, name, observation, "
+       "reference_returns, reset, reward, termination)"},
+      {"name: terms", "name: terms\nfailing: {noise_std: -1, random_prob: 2}",
+       "task.yaml: failing.random_prob: must be in [0, 1]"},
       {"name: terms", "name: terms\nimperfect: {random_prob: 1.5}",
        "task.yaml: imperfect.random_prob: must be in [0, 1]"},
       {"name: terms", "name: terms\nimperfect: {noise: 0.1}",
