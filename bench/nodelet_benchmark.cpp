@@ -122,11 +122,33 @@ void set_server_params(const std::string& ns, const std::string& model_path,
   ros::param::set(ns + "/policy_server/stale_timeout", 0.0);
 }
 
+// Round trips of `endpoints` from the normaliser's mean state (bench::run_interleaved), and
+// between their blocks the policy alone as a function call (no ROS), timed the same way on this
+// thread: the floor of the machine. Returns the policy's call times in µs.
+std::vector<double> interleave_with_policy_alone(const std::vector<RoundTripClient*>& endpoints,
+                                                 int observations, const core::Model& model,
+                                                 int action_dim) {
+  const Eigen::VectorXd state = model.normalizer.state_mean;
+  const int state_dim = static_cast<int>(state.size());
+  const core::PolicyRuntime policy(model);
+  Eigen::VectorXd observation(state_dim), action(action_dim);
+  std::vector<double> alone_us;
+  bench::run_interleaved(endpoints, observations, state, [&](int done, int count) {
+    for (int i = 0; i < count; ++i) {
+      const double start = now_seconds();
+      for (int k = 0; k < state_dim; ++k)
+        observation(k) = state(k) + 1e-4 * ((done + i) % 100);
+      policy.act(observation, action);
+      alone_us.push_back((now_seconds() - start) * 1e6);
+    }
+  });
+  return alone_us;
+}
+
 // 1b: the real-time answerers, quiet and loaded, the client's threads SCHED_FIFO `priority`
 void realtime_round_trips(nodelet::Loader& loader, const core::Model& model,
                           const std::string& model_path, int action_dim, int observations,
                           int priority, const std::vector<pid_t>& client_threads) {
-  const Eigen::VectorXd state = model.normalizer.state_mean;
   const std::string fifo = std::to_string(priority);
   for (const char* ns : {"/process_rt", "/queued_rt", "/inline_rt"}) {
     set_server_params(ns, model_path, std::string(ns) == "/inline_rt");
@@ -142,7 +164,7 @@ void realtime_round_trips(nodelet::Loader& loader, const core::Model& model,
   for (const char* ns : {"/queued_rt", "/inline_rt"})
     loader.load(std::string(ns) + "/policy_server", "adr_imitation/PolicyServerNodelet",
                 no_remappings, no_args);
-  const int state_dim = static_cast<int>(state.size());
+  const int state_dim = static_cast<int>(model.normalizer.state_mean.size());
   {
     RoundTripClient e_echo("echo_fifo", state_dim, 0, true), e_rt("process_rt", state_dim, 0, true),
         e_process("process", state_dim, 0, true), e_queued("queued_rt", state_dim),
@@ -158,19 +180,9 @@ void realtime_round_trips(nodelet::Loader& loader, const core::Model& model,
         if (loaded)
           std::this_thread::sleep_for(std::chrono::seconds(1));
         // the floor: the policy alone, timed in the same blocks on this (SCHED_FIFO) thread
-        const core::PolicyRuntime policy(model);
-        Eigen::VectorXd observation(state_dim), action(action_dim);
-        std::vector<double> alone_us;
         bench::set_thread_scheduling(client_threads, priority);
-        bench::run_interleaved(endpoints, observations, state, [&](int done, int count) {
-          for (int i = 0; i < count; ++i) {
-            const double start = now_seconds();
-            for (int k = 0; k < state_dim; ++k)
-              observation(k) = state(k) + 1e-4 * ((done + i) % 100);
-            policy.act(observation, action);
-            alone_us.push_back((now_seconds() - start) * 1e6);
-          }
-        });
+        const std::vector<double> alone_us =
+            interleave_with_policy_alone(endpoints, observations, model, action_dim);
         bench::set_thread_scheduling(client_threads, 0);
         stop_group(stress);
         std::printf("\nreal time, %s, client SCHED_FIFO %d (%d each, blocks of 250):\n",
@@ -291,21 +303,10 @@ int main(int argc, char** argv) {
     if (!wait_connected(endpoints)) {
       std::printf("an answerer did not connect\n");
     } else {
-      const Eigen::VectorXd state = model.normalizer.state_mean;
       // the floor of this machine: the policy alone, as a function call (no ROS), timed the
       // same way in the same blocks; its tail is the VM's (interrupts, preemption)
-      const core::PolicyRuntime policy(model);
-      Eigen::VectorXd observation(state_dim), action(action_dim);
-      std::vector<double> alone_us;
-      bench::run_interleaved(endpoints, observations, state, [&](int done, int count) {
-        for (int i = 0; i < count; ++i) {
-          const double start = now_seconds();
-          for (int k = 0; k < state_dim; ++k)
-            observation(k) = state(k) + 1e-4 * ((done + i) % 100);
-          policy.act(observation, action);
-          alone_us.push_back((now_seconds() - start) * 1e6);
-        }
-      });
+      const std::vector<double> alone_us =
+          interleave_with_policy_alone(endpoints, observations, model, action_dim);
       std::printf("\nround trip observation -> action (%d each, one in flight, blocks of 250):\n",
                   observations);
       std::printf("  %-8s %9s %9s %9s %9s %8s\n", "answerer", "p50 us", "p99 us", "p99 warm",

@@ -75,17 +75,6 @@ namespace {
 // append_rollouts() that also records each sample's behaviour into `origins` (may be null)
 void append_with_origins(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
                          std::uint64_t first_seed, core::Source source, core::Dataset& dataset,
-                         SampleOrigins* origins);
-}  // namespace
-
-void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
-                     std::uint64_t first_seed, core::Source source, core::Dataset& dataset) {
-  append_with_origins(env, behaviour, episodes, first_seed, source, dataset, nullptr);
-}
-
-namespace {
-void append_with_origins(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
-                         std::uint64_t first_seed, core::Source source, core::Dataset& dataset,
                          SampleOrigins* origins) {
   std::int64_t episode_id = 0;
   for (std::int64_t id : dataset.episode_ids)
@@ -128,6 +117,11 @@ void append_with_origins(sim::Environment& env, sim::Behaviour& behaviour, int e
 }
 }  // namespace
 
+void append_rollouts(sim::Environment& env, sim::Behaviour& behaviour, int episodes,
+                     std::uint64_t first_seed, core::Source source, core::Dataset& dataset) {
+  append_with_origins(env, behaviour, episodes, first_seed, source, dataset, nullptr);
+}
+
 std::vector<std::pair<std::string, double>> weight_shares(const Eigen::VectorXf& weights,
                                                           const SampleOrigins& origins) {
   std::vector<std::pair<std::string, double>> shares;
@@ -143,13 +137,13 @@ std::vector<std::pair<std::string, double>> weight_shares(const Eigen::VectorXf&
   std::vector<std::pair<double, std::size_t>> demonstrations;  // (deviation, sample)
   for (std::size_t i = 0; i < count; ++i) {
     const std::string& name = origins.behaviour[i];
-    const auto found = std::find(names.begin(), names.end(), name);
-    if (found == names.end()) {
+    const std::size_t slot =
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+    if (slot == names.size()) {
       names.push_back(name);
       sums.push_back(0.0);
     }
-    sums[static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin())] +=
-        weights(static_cast<Eigen::Index>(i));
+    sums[slot] += weights(static_cast<Eigen::Index>(i));
     if (name == "demonstration")
       demonstrations.emplace_back(origins.expert_deviation[i], i);
   }

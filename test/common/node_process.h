@@ -9,7 +9,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <ros/master.h>
+#include <ros/network.h>
+#include <ros/this_node.h>
 #include <ros/time.h>
+#include <xmlrpcpp/XmlRpcClient.h>
 
 #include <fstream>
 #include <sstream>
@@ -118,6 +122,27 @@ inline std::vector<std::string> log_messages(const std::string& output, const st
     messages.push_back(prefix == std::string::npos ? plain : plain.substr(prefix + 3));
   }
   return messages;
+}
+
+/// The process id of a running node, asked through its slave API (getPid); -1 when the master
+/// does not know it or the node does not answer. With `wait_for_master` the lookup waits for the
+/// master to come up; without, a missing master is a -1 at once (for polling).
+inline int node_pid(const std::string& node, bool wait_for_master = true) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = node;
+  if (!ros::master::execute("lookupNode", args, result, payload, wait_for_master))
+    return -1;
+  std::string host;
+  std::uint32_t port = 0;
+  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port))
+    return -1;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue pid_args, pid_result;
+  pid_args[0] = ros::this_node::getName();
+  if (!client.execute("getPid", pid_args, pid_result) || pid_result.size() < 3)
+    return -1;
+  return static_cast<int>(pid_result[2]);
 }
 
 }  // namespace adr_imitation::test_support

@@ -29,6 +29,7 @@ namespace adr_imitation {
 namespace {
 
 using namespace serve_test;
+using test_support::node_pid;
 
 // --- helpers ---
 
@@ -48,25 +49,6 @@ class ServerProcess : public test_support::NodeProcess {
  private:
   static inline int count_ = 0;
 };
-
-// the process id of a node, asked through its slave API
-int node_pid(const std::string& node) {
-  XmlRpc::XmlRpcValue args, result, payload;
-  args[0] = ros::this_node::getName();
-  args[1] = node;
-  if (!ros::master::execute("lookupNode", args, result, payload, true))
-    return -1;
-  std::string host;
-  std::uint32_t port = 0;
-  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port))
-    return -1;
-  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
-  XmlRpc::XmlRpcValue pid_args, pid_result;
-  pid_args[0] = ros::this_node::getName();
-  if (!client.execute("getPid", pid_args, pid_result) || pid_result.size() < 3)
-    return -1;
-  return static_cast<int>(pid_result[2]);
-}
 
 int thread_count(int pid) {
   DIR* dir = opendir(("/proc/" + std::to_string(pid) + "/task").c_str());

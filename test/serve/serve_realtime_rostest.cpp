@@ -29,27 +29,9 @@ namespace adr_imitation {
 namespace {
 
 using namespace serve_test;
+using test_support::node_pid;
 
 constexpr int kPriority = 40;  // serve_realtime.test's
-
-// the process id of a node, asked through its slave API; -1 when it is not registered
-int node_pid(const std::string& node) {
-  XmlRpc::XmlRpcValue args, result, payload;
-  args[0] = ros::this_node::getName();
-  args[1] = node;
-  if (!ros::master::execute("lookupNode", args, result, payload, false))
-    return -1;
-  std::string host;
-  std::uint32_t port = 0;
-  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port))
-    return -1;
-  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
-  XmlRpc::XmlRpcValue pid_args, pid_result;
-  pid_args[0] = ros::this_node::getName();
-  if (!client.execute("getPid", pid_args, pid_result) || pid_result.size() < 3)
-    return -1;
-  return static_cast<int>(pid_result[2]);
-}
 
 // one thread of a process as /proc/<pid>/task/<tid>/stat shows it
 struct ThreadInfo {
@@ -109,8 +91,8 @@ long locked_kb(int pid) {
 
 // the server's process: the manager's in a nodelet test, else the node's
 int server_pid() {
-  const int manager = node_pid("/adr_test_manager");
-  return manager > 0 ? manager : node_pid("/policy_server");
+  const int manager = node_pid("/adr_test_manager", false);
+  return manager > 0 ? manager : node_pid("/policy_server", false);
 }
 
 // launch: serve_realtime.test (a node, or a nodelet with inline callbacks)
@@ -205,7 +187,7 @@ TEST(ServeRealtime, WithoutThePermissionTheNodeStopsOrSaysItRunsWithout) {
   EXPECT_TRUE(
       wait_for([&] { return client.diagnostic("real time").find("normal priority") == 0; }, 5.0))
       << client.diagnostic("real time");
-  const int pid = node_pid("/rt_optional");
+  const int pid = node_pid("/rt_optional", false);
   ASSERT_GT(pid, 0);
   const std::vector<ThreadInfo> threads = threads_of(pid);
   for (const ThreadInfo& t : threads)
@@ -234,7 +216,7 @@ TEST(ServeRealtime, SimulatorLoopIsFifoAndStopsWithoutThePermission) {
     std::vector<ThreadInfo> threads;
     EXPECT_TRUE(wait_for(
         [&] {
-          pid = node_pid("/rt_sim");
+          pid = node_pid("/rt_sim", false);
           threads = pid > 0 ? threads_of(pid) : std::vector<ThreadInfo>();
           for (const ThreadInfo& t : threads) {
             if (t.name == "adr_sim_loop")

@@ -55,6 +55,19 @@ std::string number_text(double value) {
   return text.str();
 }
 
+// One ELBO step of `vae` on `batch` (gathered into `states` / `actions`, fresh `noise` from
+// `noise_rng`), and its losses
+Metrics elbo_step(const TrainingRun& run, ConditionalVae<float>& vae, Adam<float>& optimizer,
+                  const std::vector<std::int64_t>& batch, Rng& noise_rng, Eigen::MatrixXf& states,
+                  Eigen::MatrixXf& actions, Eigen::MatrixXf& noise) {
+  gather(run.states, batch, states);
+  gather(run.actions, batch, actions);
+  noise_rng.fill_normal(noise);
+  const ElboTerms terms = vae.elbo_gradient(states, actions, noise);
+  optimizer.step(vae.parameters(), vae.gradients());
+  return {{"elbo", terms.loss}, {"reconstruction", terms.reconstruction}, {"kl", terms.kl}};
+}
+
 // ELBO training of P^ on D^ (streams 1-3)
 bool train_suboptimal_vae(TrainingRun& run, TrainingResult& result,
                           const ProgressCallback& progress, const std::atomic<bool>* stop) {
@@ -71,17 +84,10 @@ bool train_suboptimal_vae(TrainingRun& run, TrainingResult& result,
   PhaseRunner runner(kPhaseSuboptimalVae, config.vae_steps, config, progress, run.cancel, result,
                      run.start, stop);
   for (std::int64_t step = 1; step <= config.vae_steps; ++step) {
-    const auto& batch = sampler.next();
-    gather(run.states, batch, states);
-    gather(run.actions, batch, actions);
-    noise_rng.fill_normal(noise);
-    const ElboTerms terms = vae.elbo_gradient(states, actions, noise);
-    optimizer.step(vae.parameters(), vae.gradients());
-    if (!runner.record(
-            step,
-            {{"elbo", terms.loss}, {"reconstruction", terms.reconstruction}, {"kl", terms.kl}})) {
+    const Metrics losses =
+        elbo_step(run, vae, optimizer, sampler.next(), noise_rng, states, actions, noise);
+    if (!runner.record(step, losses))
       return false;
-    }
   }
   runner.finish();
   return true;
@@ -113,14 +119,8 @@ bool train_demonstration_vae(TrainingRun& run, ConditionalVae<float>& vae,
   PhaseRunner runner(phase, config.vae_steps, config, progress, run.cancel, result, run.start,
                      stop);
   for (std::int64_t step = 1; step <= config.vae_steps; ++step) {
-    const auto& demo_batch = demo_sampler.next();
-    gather(run.states, demo_batch, demo_states);
-    gather(run.actions, demo_batch, demo_actions);
-    noise_rng.fill_normal(noise);
-    const ElboTerms terms = vae.elbo_gradient(demo_states, demo_actions, noise);
-    optimizer.step(vae.parameters(), vae.gradients());
-    Metrics losses = {
-        {"elbo", terms.loss}, {"reconstruction", terms.reconstruction}, {"kl", terms.kl}};
+    Metrics losses = elbo_step(run, vae, optimizer, demo_sampler.next(), noise_rng, demo_states,
+                               demo_actions, noise);
     if (adversarial) {
       const auto& sub_batch = sub_sampler.next();
       gather(run.states, sub_batch, sub_states);

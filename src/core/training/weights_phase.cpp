@@ -91,10 +91,10 @@ bool choose_on_held_out(TrainingRun& run, const Eigen::VectorXd& suboptimal_log_
       nearest_neighbours(query_states, candidate_states, neighbours_per_query);
   const double uniform_error = weighted_neighbour_error(
       neighbours, query_actions, candidate_actions, Eigen::VectorXd::Ones(log_ratio.size()));
-  const std::vector<double> scales = chooses_trust_scale(run)
-                                         ? trust_scale_candidates()
-                                         : std::vector<double>{config.weight_support_scale};
-  const std::vector<double> temperatures = chooses_temperature(run)
+  const bool choose_scale = chooses_trust_scale(run), choose_temperature = chooses_temperature(run);
+  const std::vector<double> scales =
+      choose_scale ? trust_scale_candidates() : std::vector<double>{config.weight_support_scale};
+  const std::vector<double> temperatures = choose_temperature
                                                ? weight_temperature_candidates()
                                                : std::vector<double>{config.weight_temperature};
   const double infinity = std::numeric_limits<double>::infinity();
@@ -120,12 +120,12 @@ bool choose_on_held_out(TrainingRun& run, const Eigen::VectorXd& suboptimal_log_
       }
     }
   }
-  if (chooses_trust_scale(run)) {
+  if (choose_scale) {
     choice->scale_errors.emplace_back(0.0, uniform_error);
     for (std::size_t i = 0; i < scales.size(); ++i)
       choice->scale_errors.emplace_back(scales[i], best_per_scale[i]);
   }
-  if (chooses_temperature(run)) {
+  if (choose_temperature) {
     choice->temperature_errors.emplace_back(0.0, uniform_error);
     for (std::size_t j = 0; j < temperatures.size(); ++j)
       choice->temperature_errors.emplace_back(temperatures[j], best_per_temperature[j]);
