@@ -20,8 +20,8 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(catkin REQUIRED COMPONENTS
   actionlib actionlib_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure geometry_msgs
-  message_generation nodelet pluginlib rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_msgs
-  tf2_ros visualization_msgs)
+  message_generation nav_msgs nodelet pluginlib rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2
+  tf2_msgs tf2_ros trajectory_msgs visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -43,8 +43,8 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES adr_core adr_sim adr_eval adr_serve adr_ingest
   CATKIN_DEPENDS actionlib actionlib_msgs diagnostic_msgs dynamic_reconfigure geometry_msgs
-                 message_runtime nodelet rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs
-                 visualization_msgs
+                 message_runtime nav_msgs nodelet rosbag roscpp rosgraph_msgs sensor_msgs std_msgs
+                 std_srvs tf2 tf2_msgs trajectory_msgs visualization_msgs
   DEPENDS EIGEN3)
 
 # Layer 1: the ROS-free learning core (Eigen only).

@@ -32,7 +32,8 @@ endif()
 
 # --- ROS side: the PolicyServerNode adapter and the node (needs the generated messages) ---
 add_library(adr_serve_ros src/ros/policy_server.cpp src/ros/policy_server_input.cpp
-            src/ros/policy_server_params.cpp src/ros/policy_server_reconfigure.cpp)
+            src/ros/policy_server_params.cpp src/ros/policy_server_reconfigure.cpp
+            src/ros/command_output.cpp)
 target_include_directories(adr_serve_ros PUBLIC include)
 target_link_libraries(adr_serve_ros adr_serve adr_ingest adr_ros_common ${catkin_LIBRARIES})
 add_dependencies(adr_serve_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})

@@ -11,6 +11,7 @@ add_library(adr_sim
   src/sim/experts/pendulum_swingup.cpp
   src/sim/experts/cartpole_swingup.cpp
   src/sim/experts/reacher_jacobian_pd.cpp
+  src/sim/experts/mobile_base_navigation.cpp
   src/sim/experts/registry.cpp
   src/sim/rollout.cpp
   src/sim/builtin_tasks.cpp)
@@ -46,7 +47,8 @@ target_include_directories(adr_ros_common PUBLIC include)
 target_link_libraries(adr_ros_common ${catkin_LIBRARIES})
 
 # --- ROS side: message helpers and the SimNode adapter (needs the generated messages) ---
-add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp src/ros/sim_bag_writer.cpp)
+add_library(adr_sim_ros src/ros/sim_ros.cpp src/ros/sim_node.cpp src/ros/sim_bag_writer.cpp
+  src/ros/robot_topics.cpp)
 target_include_directories(adr_sim_ros PUBLIC include)
 target_include_directories(adr_sim_ros SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 # adr_serve: serve/realtime.h, the scheduling and memory locking of ~realtime_priority
@@ -118,4 +120,12 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(sim_command_rostest ${catkin_LIBRARIES} GTest::gtest)
   target_include_directories(sim_command_rostest PRIVATE include)
   add_dependencies(sim_command_rostest sim_node sim_responder ${${PROJECT_NAME}_EXPORTED_TARGETS})
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # a robot task's standard messages, composed by its shipped data spec, are its in-process
+  # observation
+  catkin_add_gtest(robot_topics_test test/sim/robot_topics_test.cpp)
+  target_link_libraries(robot_topics_test adr_sim_ros adr_ingest GTest::gtest_main)
+  add_dependencies(robot_topics_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
 endif()

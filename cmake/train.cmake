@@ -4,7 +4,10 @@
 # (the composer is shared with the policy server: link adr_ingest to reuse it)
 add_library(adr_ingest
   src/ingest/data_spec.cpp
+  src/ingest/data_spec_parse.cpp
   src/ingest/observation_composer.cpp
+  src/ingest/action_extractor.cpp
+  src/ingest/transform_lookup.cpp
   src/ingest/bag_check.cpp
   src/ingest/bag_ingest.cpp
   src/ingest/bag_ingest_read.cpp

@@ -15,6 +15,8 @@ packages=(
   libmujoco-dev libqhull-dev libgl-dev libmujoco-samples
   libgtest-dev libeigen3-dev libyaml-cpp-dev
   libdiagnostic-updater-dev libvisualization-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
+  libnav-msgs-dev libtrajectory-msgs-dev libtf2-msgs-dev libtf2-dev python3-nav-msgs
+  python3-trajectory-msgs
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   python3-rostest python3-roslaunch python3-rosparam rosbash python3-tf2-msgs python3-rosbag
   python3-rostopic python3-rosservice

@@ -563,6 +563,22 @@ WireType wire_type_of(MessageType type) {
       return WireType::kTwistStamped;
     case MessageType::kAction:
       return WireType::kAction;
+    case MessageType::kOdometry:
+      return WireType::kOdometry;
+    case MessageType::kImu:
+      return WireType::kImu;
+    case MessageType::kLaserScan:
+      return WireType::kLaserScan;
+    case MessageType::kWrenchStamped:
+      return WireType::kWrenchStamped;
+    case MessageType::kTwist:
+      return WireType::kTwist;
+    case MessageType::kJoy:
+      return WireType::kJoy;
+    case MessageType::kTfMessage:
+      return WireType::kTfMessage;
+    case MessageType::kJointTrajectory:
+      return WireType::kJointTrajectory;
   }
   return WireType::kObservation;
 }
@@ -596,8 +612,43 @@ bool check_message_bytes(WireType type, const std::uint8_t* data, std::size_t si
       ok = wire.header() && wire.skip(3 * 8);
       break;
     case WireType::kTwistStamped:
+    case WireType::kWrenchStamped:
       ok = wire.header() && wire.skip(6 * 8);
       break;
+    case WireType::kTwist:
+      ok = wire.skip(6 * 8);
+      break;
+    case WireType::kOdometry:
+      // child_frame_id, pose (7) + covariance (36), twist (6) + covariance (36)
+      ok = wire.header() && wire.string() && wire.skip((7 + 36 + 6 + 36) * 8);
+      break;
+    case WireType::kImu:
+      // orientation (4), angular velocity (3), linear acceleration (3), three 3x3 covariances
+      ok = wire.header() && wire.skip((4 + 3 + 3 + 3 * 9) * 8);
+      break;
+    case WireType::kLaserScan:
+      // seven float32 (angles, increments, times, range limits), ranges, intensities
+      ok = wire.header() && wire.skip(7 * 4) && wire.array(4) && wire.array(4);
+      break;
+    case WireType::kJoy:
+      ok = wire.header() && wire.array(4) && wire.array(4);
+      break;
+    case WireType::kTfMessage: {
+      // TransformStamped[]: header, child_frame_id, translation (3) and rotation (4)
+      std::uint32_t count = 0;
+      ok = wire.u32(&count) && count <= size / (12 + 4 + 4 + 56);
+      for (std::uint32_t i = 0; ok && i < count; ++i)
+        ok = wire.header() && wire.string() && wire.skip(7 * 8);
+      break;
+    }
+    case WireType::kJointTrajectory: {
+      // joint_names, then points: four float64 arrays and a duration each
+      std::uint32_t count = 0;
+      ok = wire.header() && wire.strings() && wire.u32(&count) && count <= size / (4 * 4 + 8);
+      for (std::uint32_t i = 0; ok && i < count; ++i)
+        ok = wire.array(8) && wire.array(8) && wire.array(8) && wire.array(8) && wire.skip(8);
+      break;
+    }
     case WireType::kFloat64:
       ok = wire.skip(8);
       break;

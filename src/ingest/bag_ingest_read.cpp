@@ -12,6 +12,7 @@
 #include <type_traits>
 
 #include "adr_imitation/ingest/bag_check.h"
+#include "adr_imitation/ingest/transform_lookup.h"
 #include "bag_ingest_state.h"
 
 namespace adr_imitation::ingest::detail {
@@ -110,6 +111,12 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
   marker_times_.clear();
   marker_returns_.clear();
   reward_messages_.clear();
+  rejected_transforms_ = 0;
+  bool reads_tf = false;
+  for (int s = 0; s < composer_.num_sources(); ++s)
+    reads_tf |= composer_.source(s).type == MessageType::kTfMessage;
+  // every transform of the bag stays in the buffer (a bag is read in one pass)
+  transforms_ = reads_tf ? std::make_unique<tf2::BufferCore>(ros::Duration(1e7)) : nullptr;
 
   rosbag::View view(bag, rosbag::TopicQuery(topics));
   std::int64_t count = 0;
@@ -119,7 +126,70 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
     if (std::string error = read_message(message, prefix, report); !error.empty())
       return error;
   }
+  if (transforms_)
+    look_up_transforms(prefix, report);
   return "";
+}
+
+// A tf message: every transform into the bag's buffer (static ones from the static topic).
+std::string Ingestion::read_transforms(const MessagePlace& place, const TopicRole& role,
+                                       BagReport& report) {
+  tf2_msgs::TFMessage& decoded = std::get<tf2_msgs::TFMessage>(messages_);
+  decode(bytes_, decoded);
+  for (const geometry_msgs::TransformStamped& transform : decoded.transforms) {
+    // tf2 refuses (and logs) a NaN, an empty or an unnormalised transform: count them instead
+    const auto& q = transform.transform.rotation;
+    const auto& t = transform.transform.translation;
+    const double norm = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+    const bool valid = std::isfinite(t.x + t.y + t.z) && std::isfinite(norm) &&
+                       std::abs(norm - 1.0) < 1e-2 && !transform.child_frame_id.empty() &&
+                       !transform.header.frame_id.empty() &&
+                       transform.child_frame_id != transform.header.frame_id;
+    if (!valid || !transforms_->setTransform(transform, "bag", role.static_transforms)) {
+      if (rejected_transforms_++ == 0)
+        report.problems.push_back(place.text() + ": transform '" + transform.header.frame_id +
+                                  "' -> '" + transform.child_frame_id +
+                                  "' is invalid (NaN, unnormalised rotation or empty frame); "
+                                  "such transforms are skipped");
+    }
+  }
+  return "";
+}
+
+void Ingestion::look_up_transforms(const std::string& prefix, BagReport& report) {
+  geometry_msgs::TransformStamped transform;
+  std::string error;
+  for (int s = 0; s < composer_.num_sources(); ++s) {
+    const ObservationSource& source = composer_.source(s);
+    if (source.type != MessageType::kTfMessage)
+      continue;
+    Stream& stream = streams_[s];
+    const int dim = composer_.source_dimension(s);
+    if (scratch_.size() < static_cast<std::size_t>(dim))
+      scratch_.resize(dim);
+    std::int64_t failed = 0;
+    std::string first_failure;
+    for (const double time : action_stream_.times) {
+      const double at = time + source.time_offset;
+      if (!stream.times.empty() && at == stream.times.back())
+        continue;  // repeated answers: one lookup
+      ValueStatus status = ValueStatus::kNoTransform;
+      if (lookup_transform(*transforms_, source, at, spec_.max_slop, &transform, &error))
+        status = composer_.extract(s, transform, scratch_.data());
+      else if (failed++ == 0)
+        first_failure = format_time(at) + ": " + error;
+      stream.times.push_back(at);
+      stream.status.push_back(status);
+      for (int k = 0; k < dim; ++k)
+        stream.values.push_back(status == ValueStatus::kOk ? scratch_[k] : 0.0);
+    }
+    if (failed > 0)
+      report.problems.push_back(prefix + ", tf source '" + source.target_frame + "' <- '" +
+                                source.source_frame + "': no transform for " +
+                                std::to_string(failed) + " of " +
+                                std::to_string(stream.times.size()) +
+                                " action times (first at t=" + first_failure + ")");
+  }
 }
 
 // Which topic feeds what, for the bags of one role (the marker topic is read only where the
@@ -131,13 +201,21 @@ void Ingestion::assign_roles() {
   roles_assigned_ = true;
   roles_source_ = source_;
   const EpisodeSpec& split = episodes();
+  optional_topics_.clear();
   for (int s = 0; s < composer_.num_sources(); ++s) {
     const ObservationSource& source = composer_.source(s);
     TopicRole& role = roles_[source.topic];
-    role.role = Role::kObservation;
+    role.role = source.type == MessageType::kTfMessage ? Role::kTransform : Role::kObservation;
     role.type = source.type;
     role.sources.push_back(s);
     expected_[source.topic] = {message_type_name(source.type), md5_of_type(source.type)};
+    if (source.type == MessageType::kTfMessage) {
+      // the static transforms beside the dynamic ones: /tf -> /tf_static
+      const std::string static_topic = source.topic + "_static";
+      roles_[static_topic] = {Role::kTransform, source.type, {}, 0, true};
+      expected_[static_topic] = expected_[source.topic];
+      optional_topics_.insert(static_topic);
+    }
   }
   roles_[spec_.action.topic] = {Role::kAction, spec_.action.type, {}, 0};
   expected_[spec_.action.topic] = {message_type_name(spec_.action.type),
@@ -168,6 +246,8 @@ std::string Ingestion::check_topics(rosbag::Bag& bag, const std::string& prefix,
     connections[info->topic].push_back(info);
   for (const auto& [topic, type] : expected_) {
     auto it = connections.find(topic);
+    if (it == connections.end() && optional_topics_.count(topic))
+      continue;
     if (it == connections.end()) {
       std::string present;
       for (const auto& [name, list] : connections)
@@ -226,7 +306,9 @@ std::string Ingestion::read_action(const Message& message, const MessagePlace& p
                                    BagReport& report) {
   const std::size_t array_length = array_length_of(message);
   const double time = action_.message_time(message, place.receive);
-  const bool inferred = spec_.action.dim == 0 && spec_.action.indices.empty();
+  // an array action whose length the spec leaves open (the other types have a fixed layout)
+  const bool inferred =
+      kIsArrayMessage<Message> && spec_.action.dim == 0 && spec_.action.indices.empty();
   if (inferred && action_.dimension() > 0 &&
       array_length != static_cast<std::size_t>(action_.dimension()))
     return dimension_changed(place, array_length, action_.dimension(),
@@ -325,7 +407,8 @@ std::string Ingestion::read_message(const rosbag::MessageInstance& message,
   ros::serialization::OStream out(bytes_.data(), size);
   message.write(out);
   WireType wire = WireType::kObservation;
-  if (role.role == Role::kObservation || role.role == Role::kAction)
+  if (role.role == Role::kObservation || role.role == Role::kAction ||
+      role.role == Role::kTransform)
     wire = wire_type_of(role.type);
   else if (role.role == Role::kEpisode)
     wire = WireType::kEpisodeResult;
@@ -341,6 +424,8 @@ std::string Ingestion::read_message(const rosbag::MessageInstance& message,
     read_marker(message, receive);
     return "";
   }
+  if (role.role == Role::kTransform)
+    return read_transforms(place, role, report);
   if (role.role == Role::kReward) {
     decode(bytes_, reward_);
     reward_messages_.emplace_back(receive.toSec() + spec_.reward.time_offset, reward_.data);

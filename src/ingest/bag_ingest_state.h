@@ -7,10 +7,12 @@
 #include <rosbag/bag.h>
 #include <rosbag/message_instance.h>
 #include <std_msgs/Float64.h>
+#include <tf2/buffer_core.h>
 
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <unordered_map>
@@ -22,14 +24,15 @@
 
 namespace adr_imitation::ingest::detail {
 
-// what a topic feeds
-enum class Role { kObservation, kAction, kEpisode, kReward };
+// what a topic feeds (kTransform: the tf buffer of the tf sources)
+enum class Role { kObservation, kAction, kEpisode, kReward, kTransform };
 
 struct TopicRole {
   Role role;
   MessageType type = MessageType::kObservation;  // observation / action
   std::vector<int> sources;                      // observation: source indices
   int report_index = 0;
+  bool static_transforms = false;  // kTransform: /tf_static (may be absent from a bag)
 };
 
 // one source's messages in one bag, in order (non-monotonic ones skipped)
@@ -98,6 +101,9 @@ class Ingestion {
   std::string read_message(const rosbag::MessageInstance& message, const std::string& prefix,
                            BagReport& report);
   void read_marker(const rosbag::MessageInstance& message, const ros::Time& receive);
+  std::string read_transforms(const MessagePlace& place, const TopicRole& role, BagReport& report);
+  // the tf sources' streams: each one's transform at every action time (after reading a bag)
+  void look_up_transforms(const std::string& prefix, BagReport& report);
   template <typename Message>
   std::string read_action(const Message& message, const MessagePlace& place, BagReport& report);
   template <typename Message>
@@ -124,6 +130,7 @@ class Ingestion {
   std::map<std::string, TopicRole> roles_;
   std::map<std::string, std::pair<std::string, std::string>> expected_;
   std::unordered_map<std::string, const TopicRole*> role_of_topic_;
+  std::set<std::string> optional_topics_;          // may be absent from a bag (/tf_static)
   std::map<std::string, bool> marker_has_header_;  // episode topic -> its type has a header
   MessageSet messages_;                            // reused decoding targets
   adr_imitation::EpisodeResult episode_result_;
@@ -140,6 +147,8 @@ class Ingestion {
   std::vector<std::pair<double, double>> reward_messages_;
   std::vector<std::uint8_t> bytes_;
   std::vector<double> scratch_;
+  std::unique_ptr<tf2::BufferCore> transforms_;  // the bag's tf tree, when a source reads it
+  std::int64_t rejected_transforms_ = 0;         // TransformStamped the buffer refused
 };
 
 // "episode 3 (t 1.000-5.000, 200 pairs): 1 actions missing (...)", for the report and the

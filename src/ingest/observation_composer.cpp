@@ -2,54 +2,57 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
-#include "adr_imitation/ingest/message_fields.h"
+#include "message_values.h"
 
 namespace adr_imitation::ingest {
 
+using detail::finite_status;
+
 namespace {
 
-bool all_finite(const double* values, int count) {
-  for (int i = 0; i < count; ++i) {
-    if (!std::isfinite(values[i]))
-      return false;
+// the array values the spec selects (`indices`, or all `dim` of them)
+ValueStatus array_values(const std::vector<int>& indices, int spec_dim, int dim,
+                         const std::vector<double>& data, double* out) {
+  if (!indices.empty()) {
+    if (spec_dim > 0 && data.size() != static_cast<std::size_t>(spec_dim))
+      return ValueStatus::kWrongDimension;
+    for (std::size_t k = 0; k < indices.size(); ++k) {
+      const auto index = static_cast<std::size_t>(indices[k]);
+      if (index >= data.size())
+        return ValueStatus::kWrongDimension;
+      out[k] = data[index];
+    }
+    return finite_status(out, dim);
   }
-  return true;
-}
-
-ValueStatus finite_status(const double* values, int count) {
-  return all_finite(values, count) ? ValueStatus::kOk : ValueStatus::kNonFinite;
-}
-
-// the components of a geometry message by their codes (message_fields.h)
-template <typename Geometry>
-ValueStatus geometry_values(const std::vector<int>& components, int dim, const Geometry& msg,
-                            double* out) {
-  const auto& fields = GeometryFields<Geometry>::kFields;
-  for (std::size_t k = 0; k < components.size(); ++k)
-    out[k] = fields[components[k]].read(msg);
+  if (dim == 0 || data.size() != static_cast<std::size_t>(dim))
+    return ValueStatus::kWrongDimension;
+  std::copy(data.begin(), data.end(), out);
   return finite_status(out, dim);
 }
 
-// Why an array of `length` values does not fit a source of `type` with the spec's `dim` and
-// `indices` (`known`: the length fixed so far, 0 = none); "" when it fits.
-std::string describe_array_mismatch(MessageType type, int dim, const std::vector<int>& indices,
-                                    int known, std::size_t length) {
-  const std::string found = std::string(message_type_name(type)) + " message has " +
-                            std::to_string(length) + (length == 1 ? " value" : " values");
-  if (dim > 0 && length != static_cast<std::size_t>(dim))
-    return found + "; the data spec's dim is " + std::to_string(dim);
-  if (!indices.empty()) {
-    const int need = *std::max_element(indices.begin(), indices.end()) + 1;
-    if (length < static_cast<std::size_t>(need))
-      return found + "; the data spec's indices need " + std::to_string(need);
-    return "";
+// One range per ray or per sector (the minimum of its rays), REP 117: a range below range_min
+// (-inf included) reads as range_min, one above range_max (+inf included) as range_max, NaN
+// rays are skipped; a ray or sector of NaN only stays NaN (the message is non-finite).
+ValueStatus scan_values(const sensor_msgs::LaserScan& msg, int sectors, double* out) {
+  const std::size_t rays = msg.ranges.size();
+  const std::size_t count = sectors > 0 ? static_cast<std::size_t>(sectors) : rays;
+  const double low = msg.range_min, high = msg.range_max;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t begin = k * rays / count, end = (k + 1) * rays / count;
+    double nearest = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t r = begin; r < end; ++r) {
+      const double range = msg.ranges[r];
+      if (std::isnan(range))
+        continue;
+      const double clamped = range < low ? low : (range > high ? high : range);
+      if (!(clamped >= nearest))  // true for the first (nearest is NaN) and every nearer one
+        nearest = clamped;
+    }
+    out[k] = nearest;
   }
-  if (length == 0)
-    return found;
-  if (known > 0 && length != static_cast<std::size_t>(known))
-    return found + "; earlier messages had " + std::to_string(known);
-  return "";
+  return finite_status(out, static_cast<int>(count));
 }
 
 }  // namespace
@@ -68,6 +71,8 @@ const char* pair_status_name(PairStatus status) {
       return "wrong_dimension";
     case PairStatus::kNonMonotonic:
       return "non_monotonic_stamps";
+    case PairStatus::kNoTransform:
+      return "no_transform";
     case PairStatus::kCount:
       break;
   }
@@ -82,6 +87,8 @@ PairStatus pair_rule(bool have, double observation_time, ValueStatus value_statu
     return PairStatus::kWrongDimension;
   if (value_status == ValueStatus::kNonFinite)
     return PairStatus::kNonFinite;
+  if (value_status == ValueStatus::kNoTransform)
+    return PairStatus::kNoTransform;
   // a tiny tolerance so that stamps equal up to rounding of the offsets still pair
   if (action_time - observation_time > max_slop + 1e-9)
     return PairStatus::kSlopExceeded;
@@ -96,11 +103,7 @@ ObservationComposer::ObservationComposer(const DataSpec& spec) : max_slop_(spec.
     slot.fixed_dim = slot.dim > 0;
     if (source.type == MessageType::kJointState)
       slot.joint_indices.assign(source.joints.size(), -1);
-    for (const std::string& name : ingest::value_names(source)) {
-      const int code = geometry_field_code(source.type, name);
-      if (code >= 0)
-        slot.components.push_back(code);
-    }
+    slot.components = detail::component_codes(source.type, ingest::value_names(source));
     slot.latest = Eigen::VectorXd::Zero(slot.dim);
     sources_.push_back(std::move(slot));
   }
@@ -142,156 +145,162 @@ std::vector<std::string> ObservationComposer::value_names() const {
   for (const Slot& slot : sources_) {
     ObservationSource resolved = slot.spec;
     if (resolved.indices.empty() && resolved.dim == 0)
-      resolved.dim = slot.dim;
+      resolved.dim = resolved.type == MessageType::kLaserScan ? slot.rays : slot.dim;
+    if (resolved.type == MessageType::kJoy && resolved.axes.empty() && resolved.buttons.empty()) {
+      for (int i = 0; i < slot.axes; ++i)
+        resolved.axes.push_back(i);
+      for (int i = 0; i < slot.buttons; ++i)
+        resolved.buttons.push_back(i);
+    }
     for (const std::string& name : ingest::value_names(resolved))
       names.push_back(slot.spec.topic + ":" + name);
   }
   return names;
 }
 
-bool ObservationComposer::array_dim(Slot& slot, std::size_t length) {
-  if (slot.dim == 0 && slot.spec.indices.empty()) {
-    if (length == 0)
-      return false;
-    slot.dim = static_cast<int>(length);
+template <typename Message>
+bool ObservationComposer::is_type_of(const Slot& slot) const {
+  if constexpr (std::is_same_v<Message, geometry_msgs::TransformStamped>)
+    return slot.spec.type == MessageType::kTfMessage;
+  else
+    return visit_message_type(slot.spec.type, [](auto tag) {
+      return std::is_same_v<typename decltype(tag)::type, Message>;
+    });
+}
+
+template <typename Message>
+bool ObservationComposer::resolve_dimension(Slot& slot, const Message& msg) {
+  if constexpr (kIsArrayMessage<Message>) {
+    if (slot.dim == 0 && slot.spec.indices.empty()) {
+      if (msg.data.empty())
+        return false;
+      slot.dim = static_cast<int>(msg.data.size());
+    }
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::LaserScan>) {
+    if (slot.rays == 0) {
+      const int rays = static_cast<int>(msg.ranges.size());
+      if (rays == 0 || (slot.spec.dim > 0 && rays != slot.spec.dim) || rays < slot.spec.sectors)
+        return false;
+      slot.rays = rays;
+      if (slot.dim == 0)
+        slot.dim = rays;
+    }
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::Joy>) {
+    if (slot.spec.axes.empty() && slot.spec.buttons.empty() && slot.axes < 0) {
+      if (msg.axes.empty() && msg.buttons.empty())
+        return false;
+      slot.axes = static_cast<int>(msg.axes.size());
+      slot.buttons = static_cast<int>(msg.buttons.size());
+      slot.dim = slot.axes + slot.buttons;
+    }
   }
   return true;
 }
 
-ValueStatus ObservationComposer::array_values(Slot& slot, const std::vector<double>& data,
-                                              double* out) {
-  if (!array_dim(slot, data.size()))
-    return ValueStatus::kWrongDimension;
-  if (!slot.spec.indices.empty()) {
-    if (slot.spec.dim > 0 && data.size() != static_cast<std::size_t>(slot.spec.dim))
-      return ValueStatus::kWrongDimension;
-    for (std::size_t k = 0; k < slot.spec.indices.size(); ++k) {
-      const auto index = static_cast<std::size_t>(slot.spec.indices[k]);
-      if (index >= data.size())
-        return ValueStatus::kWrongDimension;
-      out[k] = data[index];
-    }
-    return finite_status(out, slot.dim);
-  }
-  if (data.size() != static_cast<std::size_t>(slot.dim))
-    return ValueStatus::kWrongDimension;
-  for (int k = 0; k < slot.dim; ++k)
-    out[k] = data[k];
-  return finite_status(out, slot.dim);
-}
-
-ValueStatus ObservationComposer::extract(int index, const sensor_msgs::JointState& msg,
-                                         double* out) {
+template <typename Message>
+ValueStatus ObservationComposer::extract(int index, const Message& msg, double* out) {
   Slot& slot = sources_[index];
-  if (slot.spec.type != MessageType::kJointState)
+  if (!is_type_of<Message>(slot) || !resolve_dimension(slot, msg))
     return ValueStatus::kWrongDimension;
-  const std::vector<std::string>& joints = slot.spec.joints;
-  // re-map the joints when the cached indices do not match this message's names
-  for (std::size_t j = 0; j < joints.size(); ++j) {
-    int& cached = slot.joint_indices[j];
-    if (cached >= 0 && static_cast<std::size_t>(cached) < msg.name.size() &&
-        msg.name[cached] == joints[j])
-      continue;
-    cached = -1;
-    for (std::size_t k = 0; k < msg.name.size(); ++k) {
-      if (msg.name[k] == joints[j]) {
-        cached = static_cast<int>(k);
-        break;
+  if constexpr (kIsArrayMessage<Message>) {
+    return array_values(slot.spec.indices, slot.spec.dim, slot.dim, msg.data, out);
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::JointState>) {
+    if (!detail::map_names(slot.spec.joints, msg.name, slot.joint_indices))
+      return ValueStatus::kWrongDimension;
+    int written = 0;
+    for (const std::string& field : slot.spec.fields) {
+      const std::vector<double>& values = field == "position"   ? msg.position
+                                          : field == "velocity" ? msg.velocity
+                                                                : msg.effort;
+      for (const int k : slot.joint_indices) {
+        if (static_cast<std::size_t>(k) >= values.size())
+          return ValueStatus::kWrongDimension;
+        out[written++] = values[k];
       }
     }
-    if (cached < 0)
+    return finite_status(out, written);
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::LaserScan>) {
+    if (msg.ranges.size() != static_cast<std::size_t>(slot.rays))
       return ValueStatus::kWrongDimension;
-  }
-  int written = 0;
-  for (const std::string& field : slot.spec.fields) {
-    const std::vector<double>& values = field == "position"   ? msg.position
-                                        : field == "velocity" ? msg.velocity
-                                                              : msg.effort;
-    for (std::size_t j = 0; j < joints.size(); ++j) {
-      const auto k = static_cast<std::size_t>(slot.joint_indices[j]);
-      if (k >= values.size())
+    return scan_values(msg, slot.spec.sectors, out);
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::Joy>) {
+    int written = 0;
+    if (slot.spec.axes.empty() && slot.spec.buttons.empty()) {
+      if (msg.axes.size() != static_cast<std::size_t>(slot.axes) ||
+          msg.buttons.size() != static_cast<std::size_t>(slot.buttons))
         return ValueStatus::kWrongDimension;
-      out[written++] = values[k];
+      for (const float axis : msg.axes)
+        out[written++] = axis;
+      for (const int button : msg.buttons)
+        out[written++] = button;
+    } else {
+      for (const int k : slot.spec.axes) {
+        if (static_cast<std::size_t>(k) >= msg.axes.size())
+          return ValueStatus::kWrongDimension;
+        out[written++] = msg.axes[k];
+      }
+      for (const int k : slot.spec.buttons) {
+        if (static_cast<std::size_t>(k) >= msg.buttons.size())
+          return ValueStatus::kWrongDimension;
+        out[written++] = msg.buttons[k];
+      }
     }
+    return finite_status(out, written);
+  } else {
+    return detail::geometry_values(slot.components, msg, out);
   }
-  return finite_status(out, written);
 }
 
-std::string ObservationComposer::describe_mismatch(int index,
-                                                   const sensor_msgs::JointState& msg) const {
+template <typename Message>
+std::string ObservationComposer::describe_mismatch(int index, const Message& msg) const {
   const Slot& slot = sources_[index];
-  std::string names;
-  for (const auto& name : msg.name)
-    names += (names.empty() ? "" : ", ") + name;
-  for (const std::string& joint : slot.spec.joints) {
-    if (std::find(msg.name.begin(), msg.name.end(), joint) == msg.name.end())
-      return "joint '" + joint + "' is not in the message (it names: " +
-             (names.empty() ? std::string("no joints") : names) + ")";
-  }
-  for (const std::string& field : slot.spec.fields) {
-    const std::vector<double>& values = field == "position"   ? msg.position
-                                        : field == "velocity" ? msg.velocity
-                                                              : msg.effort;
-    if (values.size() < msg.name.size()) {
-      return field + " has " + std::to_string(values.size()) + " values for " +
-             std::to_string(msg.name.size()) + " joints";
+  const MessageType type = slot.spec.type;
+  if constexpr (kIsArrayMessage<Message>) {
+    return detail::describe_array_mismatch(type, slot.spec.dim, slot.spec.indices, slot.dim,
+                                           msg.data.size());
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::JointState>) {
+    if (std::string why = detail::missing_name(slot.spec.joints, msg.name, "message");
+        !why.empty())
+      return why;
+    for (const std::string& field : slot.spec.fields) {
+      const std::vector<double>& values = field == "position"   ? msg.position
+                                          : field == "velocity" ? msg.velocity
+                                                                : msg.effort;
+      if (values.size() < msg.name.size())
+        return field + " has " + std::to_string(values.size()) + " values for " +
+               std::to_string(msg.name.size()) + " joints";
     }
+    return {};
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::LaserScan>) {
+    const std::size_t rays = msg.ranges.size();
+    if (slot.spec.sectors > 0 && rays < static_cast<std::size_t>(slot.spec.sectors))
+      return "sensor_msgs/LaserScan message has " + std::to_string(rays) +
+             " rays, fewer than the data spec's " + std::to_string(slot.spec.sectors) +
+             " sectors";
+    return detail::describe_array_mismatch(type, slot.spec.dim, {}, slot.rays, rays, "ray");
+  } else if constexpr (std::is_same_v<Message, sensor_msgs::Joy>) {
+    const auto need = [](const std::vector<int>& indices) {
+      return indices.empty() ? 0 : *std::max_element(indices.begin(), indices.end()) + 1;
+    };
+    const std::string counts = "sensor_msgs/Joy message has " + std::to_string(msg.axes.size()) +
+                               " axes and " + std::to_string(msg.buttons.size()) + " buttons";
+    if (slot.spec.axes.empty() && slot.spec.buttons.empty()) {
+      if (slot.axes >= 0 && (msg.axes.size() != static_cast<std::size_t>(slot.axes) ||
+                             msg.buttons.size() != static_cast<std::size_t>(slot.buttons)))
+        return counts + "; earlier messages had " + std::to_string(slot.axes) + " and " +
+               std::to_string(slot.buttons);
+      return msg.axes.empty() && msg.buttons.empty() ? counts : "";
+    }
+    if (msg.axes.size() < static_cast<std::size_t>(need(slot.spec.axes)) ||
+        msg.buttons.size() < static_cast<std::size_t>(need(slot.spec.buttons)))
+      return counts + "; the data spec's indices need " + std::to_string(need(slot.spec.axes)) +
+             " and " + std::to_string(need(slot.spec.buttons));
+    return {};
+  } else {
+    (void)msg;
+    (void)type;
+    return {};  // a fixed layout: never a mismatch to describe
   }
-  return {};
-}
-
-std::string ObservationComposer::describe_mismatch(int index,
-                                                   const adr_imitation::Observation& msg) const {
-  const Slot& slot = sources_[index];
-  return describe_array_mismatch(slot.spec.type, slot.spec.dim, slot.spec.indices, slot.dim,
-                                 msg.data.size());
-}
-
-std::string ObservationComposer::describe_mismatch(int index,
-                                                   const std_msgs::Float64MultiArray& msg) const {
-  const Slot& slot = sources_[index];
-  return describe_array_mismatch(slot.spec.type, slot.spec.dim, slot.spec.indices, slot.dim,
-                                 msg.data.size());
-}
-
-ValueStatus ObservationComposer::extract(int index, const adr_imitation::Observation& msg,
-                                         double* out) {
-  Slot& slot = sources_[index];
-  if (slot.spec.type != MessageType::kObservation)
-    return ValueStatus::kWrongDimension;
-  return array_values(slot, msg.data, out);
-}
-
-ValueStatus ObservationComposer::extract(int index, const std_msgs::Float64MultiArray& msg,
-                                         double* out) {
-  Slot& slot = sources_[index];
-  if (slot.spec.type != MessageType::kFloat64MultiArray)
-    return ValueStatus::kWrongDimension;
-  return array_values(slot, msg.data, out);
-}
-
-ValueStatus ObservationComposer::extract(int index, const geometry_msgs::PoseStamped& msg,
-                                         double* out) {
-  Slot& slot = sources_[index];
-  if (slot.spec.type != MessageType::kPoseStamped)
-    return ValueStatus::kWrongDimension;
-  return geometry_values(slot.components, slot.dim, msg, out);
-}
-
-ValueStatus ObservationComposer::extract(int index, const geometry_msgs::PointStamped& msg,
-                                         double* out) {
-  Slot& slot = sources_[index];
-  if (slot.spec.type != MessageType::kPointStamped)
-    return ValueStatus::kWrongDimension;
-  return geometry_values(slot.components, slot.dim, msg, out);
-}
-
-ValueStatus ObservationComposer::extract(int index, const geometry_msgs::TwistStamped& msg,
-                                         double* out) {
-  Slot& slot = sources_[index];
-  if (slot.spec.type != MessageType::kTwistStamped)
-    return ValueStatus::kWrongDimension;
-  return geometry_values(slot.components, slot.dim, msg, out);
 }
 
 double ObservationComposer::message_time(int index, const std_msgs::Header* header,
@@ -304,17 +313,13 @@ double ObservationComposer::message_time(int index, const std_msgs::Header* head
 }
 
 template <typename Message>
-bool ObservationComposer::update_slot(int index, const Message& msg, const std_msgs::Header* header,
-                                      const ros::Time& receive) {
+bool ObservationComposer::update(int index, const Message& msg, const ros::Time& receive) {
   Slot& slot = sources_[index];
-  const double time = message_time(index, header, receive);
+  const double time = message_time(index, header_of(msg), receive);
   if (slot.have && time < slot.latest_time)
     return false;
-  // an array source whose length is not known yet takes it from this message
-  if constexpr (std::is_same_v<Message, adr_imitation::Observation> ||
-                std::is_same_v<Message, std_msgs::Float64MultiArray>) {
-    array_dim(slot, msg.data.size());
-  }
+  // a source whose length is not known yet takes it from this message
+  resolve_dimension(slot, msg);
   if (slot.latest.size() != slot.dim)
     slot.latest.resize(slot.dim);
   slot.latest_status = extract(index, msg, slot.latest.data());
@@ -323,29 +328,15 @@ bool ObservationComposer::update_slot(int index, const Message& msg, const std_m
   return true;
 }
 
-bool ObservationComposer::update(int index, const sensor_msgs::JointState& msg,
-                                 const ros::Time& receive) {
-  return update_slot(index, msg, &msg.header, receive);
-}
-bool ObservationComposer::update(int index, const adr_imitation::Observation& msg,
-                                 const ros::Time& receive) {
-  return update_slot(index, msg, &msg.header, receive);
-}
-bool ObservationComposer::update(int index, const std_msgs::Float64MultiArray& msg,
-                                 const ros::Time& receive) {
-  return update_slot(index, msg, nullptr, receive);
-}
-bool ObservationComposer::update(int index, const geometry_msgs::PoseStamped& msg,
-                                 const ros::Time& receive) {
-  return update_slot(index, msg, &msg.header, receive);
-}
-bool ObservationComposer::update(int index, const geometry_msgs::PointStamped& msg,
-                                 const ros::Time& receive) {
-  return update_slot(index, msg, &msg.header, receive);
-}
-bool ObservationComposer::update(int index, const geometry_msgs::TwistStamped& msg,
-                                 const ros::Time& receive) {
-  return update_slot(index, msg, &msg.header, receive);
+void ObservationComposer::update_transform(int index,
+                                           const geometry_msgs::TransformStamped& transform,
+                                           double time, bool found) {
+  Slot& slot = sources_[index];
+  // not found: an incomplete observation until the transform can be looked up again
+  slot.latest_status =
+      found ? extract(index, transform, slot.latest.data()) : ValueStatus::kNoTransform;
+  slot.latest_time = time;
+  slot.have = true;
 }
 
 PairStatus ObservationComposer::compose(double action_time, double* out) const {
@@ -376,68 +367,24 @@ void ObservationComposer::clear() {
   }
 }
 
-ActionExtractor::ActionExtractor(const ActionSource& spec) : spec_(spec) {
-  dim_ = !spec.indices.empty() ? static_cast<int>(spec.indices.size()) : spec.dim;
-  fixed_dim_ = dim_ > 0;
-}
-
-ValueStatus ActionExtractor::values(const std::vector<double>& data, double* out) {
-  if (!spec_.indices.empty()) {
-    if (spec_.dim > 0 && data.size() != static_cast<std::size_t>(spec_.dim))
-      return ValueStatus::kWrongDimension;
-    for (std::size_t k = 0; k < spec_.indices.size(); ++k) {
-      const auto index = static_cast<std::size_t>(spec_.indices[k]);
-      if (index >= data.size())
-        return ValueStatus::kWrongDimension;
-      out[k] = data[index];
-    }
-    return finite_status(out, dim_);
-  }
-  if (dim_ == 0) {
-    if (data.empty())
-      return ValueStatus::kWrongDimension;
-    dim_ = static_cast<int>(data.size());
-  }
-  if (data.size() != static_cast<std::size_t>(dim_))
-    return ValueStatus::kWrongDimension;
-  for (int k = 0; k < dim_; ++k)
-    out[k] = data[k];
-  return finite_status(out, dim_);
-}
-
-ValueStatus ActionExtractor::extract(const adr_imitation::Action& msg, double* out) {
-  if (spec_.type != MessageType::kAction)
-    return ValueStatus::kWrongDimension;
-  return values(msg.data, out);
-}
-
-ValueStatus ActionExtractor::extract(const std_msgs::Float64MultiArray& msg, double* out) {
-  if (spec_.type != MessageType::kFloat64MultiArray)
-    return ValueStatus::kWrongDimension;
-  return values(msg.data, out);
-}
-
-std::string ActionExtractor::describe_mismatch(const adr_imitation::Action& msg) const {
-  return describe_array_mismatch(spec_.type, spec_.dim, spec_.indices, dim_, msg.data.size());
-}
-
-std::string ActionExtractor::describe_mismatch(const std_msgs::Float64MultiArray& msg) const {
-  return describe_array_mismatch(spec_.type, spec_.dim, spec_.indices, dim_, msg.data.size());
-}
-
-double ActionExtractor::message_time(const adr_imitation::Action& msg,
-                                     const ros::Time& receive) const {
-  double base = seconds_of(receive);
-  if (spec_.stamp == StampSource::kHeader)
-    base = seconds_of(msg.header.stamp);
-  else if (spec_.stamp == StampSource::kObservationStamp)
-    base = seconds_of(msg.observation_stamp);
-  return base + spec_.time_offset;
-}
-
-double ActionExtractor::message_time(const std_msgs::Float64MultiArray&,
-                                     const ros::Time& receive) const {
-  return seconds_of(receive) + spec_.time_offset;
-}
+// every class a source reads (message_types.h), and a tf source's looked-up transform
+#define ADR_COMPOSER_CLASS(Message)                                                          \
+  template ValueStatus ObservationComposer::extract(int, const Message&, double*);          \
+  template std::string ObservationComposer::describe_mismatch(int, const Message&) const;   \
+  template bool ObservationComposer::update(int, const Message&, const ros::Time&);
+ADR_COMPOSER_CLASS(sensor_msgs::JointState)
+ADR_COMPOSER_CLASS(adr_imitation::Observation)
+ADR_COMPOSER_CLASS(std_msgs::Float64MultiArray)
+ADR_COMPOSER_CLASS(geometry_msgs::PoseStamped)
+ADR_COMPOSER_CLASS(geometry_msgs::PointStamped)
+ADR_COMPOSER_CLASS(geometry_msgs::TwistStamped)
+ADR_COMPOSER_CLASS(geometry_msgs::Twist)
+ADR_COMPOSER_CLASS(geometry_msgs::WrenchStamped)
+ADR_COMPOSER_CLASS(nav_msgs::Odometry)
+ADR_COMPOSER_CLASS(sensor_msgs::Imu)
+ADR_COMPOSER_CLASS(sensor_msgs::LaserScan)
+ADR_COMPOSER_CLASS(sensor_msgs::Joy)
+ADR_COMPOSER_CLASS(geometry_msgs::TransformStamped)
+#undef ADR_COMPOSER_CLASS
 
 }  // namespace adr_imitation::ingest

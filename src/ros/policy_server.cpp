@@ -5,9 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
 #include <Eigen/Core>
 
@@ -33,16 +31,6 @@ std::string format_us(double seconds) {
 }  // namespace
 
 namespace {
-
-bool read_text(const std::string& path, std::string* text) {
-  std::ifstream file(path);
-  if (!file)
-    return false;
-  std::ostringstream buffer;
-  buffer << file.rdbuf();
-  *text = buffer.str();
-  return true;
-}
 
 PolicyServerParams params_or_error(const ros::NodeHandle& private_node, std::string* error,
                                    std::vector<std::string>* unknown) {
@@ -95,12 +83,20 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
                ood_worker_->flagged());
   });
 
-  // control side: publishers first, so that the first answer is never lost
+  // control side: publishers first, so that the first answer is never lost; the command's type
+  // is ~data_spec_file's, else the first model's (load())
   if (params_.publish_action)
     action_pub_ = node_.advertise<adr_imitation::Action>(params_.action_topic, params_.queue_size);
-  if (params_.publish_command)
-    command_pub_ =
-        node_.advertise<std_msgs::Float64MultiArray>(params_.command_topic, params_.queue_size);
+  if (params_.publish_command && !params_.data_spec_file.empty()) {
+    std::string why;
+    std::unique_ptr<CommandOutput> command =
+        CommandOutput::for_data_spec_file(params_.data_spec_file, &why);
+    if (!command) {
+      error_ = "~data_spec_file: " + why;
+      return;
+    }
+    adopt_command(std::move(command));
+  }
   if (params_.publish_ood)
     ood_pub_ = private_node_.advertise<adr_imitation::OodScore>("ood", 10);
 
@@ -177,42 +173,8 @@ PolicyServerNode::PolicyServerNode(ros::NodeHandle node, ros::NodeHandle private
            params_.mode == ServeMode::kFixedRate ? "fixed rate" : "every observation",
            input_->describe().c_str(), params_.publish_action ? action_pub_.getTopic().c_str() : "",
            params_.publish_action && params_.publish_command ? " and " : "",
-           params_.publish_command ? command_pub_.getTopic().c_str() : "",
+           params_.publish_command ? describe_command().c_str() : "",
            params_.inline_callbacks ? " (observations handled inline)" : "");
-}
-
-bool PolicyServerNode::make_input() {
-  // the data spec: from ~data_spec_file, else from the start-up model
-  std::string spec_text;
-  if (!params_.data_spec_file.empty()) {
-    if (!read_text(params_.data_spec_file, &spec_text)) {
-      error_ = "~data_spec_file: cannot read '" + params_.data_spec_file + "'";
-      return false;
-    }
-  } else if (params_.observation_input != "observation_message" && !params_.model_path.empty()) {
-    core::Model model;
-    const core::FileStatus status = core::load_model(params_.model_path, &model);
-    if (!status.ok) {
-      error_ = "cannot load ~model_path: " + status.message;
-      return false;
-    }
-    spec_text = model.data_spec;
-  }
-  const bool use_spec = params_.observation_input == "data_spec" ||
-                        (params_.observation_input == "auto" && !spec_text.empty());
-  if (!use_spec) {
-    input_ = make_observation_message_input(params_.observation_topic, params_.queue_size);
-    return true;
-  }
-  if (spec_text.empty()) {
-    error_ =
-        "~observation_input data_spec needs ~data_spec_file or a ~model_path whose model "
-        "carries a data spec";
-    return false;
-  }
-  input_ = make_data_spec_input(spec_text, params_.trigger_topic, params_.queue_size, &error_,
-                                params_.source_wait);
-  return input_ != nullptr;
 }
 
 bool PolicyServerNode::prepare_realtime() {
@@ -313,6 +275,19 @@ bool PolicyServerNode::load(const std::string& path, std::string* message) {
     return input ? input->check_model(model) : std::string();
   };
   serve::LoadResult result = serve::load_served_policy(path, live_safety_, expectation);
+  // the command: the first model's fixes it, later ones must publish the same
+  std::unique_ptr<CommandOutput> command;
+  if (result.ok && params_.publish_command) {
+    std::string why;
+    if (command_output_)
+      why = command_output_->check_model(result.policy->model);
+    else
+      command = CommandOutput::for_model(result.policy->model, &why);
+    if (!why.empty()) {
+      result.ok = false;
+      result.message = path + ": " + why;
+    }
+  }
   if (!result.ok) {
     {
       std::lock_guard<std::mutex> info(info_mutex_);
@@ -339,6 +314,8 @@ bool PolicyServerNode::load(const std::string& path, std::string* message) {
   active_model_ = std::make_shared<const core::Model>(result.policy->model);
   active_path_ = result.policy->path;
   active_checksum_ = result.policy->checksum;
+  if (command)
+    adopt_command(std::move(command));  // before the control path can act with the policy
   core_.slot().publish(std::move(result.policy));
   {
     std::lock_guard<std::mutex> info(info_mutex_);
@@ -503,6 +480,20 @@ void PolicyServerNode::after_publish(const serve::StepResult& result, const ros:
   }
 }
 
+void PolicyServerNode::adopt_command(std::unique_ptr<CommandOutput> command) {
+  command->advertise(node_, params_.command_topic, static_cast<std::uint32_t>(params_.queue_size));
+  command_output_ = std::move(command);
+  command_.store(command_output_.get(), std::memory_order_release);
+}
+
+std::string PolicyServerNode::describe_command() const {
+  if (!params_.publish_command)
+    return "off (~publish_command false)";
+  const CommandOutput* command = command_.load(std::memory_order_acquire);
+  return command != nullptr ? command->describe() + " on " + command->topic()
+                            : node_.resolveName(params_.command_topic) + " (type: the first model's)";
+}
+
 std::string PolicyServerNode::describe_action_rate() const {
   return action_rate_.describe("published actions", "expected_action_rate, action_rate_tolerance");
 }
@@ -514,11 +505,8 @@ void PolicyServerNode::publish(const serve::StepResult& result, const ros::Time&
   const ros::Time now = ros::Time::now();
   // messages of a pool, published by pointer (no serialisation to a simulator or controller
   // in the same nodelet manager; refilling a pooled message does not allocate)
-  if (params_.publish_command) {
-    boost::shared_ptr<std_msgs::Float64MultiArray>& command = command_pool_.next();
-    command->data.assign(result.action, result.action + result.action_dim);
-    command_pub_.publish(command);
-  }
+  if (CommandOutput* command = command_.load(std::memory_order_acquire))
+    command->publish(result.action, static_cast<std::size_t>(result.action_dim), stamp);
   if (params_.publish_action) {
     boost::shared_ptr<adr_imitation::Action>& action = action_pool_.next();
     action->header.stamp = now;
@@ -610,12 +598,18 @@ void PolicyServerNode::report(const serve::StepResult& result, const ros::Time& 
           "publishing the safe action (%s) until fresh input returns (%lu so far)",
           settings.stale_timeout, safe, count);
       break;
-    case serve::GuardEvent::kIncompleteObservation:
+    case serve::GuardEvent::kIncompleteObservation: {
+      // a tf source says why (tf2's reason), a message source has no message within max_slop
+      const std::string why = sample != nullptr && sample->failure_reason != nullptr
+                                  ? ": " + *sample->failure_reason
+                                  : " has no message within max_slop";
       ROS_WARN(
-          "adr policy server: could not compose the observation stamped %.4f (%s has no "
-          "message within max_slop); published the safe action (%s) (%lu so far)",
-          stamp.toSec(), source.empty() ? "a data-spec source" : source.c_str(), safe, count);
+          "adr policy server: could not compose the observation stamped %.4f (%s%s); published "
+          "the safe action (%s) (%lu so far)",
+          stamp.toSec(), source.empty() ? "a data-spec source" : source.c_str(), why.c_str(), safe,
+          count);
       break;
+    }
     case serve::GuardEvent::kNonFiniteAction:
       ROS_WARN("adr policy server: the policy produced NaN/Inf; published the safe action (%s)",
                safe);
@@ -672,6 +666,7 @@ void PolicyServerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& sta
   status.add("real time", realtime_state_);
   status.add("locked memory (kB)", serve::locked_memory_kb());
   status.add("observations from", input_ ? input_->describe() : std::string());
+  status.add("command", describe_command());
   status.add("mode", params_.mode == ServeMode::kFixedRate ? "fixed_rate" : "every_observation");
   if (policy != nullptr) {
     status.add("model", policy->summary());

@@ -2,19 +2,47 @@
 
 #include <adr_imitation/Observation.h>
 #include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
+#include <fstream>
+#include <memory>
+#include <sstream>
 #include <vector>
 
+#include "adr_imitation/core/model_file.h"
 #include "adr_imitation/core/steady_clock.h"
 #include "adr_imitation/ingest/data_spec.h"
 #include "adr_imitation/ingest/message_types.h"
 #include "adr_imitation/ingest/observation_composer.h"
+#include "adr_imitation/ingest/transform_lookup.h"
+#include "adr_imitation/ros/policy_server.h"
 
 namespace adr_imitation::ros_serve {
 
 using core::steady_seconds;
 
 namespace {
+
+bool read_text(const std::string& path, std::string* text) {
+  std::ifstream file(path);
+  if (!file)
+    return false;
+  std::ostringstream buffer;
+  buffer << file.rdbuf();
+  *text = buffer.str();
+  return true;
+}
+
+bool is_tf_source(const ingest::ObservationSource& source) {
+  return source.type == ingest::MessageType::kTfMessage;
+}
+
+// "tf2_msgs/TFMessage odom <- base_link"
+std::string describe_tf_source(const ingest::ObservationSource& source) {
+  return std::string(ingest::message_type_name(source.type)) + " " + source.target_frame +
+         " <- " + source.source_frame;
+}
 
 // the observation part of a spec in normal form: sources and max_slop
 std::string observation_part(const ingest::DataSpec& spec) {
@@ -93,6 +121,10 @@ class ObservationMessageInput : public ObservationInput {
 // steady time, checked by poll(), or until the next trigger), so that each observation is composed
 // with the same step's messages whatever order they arrive in. Other sources delay a trigger only
 // until their first message (or the next trigger).
+//
+// tf sources are no messages of their own: a tf2_ros::TransformListener (its own thread) fills
+// a buffer from /tf and /tf_static, and each observation looks its transforms up at the
+// trigger's time plus the source's time_offset, by training's rule (ingest::lookup_transform).
 class DataSpecInput : public ObservationInput {
  public:
   DataSpecInput(const ingest::DataSpec& spec, int trigger_source, int queue_size,
@@ -103,7 +135,22 @@ class DataSpecInput : public ObservationInput {
         queue_size_(static_cast<std::uint32_t>(queue_size)),
         normal_form_(observation_part(spec)),
         source_wait_(source_wait),
-        synchronous_(spec.observation.size(), 0) {}
+        synchronous_(spec.observation.size(), 0),
+        tf_topic_of_(spec.observation.size(), -1),
+        tf_errors_(spec.observation.size()) {
+    for (int s = 0; s < composer_.num_sources(); ++s) {
+      if (!is_tf_source(composer_.source(s)))
+        continue;
+      tf_sources_.push_back(s);
+      const std::string& topic = composer_.source(s).topic;
+      int index = 0;
+      while (index < static_cast<int>(tf_topics_.size()) && tf_topics_[index].topic != topic)
+        ++index;
+      if (index == static_cast<int>(tf_topics_.size()))
+        tf_topics_.push_back({topic, nullptr, nullptr});
+      tf_topic_of_[s] = index;
+    }
+  }
 
   void start(ros::NodeHandle& node, const ros::TransportHints& hints, Handler handler,
              ClockCheck clock_check) override {
@@ -125,22 +172,28 @@ class DataSpecInput : public ObservationInput {
           subscribe<Message>(node, hints, source.topic);
       });
     }
+    start_transform_listeners(node, hints);
     // what each source is, under its resolved name (for messages)
     source_names_.clear();
     for (int i = 0; i < composer_.num_sources(); ++i) {
       const ingest::ObservationSource& source = composer_.source(i);
-      source_names_.push_back(std::string(ingest::message_type_name(source.type)) + " on " +
-                              node.resolveName(relative_topic(source.topic)));
+      source_names_.push_back(is_tf_source(source)
+                                  ? describe_tf_source(source)
+                                  : std::string(ingest::message_type_name(source.type)) + " on " +
+                                        node.resolveName(relative_topic(source.topic)));
     }
   }
 
   void reset() override {
     composer_.clear();
     pending_ = false;
+    clear_transforms();
   }
   void stop() override {
     for (ros::Subscriber& subscriber : subscribers_)
       subscriber.shutdown();
+    for (TfTopic& tf : tf_topics_)
+      tf.listener.reset();  // unsubscribes, joins its thread
   }
   void poll(double steady_now) override {
     // a trigger waiting for a synchronous source past source_wait is composed as it is; one
@@ -166,16 +219,74 @@ class DataSpecInput : public ObservationInput {
   std::string describe() const override {
     std::string text = "data spec composer over";
     for (int i = 0; i < composer_.num_sources(); ++i) {
+      const ingest::ObservationSource& source = composer_.source(i);
       text += std::string(i ? ", " : " ") +
-              (i < static_cast<int>(source_names_.size())
-                   ? source_names_[i]
-                   : std::string(ingest::message_type_name(composer_.source(i).type)) + " on " +
-                         composer_.source(i).topic);
+              (i < static_cast<int>(source_names_.size()) ? source_names_[i]
+               : is_tf_source(source)
+                   ? describe_tf_source(source)
+                   : std::string(ingest::message_type_name(source.type)) + " on " + source.topic);
     }
     return text + " (triggered by source " + std::to_string(trigger_source_ + 1) + ")";
   }
 
  private:
+  // one buffer and listener per tf topic (/tf, with /tf_static beside it)
+  struct TfTopic {
+    std::string topic;
+    std::unique_ptr<tf2_ros::Buffer> buffer;  // before the listener that fills it
+    std::unique_ptr<tf2_ros::TransformListener> listener;
+  };
+
+  void start_transform_listeners(ros::NodeHandle& node, const ros::TransportHints& hints) {
+    for (TfTopic& tf : tf_topics_) {
+      tf.buffer = std::make_unique<tf2_ros::Buffer>();
+      // /tf and /tf_static are global names (a server in a namespace reads the robot's tree);
+      // another topic of the spec is resolved like the message sources' (and its "_static")
+      ros::NodeHandle tf_node = node;
+      if (tf.topic != "/tf") {
+        tf_node = ros::NodeHandle(node, "",
+                                  {{"/tf", relative_topic(tf.topic)},
+                                   {"/tf_static", relative_topic(tf.topic) + "_static"}});
+      }
+      tf.listener = std::make_unique<tf2_ros::TransformListener>(*tf.buffer, tf_node, true, hints);
+    }
+  }
+
+  void clear_transforms() {
+    for (TfTopic& tf : tf_topics_) {
+      if (tf.buffer)
+        tf.buffer->clear();  // static transforms stay (tf2 keeps them)
+    }
+  }
+
+  // Source `s`'s transform at `time` into transform_, by ingest::lookup_transform()'s rule
+  // (interpolated, or the newest one when at most max_slop older). The two successful cases are
+  // tried first through canTransform(), which does not throw: tf2 reports "past the newest
+  // data" (the usual case live: the trigger's stamp is newer than the last /tf) as an exception,
+  // which allocates. lookup_transform() itself runs only when neither holds, for tf2's reason.
+  bool look_up(int s, double time) {
+    const ingest::ObservationSource& source = composer_.source(s);
+    const tf2::BufferCore& buffer = *tf_topics_[tf_topic_of_[s]].buffer;
+    if (!(time >= 0.0)) {
+      tf_errors_[s] = "the lookup time " + std::to_string(time) + " s is before 0";
+      return false;
+    }
+    const std::string& target = source.target_frame;
+    const std::string& child = source.source_frame;
+    if (buffer.canTransform(target, child, ros::Time(time))) {
+      transform_ = buffer.lookupTransform(target, child, ros::Time(time));
+      return true;
+    }
+    if (buffer.canTransform(target, child, ros::Time(0))) {
+      transform_ = buffer.lookupTransform(target, child, ros::Time(0));
+      const double age = time - transform_.header.stamp.toSec();
+      if (age >= 0.0 && age <= composer_.max_slop() + 1e-9)
+        return true;
+    }
+    return ingest::lookup_transform(buffer, source, time, composer_.max_slop(), &transform_,
+                                    &tf_errors_[s]);
+  }
+
   template <typename Message>
   void subscribe(ros::NodeHandle& node, const ros::TransportHints& hints,
                  const std::string& topic) {
@@ -206,6 +317,7 @@ class DataSpecInput : public ObservationInput {
         // older than this source's newest message: its timeline restarted (a bag replayed
         // again without --clock, a driver restarted with other stamps)
         composer_.clear();
+        clear_transforms();
         pending_ = false;
         timeline_restarted_ = true;
         for (int again : sources)
@@ -224,7 +336,7 @@ class DataSpecInput : public ObservationInput {
     const double trigger_time = composer_.message_time(trigger_source_, header, receive);
     last_trigger_time_ = trigger_time;
     for (int s = 0; s < composer_.num_sources(); ++s) {
-      if (s != trigger_source_ && composer_.has_message(s) &&
+      if (s != trigger_source_ && tf_topic_of_[s] < 0 && composer_.has_message(s) &&
           composer_.latest_time(s) == trigger_time)
         synchronous_[s] = 1;
     }
@@ -242,12 +354,13 @@ class DataSpecInput : public ObservationInput {
   // What a trigger at `time` waits for: a synchronous source behind it (at most source_wait),
   // or a source without any message yet (until its first message or the next trigger: at a
   // start a simulator's first state message can precede the subscription; it publishes both
-  // again with the same stamp when the observation stays unanswered).
+  // again with the same stamp when the observation stays unanswered). tf sources are looked up
+  // when the observation is composed: nothing to wait for.
   enum class Wait : std::uint8_t { kNone, kUnseen, kSynchronous };
   Wait wait_for_sources(double time) const {
     Wait wait = Wait::kNone;
     for (int s = 0; s < composer_.num_sources(); ++s) {
-      if (s == trigger_source_)
+      if (s == trigger_source_ || tf_topic_of_[s] >= 0)
         continue;
       if (!composer_.has_message(s))
         wait = Wait::kUnseen;
@@ -278,6 +391,12 @@ class DataSpecInput : public ObservationInput {
     const std::size_t dim = static_cast<std::size_t>(composer_.dimension());
     if (buffer_.size() != dim)
       buffer_.resize(dim);  // once, when the dimensions become known
+    // the tf sources at the trigger's time (+ their offset), as training looks them up at the
+    // action's
+    for (int s : tf_sources_) {
+      const double time = pending_time_ + composer_.source(s).time_offset;
+      composer_.update_transform(s, transform_, time, look_up(s, time));
+    }
     switch (composer_.compose(pending_time_, buffer_.data())) {
       case ingest::PairStatus::kOk:
         sample.values = buffer_.data();
@@ -297,6 +416,8 @@ class DataSpecInput : public ObservationInput {
     if (sample.failure != serve::GuardEvent::kNone && failed >= 0 &&
         failed < static_cast<int>(source_names_.size())) {
       sample.failed_source = &source_names_[failed];
+      if (tf_topic_of_[failed] >= 0 && !tf_errors_[failed].empty())
+        sample.failure_reason = &tf_errors_[failed];
     }
     handler_(sample);
   }
@@ -319,6 +440,11 @@ class DataSpecInput : public ObservationInput {
   double pending_time_ = 0.0;
   ros::Time pending_stamp_;
   double pending_deadline_ = 0.0;  // steady seconds; 0: no deadline
+  std::vector<TfTopic> tf_topics_;
+  std::vector<int> tf_sources_;           // the indices of the tf sources
+  std::vector<int> tf_topic_of_;          // per source: its tf_topics_ index, -1 for messages
+  std::vector<std::string> tf_errors_;    // per tf source: tf2's reason of its last failure
+  geometry_msgs::TransformStamped transform_;  // the last lookup's result
 };
 
 }  // namespace
@@ -344,26 +470,77 @@ std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_s
     *error = parsed.error;  // "data spec: ..." already
     return nullptr;
   }
-  if (parsed.spec.observation.empty()) {
+  const std::vector<ingest::ObservationSource>& sources = parsed.spec.observation;
+  if (sources.empty()) {
     *error = "data spec: no observation sources";
     return nullptr;
   }
-  int trigger = 0;
-  if (!trigger_topic.empty()) {
-    trigger = -1;
-    for (std::size_t i = 0; i < parsed.spec.observation.size(); ++i) {
-      if (relative_topic(parsed.spec.observation[i].topic) == relative_topic(trigger_topic)) {
-        trigger = static_cast<int>(i);
-        break;
-      }
-    }
-    if (trigger < 0) {
-      *error =
-          "~trigger_topic '" + trigger_topic + "' is not an observation source of the data spec";
-      return nullptr;
-    }
+  // the trigger: the first message source, or the one ~trigger_topic names (never a tf source:
+  // transforms are looked up at a trigger's time)
+  int trigger = -1, tf_named = -1;
+  for (std::size_t i = 0; i < sources.size() && trigger < 0; ++i) {
+    const bool named =
+        trigger_topic.empty() || relative_topic(sources[i].topic) == relative_topic(trigger_topic);
+    if (named && !is_tf_source(sources[i]))
+      trigger = static_cast<int>(i);
+    else if (named && tf_named < 0)
+      tf_named = static_cast<int>(i);
+  }
+  if (trigger < 0 && trigger_topic.empty()) {
+    *error =
+        "data spec: every observation source is a tf source (tf2_msgs/TFMessage); the server "
+        "needs a message source whose messages trigger the observations";
+    return nullptr;
+  }
+  if (trigger < 0 && tf_named >= 0) {
+    *error = "~trigger_topic '" + trigger_topic + "' is a tf source (" +
+             describe_tf_source(sources[tf_named]) +
+             "): transforms are looked up at a trigger's time and cannot trigger; name a message "
+             "source of the data spec";
+    return nullptr;
+  }
+  if (trigger < 0) {
+    *error =
+        "~trigger_topic '" + trigger_topic + "' is not an observation source of the data spec";
+    return nullptr;
   }
   return std::make_unique<DataSpecInput>(parsed.spec, trigger, queue_size, source_wait);
+}
+
+// The node's input (declared in policy_server.h; here beside the inputs it chooses from):
+// ~observation_input with the data spec of ~data_spec_file or of the start-up model.
+bool PolicyServerNode::make_input() {
+  // the data spec: from ~data_spec_file, else from the start-up model
+  std::string spec_text;
+  if (!params_.data_spec_file.empty()) {
+    if (!read_text(params_.data_spec_file, &spec_text)) {
+      error_ = "~data_spec_file: cannot read '" + params_.data_spec_file + "'";
+      return false;
+    }
+  } else if (params_.observation_input != "observation_message" && !params_.model_path.empty()) {
+    core::Model model;
+    const core::FileStatus status = core::load_model(params_.model_path, &model);
+    if (!status.ok) {
+      error_ = "cannot load ~model_path: " + status.message;
+      return false;
+    }
+    spec_text = model.data_spec;
+  }
+  const bool use_spec = params_.observation_input == "data_spec" ||
+                        (params_.observation_input == "auto" && !spec_text.empty());
+  if (!use_spec) {
+    input_ = make_observation_message_input(params_.observation_topic, params_.queue_size);
+    return true;
+  }
+  if (spec_text.empty()) {
+    error_ =
+        "~observation_input data_spec needs ~data_spec_file or a ~model_path whose model "
+        "carries a data spec";
+    return false;
+  }
+  input_ = make_data_spec_input(spec_text, params_.trigger_topic, params_.queue_size, &error_,
+                                params_.source_wait);
+  return input_ != nullptr;
 }
 
 }  // namespace adr_imitation::ros_serve

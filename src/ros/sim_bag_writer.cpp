@@ -9,6 +9,7 @@
 
 #include <functional>
 
+#include "adr_imitation/ros/robot_topics.h"
 #include "adr_imitation/ros/sim_ros.h"
 #include "adr_imitation/sim/behaviour.h"
 #include "adr_imitation/sim/builtin_tasks.h"
@@ -50,6 +51,17 @@ CollectResult collect_bag(const CollectRequest& request) {
   ros_sim::init_body_transforms(env, tf_msg.transforms);
   const ros::Duration period(env.control_period());
   ros::Time episode_start = ros_sim::sim_time_origin();
+  // a task that publishes like a real robot: its standard topics too, and its robot frames on
+  // /tf instead of the world -> body transforms
+  std::unique_ptr<RobotTopics> robot = RobotTopics::create(env, &error);
+  if (!error.empty()) {
+    result.error = env.task_name() + ": " + error;
+    return result;
+  }
+  geometry_msgs::Twist twist_msg;
+  const bool twist_command = robot && robot->spec().command &&
+                             robot->spec().command->type == "geometry_msgs/Twist";
+  bool static_written = false;
 
   sim::EvaluationSummary& summary = result.summary;
   try {
@@ -66,6 +78,18 @@ CollectResult collect_bag(const CollectRequest& request) {
         bag.write("/adr/action", t, action_msg);
         command_msg.data = action_msg.data;
         bag.write("/adr/command", t, command_msg);
+        if (twist_command) {
+          // the action's entries into the command's components, the others zero
+          twist_msg = geometry_msgs::Twist();
+          const std::vector<std::string>& fields = robot->spec().command->fields;
+          for (std::size_t k = 0; k < fields.size(); ++k) {
+            const double value = action[static_cast<Eigen::Index>(k)];
+            auto& vector = fields[k].rfind("linear", 0) == 0 ? twist_msg.linear : twist_msg.angular;
+            const char axis = fields[k].back();
+            (axis == 'x' ? vector.x : axis == 'y' ? vector.y : vector.z) = value;
+          }
+          bag.write(robot->spec().command->topic, t, twist_msg);
+        }
       };
       // joint states and tf describe the state the observation was taken in: record them
       // before each step through a thin behaviour wrapper
@@ -85,7 +109,21 @@ CollectResult collect_bag(const CollectRequest& request) {
         const ros::Time t = episode_start + period * env_now.episode_step();
         ros_sim::update_joint_state(env_now, t, joint_msg);
         bag.write("/joint_states", t, joint_msg);
-        if (request.write_tf) {
+        if (robot) {
+          robot->update(env_now, t);
+          if (!robot->static_transforms().transforms.empty() && !static_written) {
+            bag.write("/tf_static", t, robot->static_transforms());  // latched: once
+            static_written = true;
+          }
+          if (request.write_tf)
+            bag.write("/tf", t, robot->dynamic_transforms());
+          if (robot->has_imu())
+            bag.write(robot->spec().imu->topic, t, robot->imu());
+          if (robot->has_laser_scan())
+            bag.write(robot->spec().laser_scan->topic, t, robot->laser_scan());
+          if (robot->has_odometry())  // last: the data spec's trigger
+            bag.write(robot->spec().odometry->topic, t, robot->odometry());
+        } else if (request.write_tf) {
           ros_sim::update_body_transforms(env_now, t, tf_msg.transforms);
           bag.write("/tf", t, tf_msg);
         }

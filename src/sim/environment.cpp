@@ -368,6 +368,49 @@ void Environment::compute_observation(Eigen::VectorXd& out) const {
           out[k++] = a[i] - b[i];
         break;
       }
+      case ObservationType::kLocalPosition: {
+        double a[3], b[3];
+        point_position(term.a_kind, term.a_id, a);
+        point_position(term.b_kind, term.b_id, b);
+        const mjtNum* rotation =
+            term.b_kind == kSite ? d->site_xmat + 9 * term.b_id : d->xmat + 9 * term.b_id;
+        // R^T (a - b): row-major xmat, column `axis` is the frame's axis in world coordinates
+        for (const int axis : term.components) {
+          double value = 0.0;
+          for (int i = 0; i < 3; ++i)
+            value += rotation[3 * i + axis] * (a[i] - b[i]);
+          out[k++] = value;
+        }
+        break;
+      }
+      case ObservationType::kLocalVelocity:
+        for (int id : term.ids) {
+          mjtNum velocity[6];  // angular, linear (the body frame, at its origin: mjOBJ_XBODY)
+          mj_objectVelocity(m, d, mjOBJ_XBODY, id, velocity, 1);
+          for (const int component : term.components)
+            out[k++] = component < 3 ? velocity[3 + component] : velocity[component - 3];
+        }
+        break;
+      case ObservationType::kRangefinders: {
+        // as a LaserScan carries the ranges (float32, no hit = +inf) and a data spec's sectors
+        // reduce them (ingest::ObservationComposer): clamped to the limits, the minimum of each
+        // sector
+        const std::size_t rays = term.ids.size();
+        const std::size_t count = term.sectors > 0 ? static_cast<std::size_t>(term.sectors) : rays;
+        for (std::size_t s = 0; s < count; ++s) {
+          double nearest = std::numeric_limits<double>::quiet_NaN();
+          for (std::size_t r = s * rays / count; r < (s + 1) * rays / count; ++r) {
+            const double raw = d->sensordata[m->sensor_adr[term.ids[r]]];
+            const double range = raw < 0 ? std::numeric_limits<double>::infinity()
+                                         : static_cast<double>(static_cast<float>(raw));
+            const double clamped = std::clamp(range, term.range_min, term.range_max);
+            if (!(clamped >= nearest))
+              nearest = clamped;
+          }
+          out[k++] = nearest;
+        }
+        break;
+      }
     }
     if (term.clip) {
       for (int i = term.offset; i < term.offset + term.size; ++i) {

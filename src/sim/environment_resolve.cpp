@@ -139,12 +139,49 @@ std::string Environment::resolve_observation(NameLookup& names) {
           id = names.find(mjOBJ_SITE, name, "site", where + ".sites");
           add_names(name, {"qw", "qx", "qy", "qz"});
           break;
+        case ObservationType::kLocalVelocity: {
+          id = names.find(mjOBJ_BODY, name, "body", where + ".bodies");
+          static const char* kComponents[] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+          for (const int component : ts.components)
+            add_names(name, {std::string("local_") + kComponents[component]});
+          break;
+        }
+        case ObservationType::kRangefinders:
+          id = names.find(mjOBJ_SENSOR, name, "sensor", where + ".sensors");
+          if (id >= 0 && m->sensor_type[id] != mjSENS_RANGEFINDER)
+            error = where + ".sensors: sensor '" + name + "' is not a rangefinder";
+          if (ts.sectors == 0)
+            add_names(name, {"range"});
+          break;
         case ObservationType::kDifference:
+        case ObservationType::kLocalPosition:
           break;
       }
       if (!error.empty())
         return error;
       term.ids.push_back(id);
+    }
+    if (ts.type == ObservationType::kLocalVelocity)
+      term.components = ts.components;
+    if (ts.type == ObservationType::kRangefinders) {
+      term.sectors = ts.sectors;
+      // the limits as a LaserScan carries them (float32)
+      term.range_min = static_cast<float>(ts.range_min);
+      term.range_max = static_cast<float>(ts.range_max);
+      for (int k = 0; k < ts.sectors; ++k)
+        observation_names_.push_back("sector" + std::to_string(k) + ".range");
+    }
+    if (ts.type == ObservationType::kLocalPosition) {
+      names.find_point(ts.a, where + ".a", term.a_kind, term.a_id);
+      names.find_point(ts.b, where + ".b", term.b_kind, term.b_id);
+      if (!error.empty())
+        return error;
+      const std::string a = ts.a.site.empty() ? ts.a.body : ts.a.site;
+      const std::string b = ts.b.site.empty() ? ts.b.body : ts.b.site;
+      static const char* kAxes[] = {"x", "y", "z"};
+      term.components = ts.axes;
+      for (const int axis : ts.axes)
+        observation_names_.push_back(a + "_in_" + b + "." + kAxes[axis]);
     }
     if (ts.type == ObservationType::kActuator) {
       term.field = ts.field == "ctrl" ? 0 : ts.field == "force" ? 1 : ts.field == "length" ? 2 : 3;

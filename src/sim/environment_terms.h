@@ -21,6 +21,9 @@ struct Environment::ObsTerm {
   bool clip = false;
   double clip_low = 0, clip_high = 0;
   int a_kind = 0, a_id = 0, b_kind = 0, b_id = 0;
+  std::vector<int> components;  // local_velocity: components; local_position: axes
+  int sectors = 0;              // rangefinders
+  double range_min = 0, range_max = 0;
   int offset = 0, size = 0;
 };
 

@@ -151,6 +151,9 @@ ObservationTermSpec read_observation(const YAML::Node& node, const std::string& 
       {"site_pos", {ObservationType::kSitePos, "sites"}},
       {"site_quat", {ObservationType::kSiteQuat, "sites"}},
       {"difference", {ObservationType::kDifference, ""}},
+      {"local_position", {ObservationType::kLocalPosition, ""}},
+      {"local_velocity", {ObservationType::kLocalVelocity, "bodies"}},
+      {"rangefinders", {ObservationType::kRangefinders, "sensors"}},
   };
   if (!node.IsMap()) {
     fail(where, "expected a mapping with a 'type'");
@@ -167,7 +170,9 @@ ObservationTermSpec read_observation(const YAML::Node& node, const std::string& 
   term.type = it->second.first;
   const std::string& list_key = it->second.second;
   std::set<std::string> allowed = {"type", "clip"};
-  if (term.type == ObservationType::kDifference) {
+  const bool two_points =
+      term.type == ObservationType::kDifference || term.type == ObservationType::kLocalPosition;
+  if (two_points) {
     allowed.insert({"a", "b"});
   } else {
     allowed.insert(list_key);
@@ -176,13 +181,57 @@ ObservationTermSpec read_observation(const YAML::Node& node, const std::string& 
     allowed.insert("cos_sin");
   if (term.type == ObservationType::kActuator)
     allowed.insert("field");
+  if (term.type == ObservationType::kLocalPosition)
+    allowed.insert("axes");
+  if (term.type == ObservationType::kLocalVelocity)
+    allowed.insert("components");
+  if (term.type == ObservationType::kRangefinders)
+    allowed.insert({"sectors", "range"});
   check_keys(node, where, allowed);
 
-  if (term.type == ObservationType::kDifference) {
+  if (two_points) {
     term.a = read_point(require(node, "a", where), where + ".a");
     term.b = read_point(require(node, "b", where), where + ".b");
   } else {
     term.names = read_names(require(node, list_key, where), where + "." + list_key);
+  }
+  if (term.type == ObservationType::kLocalPosition) {
+    term.axes = {0, 1, 2};
+    if (node["axes"]) {
+      term.axes.clear();
+      const std::vector<std::string> axes = read_names(node["axes"], where + ".axes");
+      for (std::size_t i = 0; i < axes.size(); ++i)
+        term.axes.push_back(read_axis(YAML::Node(axes[i]), where + ".axes[" + std::to_string(i) + "]"));
+    }
+  }
+  if (term.type == ObservationType::kLocalVelocity) {
+    static const std::vector<std::string> names = {"linear.x",  "linear.y",  "linear.z",
+                                                   "angular.x", "angular.y", "angular.z"};
+    term.components = {0, 1, 2, 3, 4, 5};
+    if (node["components"]) {
+      term.components.clear();
+      const auto components = read_names(node["components"], where + ".components");
+      for (std::size_t i = 0; i < components.size(); ++i) {
+        const auto it = std::find(names.begin(), names.end(), components[i]);
+        if (it == names.end())
+          fail(where + ".components[" + std::to_string(i) + "]",
+               "unknown component '" + components[i] +
+                   "' (allowed: linear.x, linear.y, linear.z, angular.x, angular.y, angular.z)");
+        term.components.push_back(static_cast<int>(it - names.begin()));
+      }
+    }
+  }
+  if (term.type == ObservationType::kRangefinders) {
+    if (node["sectors"]) {
+      term.sectors = read<int>(node["sectors"], where + ".sectors", "an integer");
+      if (term.sectors < 0 || term.sectors > static_cast<int>(term.names.size()))
+        fail(where + ".sectors", "must be in [0, the number of sensors]");
+    }
+    if (node["range"]) {
+      const auto range = read_range(node["range"], where + ".range");
+      term.range_min = range.first;
+      term.range_max = range.second;
+    }
   }
   if (node["cos_sin"])
     term.cos_sin = read<bool>(node["cos_sin"], where + ".cos_sin", "true/false");
@@ -361,12 +410,110 @@ void read_perturbation(const YAML::Node& node, const std::string& key, DegradedS
   }
 }
 
+// The `robot:` block: the standard topics the simulator publishes for this task.
+RobotInterfaceSpec read_robot(const YAML::Node& node, const std::string& base_dir) {
+  const std::string where = "robot";
+  check_keys(node, where, {"odometry", "imu", "laser_scan", "frames", "command", "data_spec"});
+  RobotInterfaceSpec robot;
+  const auto text = [](const YAML::Node& map, const char* key, const std::string& at,
+                       std::string& out) {
+    if (map[key])
+      out = read_string(map[key], at + "." + key);
+  };
+  if (node["odometry"]) {
+    const YAML::Node o = node["odometry"];
+    const std::string at = where + ".odometry";
+    check_keys(o, at, {"topic", "frame_id", "child_frame_id", "body", "publish_tf"});
+    RobotInterfaceSpec::Odometry odometry;
+    text(o, "topic", at, odometry.topic);
+    text(o, "frame_id", at, odometry.frame_id);
+    text(o, "child_frame_id", at, odometry.child_frame_id);
+    odometry.body = read_string(require(o, "body", at), at + ".body");
+    if (o["publish_tf"])
+      odometry.publish_tf = read<bool>(o["publish_tf"], at + ".publish_tf", "true/false");
+    robot.odometry = odometry;
+  }
+  if (node["imu"]) {
+    const YAML::Node i = node["imu"];
+    const std::string at = where + ".imu";
+    check_keys(i, at, {"topic", "frame_id", "gyro", "accelerometer", "orientation"});
+    RobotInterfaceSpec::Imu imu;
+    text(i, "topic", at, imu.topic);
+    text(i, "frame_id", at, imu.frame_id);
+    text(i, "gyro", at, imu.gyro);
+    text(i, "accelerometer", at, imu.accelerometer);
+    text(i, "orientation", at, imu.orientation);
+    robot.imu = imu;
+  }
+  if (node["laser_scan"]) {
+    const YAML::Node l = node["laser_scan"];
+    const std::string at = where + ".laser_scan";
+    check_keys(l, at, {"topic", "frame_id", "sensors", "angle_min", "angle_increment", "range"});
+    RobotInterfaceSpec::LaserScan scan;
+    text(l, "topic", at, scan.topic);
+    text(l, "frame_id", at, scan.frame_id);
+    scan.sensors = read_names(require(l, "sensors", at), at + ".sensors");
+    scan.angle_min = read_double(require(l, "angle_min", at), at + ".angle_min");
+    scan.angle_increment = read_double(require(l, "angle_increment", at), at + ".angle_increment");
+    const auto range = read_range(require(l, "range", at), at + ".range");
+    scan.range_min = range.first;
+    scan.range_max = range.second;
+    robot.laser_scan = scan;
+  }
+  if (node["frames"]) {
+    const YAML::Node frames = node["frames"];
+    if (!frames.IsSequence())
+      fail(where + ".frames", "expected a list of frames");
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const std::string at = where + ".frames[" + std::to_string(k) + "]";
+      check_keys(frames[k], at, {"frame_id", "child_frame_id", "body", "site", "static"});
+      RobotInterfaceSpec::Frame frame;
+      frame.frame_id = read_string(require(frames[k], "frame_id", at), at + ".frame_id");
+      frame.child_frame_id =
+          read_string(require(frames[k], "child_frame_id", at), at + ".child_frame_id");
+      text(frames[k], "site", at, frame.point.site);
+      text(frames[k], "body", at, frame.point.body);
+      if (frame.point.site.empty() == frame.point.body.empty())
+        fail(at, "give exactly one of 'site' or 'body'");
+      if (frames[k]["static"])
+        frame.is_static = read<bool>(frames[k]["static"], at + ".static", "true/false");
+      robot.frames.push_back(frame);
+    }
+  }
+  if (node["command"]) {
+    const YAML::Node c = node["command"];
+    const std::string at = where + ".command";
+    check_keys(c, at, {"topic", "type", "fields"});
+    RobotInterfaceSpec::Command command;
+    text(c, "topic", at, command.topic);
+    text(c, "type", at, command.type);
+    if (command.type != "geometry_msgs/Twist" && command.type != "std_msgs/Float64MultiArray")
+      fail(at + ".type", "must be geometry_msgs/Twist or std_msgs/Float64MultiArray, got '" +
+                             command.type + "'");
+    if (c["fields"])
+      command.fields = read_names(c["fields"], at + ".fields");
+    if (command.type == "geometry_msgs/Twist" && command.fields.empty())
+      fail(at + ".fields", "a geometry_msgs/Twist command needs one field per action entry");
+    robot.command = command;
+  }
+  if (node["data_spec"]) {
+    std::filesystem::path path = read_string(node["data_spec"], where + ".data_spec");
+    if (path.is_relative() && !base_dir.empty())
+      path = std::filesystem::path(base_dir) / path;
+    robot.data_spec = path.lexically_normal().string();
+  }
+  return robot;
+}
+
 void parse_into(const YAML::Node& root, TaskSpec& spec, const std::string& base_dir) {
   const std::string top = "task";
   check_keys(
       root, top,
       {"name", "model", "frame_skip", "max_episode_steps", "observation", "action", "reward",
-       "termination", "reset", "expert", "degraded", "imperfect", "failing", "reference_returns"});
+       "termination", "reset", "expert", "degraded", "imperfect", "failing", "reference_returns",
+       "robot"});
+  if (root["robot"])
+    spec.robot = read_robot(root["robot"], base_dir);
   spec.name = read_string(require(root, "name", top), "name");
   std::filesystem::path model = read_string(require(root, "model", top), "model");
   if (model.is_relative() && !base_dir.empty()) {

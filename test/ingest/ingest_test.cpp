@@ -688,11 +688,20 @@ TEST(DataSpec, ErrorsNameTheKey) {
                   "header}\naction: {topic: /a, type: adr_imitation/Action}"),
             "data spec: observation[0].stamp: std_msgs/Float64MultiArray has no header; use "
             "'receive' (the bag's receive time)");
-  EXPECT_EQ(error("observation:\n  - {topic: /o, type: sensor_msgs/Imu}\n"
+  EXPECT_EQ(error("observation:\n  - {topic: /o, type: sensor_msgs/Range}\n"
                   "action: {topic: /a, type: adr_imitation/Action}"),
-            "data spec: observation[0].type: unsupported type 'sensor_msgs/Imu' (supported: "
+            "data spec: observation[0].type: unsupported type 'sensor_msgs/Range' (supported: "
             "sensor_msgs/JointState, adr_imitation/Observation, std_msgs/Float64MultiArray, "
-            "geometry_msgs/PoseStamped, geometry_msgs/PointStamped, geometry_msgs/TwistStamped)");
+            "geometry_msgs/PoseStamped, geometry_msgs/PointStamped, geometry_msgs/TwistStamped, "
+            "geometry_msgs/Twist, nav_msgs/Odometry, sensor_msgs/Imu, sensor_msgs/LaserScan, "
+            "geometry_msgs/WrenchStamped, sensor_msgs/Joy, tf2_msgs/TFMessage)");
+  // an action type that is an observation type only
+  EXPECT_EQ(error("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                  "action: {topic: /a, type: sensor_msgs/Imu}"),
+            "data spec: action.type: unsupported type 'sensor_msgs/Imu' (supported: "
+            "adr_imitation/Action, std_msgs/Float64MultiArray, geometry_msgs/Twist, "
+            "geometry_msgs/TwistStamped, trajectory_msgs/JointTrajectory, sensor_msgs/JointState, "
+            "geometry_msgs/WrenchStamped, sensor_msgs/Joy)");
   EXPECT_EQ(error("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
                   "action: {topic: /a, type: adr_imitation/Action}\nmax_slop: -1"),
             "data spec: max_slop: must be >= 0 seconds");

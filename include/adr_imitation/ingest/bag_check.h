@@ -41,6 +41,14 @@ enum class WireType {
   kPointStamped,
   kTwistStamped,
   kAction,
+  kOdometry,
+  kImu,
+  kLaserScan,
+  kWrenchStamped,
+  kTwist,
+  kJoy,
+  kTfMessage,
+  kJointTrajectory,
   kFloat64,
   kEpisodeResult
 };

@@ -15,7 +15,8 @@ enum class Source : std::uint8_t;  // core/dataset.h
 
 namespace adr_imitation::ingest {
 
-/// Message types an observation source or the action may have.
+/// Message types an observation source or the action may have (which role takes which:
+/// observation_types(), action_types()).
 enum class MessageType {
   kJointState,         ///< sensor_msgs/JointState
   kObservation,        ///< adr_imitation/Observation
@@ -24,7 +25,22 @@ enum class MessageType {
   kPointStamped,       ///< geometry_msgs/PointStamped
   kTwistStamped,       ///< geometry_msgs/TwistStamped
   kAction,             ///< adr_imitation/Action
+  kOdometry,           ///< nav_msgs/Odometry
+  kImu,                ///< sensor_msgs/Imu
+  kLaserScan,          ///< sensor_msgs/LaserScan
+  kWrenchStamped,      ///< geometry_msgs/WrenchStamped
+  kTwist,              ///< geometry_msgs/Twist (no header: placed at its receive time)
+  kJoy,                ///< sensor_msgs/Joy
+  kTfMessage,          ///< tf2_msgs/TFMessage: one transform of the tf tree (/tf, /tf_static)
+  kJointTrajectory,    ///< trajectory_msgs/JointTrajectory (action only; its first point)
 };
+
+/// The types an observation source may have, in the order the manual lists them.
+const std::vector<MessageType>& observation_types();
+/// The types the action may have (the training label; the server publishes output_type()).
+const std::vector<MessageType>& action_types();
+/// The types the server can publish as its command (every action type but sensor_msgs/Joy).
+const std::vector<MessageType>& command_types();
 
 /// The ROS type name ("sensor_msgs/JointState", ...).
 const char* message_type_name(MessageType type);
@@ -42,6 +58,12 @@ enum class StampSource {
 
 const char* stamp_source_name(StampSource source);
 
+/// How a source gives an orientation (a quaternion group: "orientation", "rotation").
+enum class OrientationForm : unsigned char {
+  kQuaternion,  ///< x, y, z, w (the default)
+  kYaw,         ///< sin(yaw), cos(yaw): the heading of a planar robot, continuous at +-pi
+};
+
 /// One observation source: a topic whose chosen values form a contiguous slice of the vector.
 struct ObservationSource {
   std::string topic;
@@ -50,14 +72,31 @@ struct ObservationSource {
   std::vector<std::string> joints;
   /// JointState: any of "position", "velocity", "effort" (default position, velocity),
   /// emitted field-major (all positions, then all velocities, ...).
-  /// Pose/Point/Twist: components, e.g. "position", "orientation", "position.x", "point",
-  /// "linear", "angular.z" (default: every component of the type).
+  /// Component types (Pose, Point, Twist, Odometry, Imu, Wrench, tf): components, e.g.
+  /// "position", "orientation", "position.x", "point", "linear", "angular.z", "force"
+  /// (default: every group of the type).
   std::vector<std::string> fields;
   /// Observation / Float64MultiArray: indices into data to keep (empty = all of it).
   std::vector<int> indices;
-  /// Observation / Float64MultiArray without indices: expected length; 0 = fixed by the first
-  /// message (a later change of length is then an error: "dimension changed mid-bag").
+  /// Observation / Float64MultiArray without indices: expected length; LaserScan: expected
+  /// number of rays; 0 = fixed by the first message (a later change of length is then an error
+  /// for an array, "dimension changed mid-bag", and a wrong_dimension drop for a scan).
   int dim = 0;
+  /// Quaternion groups as x, y, z, w or as sin(yaw), cos(yaw).
+  OrientationForm orientation = OrientationForm::kQuaternion;
+  /// LaserScan: reduce the rays to this many sectors, each the minimum of its rays (0 = every
+  /// ray). Ranges follow REP 117 (see docs/own_robot.md): -inf (closer than range_min) reads
+  /// as range_min, +inf (nothing within range_max) as range_max, NaN rays are ignored within a
+  /// sector, and a ray or sector that is only NaN makes the message non-finite.
+  int sectors = 0;
+  /// Joy: the axes and buttons to keep, by index (both empty = every axis, then every button,
+  /// the counts fixed by the first message).
+  std::vector<int> axes, buttons;
+  /// tf2_msgs/TFMessage: the transform that takes points in `source_frame` to `target_frame`
+  /// (tf2's lookupTransform(target_frame, source_frame, time)), at the action's time in
+  /// training and at the trigger's stamp in the server; the topic is /tf, /tf_static is read
+  /// with it.
+  std::string target_frame, source_frame;
   StampSource stamp = StampSource::kHeader;
   double time_offset = 0.0;  ///< seconds added to the message time before pairing
 
@@ -71,17 +110,44 @@ struct ObservationSource {
 /// 0, i.e. only known from the first message).
 std::vector<std::string> value_names(const ObservationSource& source);
 
-/// The action topic.
+/// The action topic: the training label and, as output_type(), what the server publishes on its
+/// command topic.
 struct ActionSource {
   std::string topic;
-  MessageType type = MessageType::kAction;  ///< kAction or kFloat64MultiArray
-  std::vector<int> indices;                 ///< entries of data to keep (empty = all)
-  int dim = 0;                              ///< expected length; 0 = fixed by the first message
+  MessageType type = MessageType::kAction;  ///< one of action_types()
+  std::vector<int> indices;                 ///< array types: entries of data to keep (empty = all)
+  int dim = 0;  ///< array types: expected length; 0 = fixed by the first message
+  /// Twist / TwistStamped / WrenchStamped: the components ("linear.x", "angular", ...; default
+  /// every one); JointState: position, velocity and/or effort (default position);
+  /// JointTrajectory: positions, velocities, accelerations and/or effort of the first point
+  /// (default positions). Components not selected are published as 0.
+  std::vector<std::string> fields;
+  /// JointState / JointTrajectory: the joints, in this order (required).
+  std::vector<std::string> joints;
+  /// JointTrajectory output: the point's time_from_start, seconds (> 0).
+  double time_from_start = 0.1;
+  /// Joy: the axes making the action (required) and a factor for each (default 1): a
+  /// teleoperator's stick deflection as the command it produced.
+  std::vector<int> axes;
+  std::vector<double> scale;
+  /// Joy: what the server publishes instead (`output: {type, fields, joints}`); an action of
+  /// another type is published as its own type. kFloat64MultiArray when not given.
+  MessageType output = MessageType::kFloat64MultiArray;
+  std::vector<std::string> output_fields, output_joints;
+
+  /// The type the server publishes: `type`, or `output` for a Joy label.
+  MessageType output_type() const { return type == MessageType::kJoy ? output : type; }
+  /// The number of values when the spec fixes it (0: fixed by the first message).
+  int declared_dimension() const;
   /// Parsed default: kObservationStamp for adr_imitation/Action (it pairs with exactly the
   /// observation it answers), kReceive for Float64MultiArray.
   StampSource stamp = StampSource::kObservationStamp;
   double time_offset = 0.0;
 };
+
+/// Names of the action's values in order: "linear.x", "elbow.positions", "axes[1]",
+/// "data[0]" (empty for an array without dim or indices: fixed by the first message).
+std::vector<std::string> action_value_names(const ActionSource& action);
 
 /// Where episodes end.
 enum class EpisodeSplit {

@@ -13,14 +13,8 @@
 // whose joint order changes is re-mapped by a linear search, still without allocation).
 #pragma once
 
-#include <adr_imitation/Action.h>
-#include <adr_imitation/Observation.h>
-#include <geometry_msgs/PointStamped.h>
-#include <geometry_msgs/PoseStamped.h>
-#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/time.h>
-#include <sensor_msgs/JointState.h>
-#include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/Header.h>
 
 #include <string>
@@ -29,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "adr_imitation/ingest/data_spec.h"
+#include "adr_imitation/ingest/message_types.h"
 
 namespace adr_imitation::ingest {
 
@@ -37,6 +32,7 @@ enum class ValueStatus : unsigned char {
   kOk,
   kWrongDimension,  ///< a named joint or field is missing, or the array has the wrong length
   kNonFinite,       ///< a selected value is NaN or Inf
+  kNoTransform,     ///< a tf source: the transform cannot be looked up at that time
 };
 
 /// Outcome of pairing an action time with the observation sources; also the reasons a pair is
@@ -48,11 +44,12 @@ enum class PairStatus : unsigned char {
   kNonFinite,               ///< a value of the action or of a source's newest message is NaN/Inf
   kWrongDimension,          ///< the action or a source's newest message has the wrong size
   kNonMonotonic,            ///< the action's stamp is earlier than the previous action's
+  kNoTransform,             ///< a tf source's transform cannot be looked up at the action time
   kCount
 };
 
 /// "ok", "before_first_observation", "slop_exceeded", "non_finite", "wrong_dimension",
-/// "non_monotonic_stamps".
+/// "non_monotonic_stamps", "no_transform".
 const char* pair_status_name(PairStatus status);
 
 /// Seconds (as a double) of a ros::Time.
@@ -90,29 +87,18 @@ class ObservationComposer {
   double max_slop() const { return max_slop_; }
 
   /// Writes source `index`'s values of `msg` to `out` (source_dimension(index) values; the
-  /// first message of an array source without `dim` fixes its dimension). The overload must
-  /// match the source's type (a mismatch returns kWrongDimension).
-  ValueStatus extract(int index, const sensor_msgs::JointState& msg, double* out);
-  /// Why extract() gave kWrongDimension for `msg` ("joint 'elbow' is not in the message (it
-  /// names: shoulder, wrist)", "velocity has 2 values for 3 joints"); "" when it would not.
-  /// For reports: it allocates.
-  std::string describe_mismatch(int index, const sensor_msgs::JointState& msg) const;
-  /// Why extract() gave kWrongDimension for an array message: its type, the length found and
-  /// the one the data spec asks for ("adr_imitation/Observation message has 17 values; the data
-  /// spec's dim is 11", "... has 5 values; the data spec's indices need 8"); "" when it would
-  /// not. For reports: it allocates.
-  std::string describe_mismatch(int index, const adr_imitation::Observation& msg) const;
-  std::string describe_mismatch(int index, const std_msgs::Float64MultiArray& msg) const;
-  /// Geometry messages have a fixed layout: never a mismatch to describe.
-  template <typename Geometry>
-  std::string describe_mismatch(int, const Geometry&) const {
-    return {};
-  }
-  ValueStatus extract(int index, const adr_imitation::Observation& msg, double* out);
-  ValueStatus extract(int index, const std_msgs::Float64MultiArray& msg, double* out);
-  ValueStatus extract(int index, const geometry_msgs::PoseStamped& msg, double* out);
-  ValueStatus extract(int index, const geometry_msgs::PointStamped& msg, double* out);
-  ValueStatus extract(int index, const geometry_msgs::TwistStamped& msg, double* out);
+  /// first message of a source whose length the spec leaves open fixes it). `Message` is any
+  /// class of MessageSet an observation source reads, or geometry_msgs::TransformStamped (a tf
+  /// source's looked-up transform); a class that is not the source's type returns
+  /// kWrongDimension.
+  template <typename Message>
+  ValueStatus extract(int index, const Message& msg, double* out);
+  /// Why extract() gave kWrongDimension for `msg`: "joint 'elbow' is not in the message (it
+  /// names: shoulder, wrist)", "velocity has 2 values for 3 joints", "adr_imitation/Observation
+  /// message has 17 values; the data spec's dim is 11", "sensor_msgs/LaserScan message has 359
+  /// rays; earlier messages had 360"; "" when it would not. For reports: it allocates.
+  template <typename Message>
+  std::string describe_mismatch(int index, const Message& msg) const;
 
   /// The time (seconds) a message of source `index` is placed at: its header stamp or the
   /// receive time (per the spec) plus the source's time_offset. `header` may be null for
@@ -121,12 +107,12 @@ class ObservationComposer {
 
   /// Live use: stores `msg` as source `index`'s newest message (values, status and time).
   /// A message older than the stored one is ignored and returns false.
-  bool update(int index, const sensor_msgs::JointState& msg, const ros::Time& receive);
-  bool update(int index, const adr_imitation::Observation& msg, const ros::Time& receive);
-  bool update(int index, const std_msgs::Float64MultiArray& msg, const ros::Time& receive);
-  bool update(int index, const geometry_msgs::PoseStamped& msg, const ros::Time& receive);
-  bool update(int index, const geometry_msgs::PointStamped& msg, const ros::Time& receive);
-  bool update(int index, const geometry_msgs::TwistStamped& msg, const ros::Time& receive);
+  template <typename Message>
+  bool update(int index, const Message& msg, const ros::Time& receive);
+  /// Live use, a tf source: stores the transform looked up for time `time` (seconds) as its
+  /// newest value, or (`found` false) that none could be looked up then.
+  void update_transform(int index, const geometry_msgs::TransformStamped& transform, double time,
+                        bool found);
 
   /// Live use: composes the newest messages for an action at `action_time` (seconds) into `out`
   /// (dimension() values) and returns kOk, or why they do not pair (pair_rule() per source;
@@ -147,45 +133,53 @@ class ObservationComposer {
     bool fixed_dim = false;          // dim came from the spec
     std::vector<int> joint_indices;  // JointState: index of each joint in the last message
     std::vector<int> components;     // geometry: component codes
+    int rays = 0;                    // LaserScan: rays per message, once known
+    int axes = -1, buttons = -1;     // Joy without index lists: counts, once known
     Eigen::VectorXd latest;          // live: newest values
     double latest_time = 0.0;
     bool have = false;
     ValueStatus latest_status = ValueStatus::kOk;
   };
-  bool array_dim(Slot& slot, std::size_t length);
-  ValueStatus array_values(Slot& slot, const std::vector<double>& data, double* out);
+  // fixes the source's dimension from its first message where the spec leaves it open; false
+  // when this message cannot fix it (an empty array)
   template <typename Message>
-  bool update_slot(int index, const Message& msg, const std_msgs::Header* header,
-                   const ros::Time& receive);
+  bool resolve_dimension(Slot& slot, const Message& msg);
+  template <typename Message>
+  bool is_type_of(const Slot& slot) const;
 
   std::vector<Slot> sources_;
   double max_slop_ = 0.0;
   mutable int last_failed_source_ = -1;
 };
 
-/// Message -> vector conversion of the action topic.
+/// Message -> vector conversion of the action topic (the training label).
 class ActionExtractor {
  public:
   explicit ActionExtractor(const ActionSource& spec);
-  /// 0 until the first message when the spec has neither dim nor indices.
+  /// 0 until the first message when the spec fixes no length (an array without dim or indices).
   int dimension() const { return dim_; }
   const ActionSource& spec() const { return spec_; }
-  ValueStatus extract(const adr_imitation::Action& msg, double* out);
-  ValueStatus extract(const std_msgs::Float64MultiArray& msg, double* out);
+  /// The action's values of `msg` (any class of MessageSet the action may have; a class that is
+  /// not the spec's type returns kWrongDimension).
+  template <typename Message>
+  ValueStatus extract(const Message& msg, double* out);
   /// Why extract() gave kWrongDimension for `msg`, as ObservationComposer::describe_mismatch()
-  /// says it for an array source; "" when it would not.
-  std::string describe_mismatch(const adr_imitation::Action& msg) const;
-  std::string describe_mismatch(const std_msgs::Float64MultiArray& msg) const;
+  /// says it ("joint 'wrist' is not in the trajectory (it names: ...)", "the trajectory has no
+  /// points"); "" when it would not.
+  template <typename Message>
+  std::string describe_mismatch(const Message& msg) const;
   /// Time (seconds) of an action message per the spec (header, observation_stamp or receive)
-  /// plus time_offset.
-  double message_time(const adr_imitation::Action& msg, const ros::Time& receive) const;
-  double message_time(const std_msgs::Float64MultiArray& msg, const ros::Time& receive) const;
+  /// plus time_offset; a header stamped zero (a trajectory "to start now") counts as receive.
+  template <typename Message>
+  double message_time(const Message& msg, const ros::Time& receive) const;
 
  private:
   ValueStatus values(const std::vector<double>& data, double* out);
   ActionSource spec_;
   int dim_ = 0;
   bool fixed_dim_ = false;
+  std::vector<int> joint_indices_;  // JointState / JointTrajectory: cached name lookups
+  std::vector<int> components_;     // Twist, TwistStamped, WrenchStamped: component codes
 };
 
 }  // namespace adr_imitation::ingest

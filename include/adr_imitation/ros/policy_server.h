@@ -1,5 +1,6 @@
 // The policy server node: ROS plumbing around serve::ServingCore. Observations in (an
-// ObservationInput, tcpNoDelay), actions out (std_msgs/Float64MultiArray and
+// ObservationInput, tcpNoDelay), actions out (the command as the type of the model's data spec,
+// a CommandOutput: Twist, JointTrajectory, ..., std_msgs/Float64MultiArray without one; and
 // adr_imitation/Action carrying the answered stamp), the ~load_policy service and the trainer's
 // new-model topic for hot reload, dynamic_reconfigure of the limits, an OOD score topic and
 // /diagnostics.
@@ -64,6 +65,7 @@
 #include <string>
 #include <thread>
 
+#include "adr_imitation/ros/command_output.h"
 #include "adr_imitation/ros/inline_callback_queue.h"
 #include "adr_imitation/ros/message_pool.h"
 #include "adr_imitation/ros/policy_server_input.h"
@@ -117,6 +119,10 @@ class PolicyServerNode {
   // at_observation false: a timer's check, which detects backward jumps only
   void check_clock(const ros::Time& now, bool at_observation = true);
   void after_publish(const serve::StepResult& result, const ros::Time& stamp);
+  // advertises `command` and hands it to the control path (once: the command is then fixed)
+  void adopt_command(std::unique_ptr<CommandOutput> command);
+  // "geometry_msgs/Twist [linear.x, angular.z] on /cmd_vel", or the topic before a model
+  std::string describe_command() const;
   void publish(const serve::StepResult& result, const ros::Time& stamp);
   void report(const serve::StepResult& result, const ros::Time& stamp,
               const ObservationSample* sample);
@@ -179,12 +185,15 @@ class PolicyServerNode {
   std::uint64_t ignored_announcements_ = 0;
 
   // control side: every callback under control_mutex_ (one at a time)
-  ros::Publisher action_pub_, command_pub_, ood_pub_;
+  ros::Publisher action_pub_, ood_pub_;
+  // the command: created by the constructor (~data_spec_file) or the first load, then fixed;
+  // the control path reads command_ (null: none)
+  std::unique_ptr<CommandOutput> command_output_;
+  std::atomic<CommandOutput*> command_{nullptr};
   ros::SteadyTimer rate_timer_, watchdog_timer_, diagnostic_timer_, clock_timer_;
   serve::TimeJumpDetector time_jumps_;
   std::uint64_t timeline_restarts_ = 0;  // a source's stamps went back (no clock jump)
   ros_common::MessagePool<adr_imitation::Action> action_pool_;
-  ros_common::MessagePool<std_msgs::Float64MultiArray> command_pool_;
   adr_imitation::OodScore ood_msg_, background_ood_msg_;
   ros::WallTime last_background_ood_warning_;
   std::unique_ptr<serve::OodWorker> ood_worker_;  // scores the actions at the lowest priority

@@ -30,6 +30,9 @@ struct ObservationSample {
   /// With a failure: which source failed ("sensor_msgs/JointState on /robot1/joint_states"),
   /// owned by the input (no allocation per observation); may be null.
   const std::string* failed_source = nullptr;
+  /// With a failure: why, in the failed source's words where it has them (tf2's reason for a
+  /// tf source: "Lookup would require extrapolation ..."), owned by the input; may be null.
+  const std::string* failure_reason = nullptr;
   /// A source's stamps went back in time (a replayed bag, a restarted driver): the input
   /// forgot its stored messages before this observation; the server resets its own state.
   bool timeline_restarted = false;
@@ -78,11 +81,16 @@ std::string relative_topic(const std::string& topic);
 /// The observation composed from the topics of a data spec (YAML text, as stored in the model
 /// file) with ingest::ObservationComposer, the code bag ingestion uses, so that serving and
 /// training compose identically. Every message on `trigger_topic` (empty: the first source's
-/// topic) composes one observation at its time; a source without a message within max_slop
-/// gives kIncompleteObservation. A model is accepted when its data spec's observation part
-/// (sources and max_slop) equals this one's. Returns null with `error` set when the YAML does
-/// not parse (ingest::parse_data_spec()'s error: "data spec: observation: must be a non-empty
-/// list of sources") or the trigger topic is not a source.
+/// topic that is not a tf source) composes one observation at its time; a source without a
+/// message within max_slop gives kIncompleteObservation. tf sources (tf2_msgs/TFMessage) are
+/// read through a tf2_ros::TransformListener on the node's handle (/tf and /tf_static, global
+/// names) and looked up at the trigger's time plus their time_offset by training's rule
+/// (ingest::lookup_transform()); a failed lookup gives kIncompleteObservation naming the source
+/// ("tf2_msgs/TFMessage odom <- base_link") with tf2's reason. A model is accepted when its
+/// data spec's observation part (sources and max_slop) equals this one's. Returns null with
+/// `error` set when the YAML does not parse (ingest::parse_data_spec()'s error: "data spec:
+/// observation: must be a non-empty list of sources"), when every source is a tf source, or
+/// when the trigger topic is not a source or is a tf source (transforms cannot trigger).
 /// `source_wait` (seconds of steady time, 0: never): how long a trigger waits for the sources
 /// stamped like it (a simulator's topics of one step) to reach its stamp, so that an
 /// observation is never composed with the previous step's message of a source whose message

@@ -59,6 +59,16 @@ enum class ObservationType {
   kSitePos,     // world position (3 per site)
   kSiteQuat,    // world orientation quaternion w,x,y,z (4 per site)
   kDifference,  // position of `a` minus position of `b` (3)
+  // position of `a` in the frame of `b` (a body or site), the selected `axes`: where a goal
+  // is from the robot, as a tf lookup base_link <- goal gives it
+  kLocalPosition,
+  // a body's velocity in its own frame, the selected `components` (linear.x ... angular.z):
+  // the twist of nav_msgs/Odometry
+  kLocalVelocity,
+  // rangefinder sensors read as a sensor_msgs/LaserScan carries them and reduced as a data
+  // spec's `sectors` reduces them (float32 ranges, no hit = +inf, clamped to `range`, the
+  // minimum of each sector): what the ROS data spec composes from /scan, exactly
+  kRangefinders,
 };
 
 struct ObservationTermSpec {
@@ -67,7 +77,11 @@ struct ObservationTermSpec {
   bool cos_sin = false;            // joint_pos only
   std::string field = "force";     // actuator only
   std::optional<std::pair<double, double>> clip;
-  PointRef a, b;  // difference only
+  PointRef a, b;  // difference, local_position
+  std::vector<int> axes;        // local_position: 0, 1, 2 for x, y, z (default all three)
+  std::vector<int> components;  // local_velocity: 0-2 linear x, y, z, 3-5 angular x, y, z
+  int sectors = 0;              // rangefinders: 0 = one value per sensor
+  double range_min = 0.0, range_max = 10.0;  // rangefinders
 };
 
 enum class RewardType {
@@ -136,6 +150,45 @@ inline DegradedSpec default_failing_spec() {
   return spec;
 }
 
+/// How the simulator speaks a real robot's topics for this task (the `robot:` block): which
+/// standard messages it publishes from which parts of the model, and the command it takes.
+/// ROS-free: names and numbers only; the ROS layer builds the messages.
+struct RobotInterfaceSpec {
+  struct Odometry {
+    std::string topic = "/odom", frame_id = "odom", child_frame_id = "base_link", body;
+    bool publish_tf = true;  ///< also frame_id -> child_frame_id on /tf
+  };
+  struct Imu {
+    std::string topic = "/imu", frame_id = "base_link";
+    std::string gyro, accelerometer, orientation;  ///< sensor names ("" = not published)
+  };
+  struct LaserScan {
+    std::string topic = "/scan", frame_id = "laser";
+    std::vector<std::string> sensors;  ///< rangefinders, in ray order
+    double angle_min = 0.0, angle_increment = 0.0, range_min = 0.0, range_max = 10.0;
+  };
+  /// A tf frame published every step: `child_frame_id` at the pose of `point` (a body or a
+  /// site) in `frame_id`, which is the odometry frame (the world) or the frame of `parent`
+  /// (`static`: published once on /tf_static, from the pose in the parent body's frame).
+  struct Frame {
+    std::string frame_id, child_frame_id;
+    PointRef point;
+    bool is_static = false;
+    std::string parent_body;  ///< static frames: the body frame_id names
+  };
+  struct Command {
+    std::string topic = "/cmd_vel";
+    std::string type = "geometry_msgs/Twist";  ///< or std_msgs/Float64MultiArray
+    std::vector<std::string> fields;           ///< Twist: one component per action entry
+  };
+  std::optional<Odometry> odometry;
+  std::optional<Imu> imu;
+  std::optional<LaserScan> laser_scan;
+  std::vector<Frame> frames;
+  std::optional<Command> command;
+  std::string data_spec;  ///< the shipped data spec for these topics (resolved path)
+};
+
 struct TaskSpec {
   std::string name;
   std::string yaml_path;   // the file this was read from ("" when parsed from a string)
@@ -163,6 +216,7 @@ struct TaskSpec {
   DegradedSpec imperfect = default_imperfect_spec();
   DegradedSpec failing = default_failing_spec();
   std::optional<double> reference_expert, reference_random;
+  std::optional<RobotInterfaceSpec> robot;  ///< the standard topics, when the task has them
 };
 
 struct TaskSpecResult {

@@ -27,5 +27,6 @@ bool dof_actuators(const Environment& env, std::vector<int>& dof, std::vector<do
 std::unique_ptr<Expert> make_pendulum_swingup(const Environment& env, std::string& error);
 std::unique_ptr<Expert> make_cartpole_swingup(const Environment& env, std::string& error);
 std::unique_ptr<Expert> make_reacher_jacobian_pd(const Environment& env, std::string& error);
+std::unique_ptr<Expert> make_mobile_base_navigation(const Environment& env, std::string& error);
 
 }  // namespace adr_imitation::sim::experts

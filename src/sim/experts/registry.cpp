@@ -13,6 +13,7 @@ constexpr ExpertEntry kExperts[] = {
     {"pendulum_swingup", &experts::make_pendulum_swingup},
     {"cartpole_swingup", &experts::make_cartpole_swingup},
     {"reacher_jacobian_pd", &experts::make_reacher_jacobian_pd},
+    {"mobile_base_navigation", &experts::make_mobile_base_navigation},
 };
 }  // namespace
 
