@@ -44,7 +44,7 @@ catkin_package(
   LIBRARIES adr_core adr_sim adr_eval adr_serve adr_ingest
   CATKIN_DEPENDS actionlib actionlib_msgs diagnostic_msgs dynamic_reconfigure geometry_msgs
                  message_runtime nav_msgs nodelet rosbag roscpp rosgraph_msgs sensor_msgs std_msgs
-                 std_srvs tf2 tf2_msgs trajectory_msgs visualization_msgs
+                 std_srvs tf2 tf2_msgs tf2_ros trajectory_msgs visualization_msgs
   DEPENDS EIGEN3)
 
 # Layer 1: the ROS-free learning core (Eigen only).

@@ -81,6 +81,18 @@ if(CATKIN_ENABLE_TESTING)
                    ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_rostest(test/serve/serve_realtime_refused.test DEPENDENCIES serve_realtime_rostest)
   add_rostest(test/serve/serve_realtime_sim.test DEPENDENCIES serve_realtime_rostest)
+  # a robot's message types: Odometry, LaserScan and tf in, the command as the spec's type
+  # (Twist, JointTrajectory, ...) out; the cases start their own servers
+  add_rostest_gtest(serve_robot_types_rostest test/serve/serve_robot_types.test
+                    test/serve/serve_robot_types_rostest.cpp)
+  target_link_libraries(serve_robot_types_rostest adr_serve_ros ${catkin_LIBRARIES} GTest::gtest
+                        Threads::Threads)
+  target_include_directories(serve_robot_types_rostest PRIVATE include)
+  target_compile_definitions(serve_robot_types_rostest
+                             PRIVATE POLICY_SERVER_BIN="$<TARGET_FILE:policy_server_node>")
+  # the Twist case also loads the server as a nodelet into the test process
+  add_dependencies(serve_robot_types_rostest policy_server_node adr_nodelets
+                   ${${PROJECT_NAME}_EXPORTED_TARGETS})
   # the message pool of the zero-copy publications and the inline callback queue
   catkin_add_gtest(message_pool_test test/serve/test_message_pool.cpp)
   target_include_directories(message_pool_test PRIVATE include)

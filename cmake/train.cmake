@@ -41,6 +41,11 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(ingest_message_fields_test test/ingest/message_fields_test.cpp)
   target_link_libraries(ingest_message_fields_test adr_ingest GTest::gtest_main)
   add_dependencies(ingest_message_fields_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # the robot message types in recorded bags: a mobile base by hand, tf faults, every action
+  # type, the data spec's normal form and errors, corrupted messages
+  catkin_add_gtest(ingest_robot_types_test test/ingest/robot_types_test.cpp)
+  target_link_libraries(ingest_robot_types_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_robot_types_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
   # episode splitting per role in the data spec: parsing, its errors, ingestion
   catkin_add_gtest(ingest_episode_roles_test test/ingest/episode_roles_test.cpp)
   target_link_libraries(ingest_episode_roles_test adr_ingest GTest::gtest_main)
@@ -91,3 +96,9 @@ endif()
 add_executable(adr_ingest_benchmark bench/ingest_benchmark.cpp)
 target_link_libraries(adr_ingest_benchmark adr_ingest)
 add_dependencies(adr_ingest_benchmark ${${PROJECT_NAME}_EXPORTED_TARGETS})
+
+# benchmark: the observation composer's cost per observation (JointState, a 360-ray LaserScan,
+# a tf lookup, the scan and a tf lookup together)
+add_executable(adr_composer_benchmark bench/composer_benchmark.cpp)
+target_link_libraries(adr_composer_benchmark adr_ingest)
+add_dependencies(adr_composer_benchmark ${${PROJECT_NAME}_EXPORTED_TARGETS})

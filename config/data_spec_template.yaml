@@ -20,6 +20,36 @@
 #                                components like position.x (default: position, orientation)
 #   geometry_msgs/PointStamped   point (x y z) or point.x ... (default: point)
 #   geometry_msgs/TwistStamped   linear, angular or linear.x ... (default: linear, angular)
+#   geometry_msgs/Twist          idem; no header, so `stamp: receive` is implied
+#   geometry_msgs/WrenchStamped  force, torque or force.x ... (default: force, torque)
+#   nav_msgs/Odometry            position, orientation (the pose in header.frame_id), linear,
+#                                angular (the twist in child_frame_id) or components
+#                                (default: all four groups)
+#   sensor_msgs/Imu              orientation, angular_velocity, linear_acceleration or
+#                                components (default: all three)
+#   sensor_msgs/LaserScan        the ranges, one value per ray, or with `sectors: N` the
+#                                minimum of each of N equal sectors (REP 117: -inf and ranges
+#                                below range_min read as range_min, +inf and ranges above
+#                                range_max as range_max, NaN rays are skipped within a sector;
+#                                a ray or sector of NaN only makes the message non-finite).
+#                                `dim`: the number of rays (default: the first message's; a
+#                                scan with another number of rays is dropped as wrong_dimension)
+#   sensor_msgs/Joy              the `axes` and `buttons` listed by index (default: every axis,
+#                                then every button)
+#   tf2_msgs/TFMessage           a tf frame: `target_frame` and `source_frame` (the transform
+#                                lookupTransform(target_frame, source_frame, t) gives: where
+#                                source_frame is in target_frame), fields translation, rotation
+#                                or components (default both); the topic defaults to /tf and
+#                                its static transforms are read from /tf_static. The transform
+#                                is looked up at each action's time (interpolated, or the newest
+#                                one if at most max_slop older); where it cannot be (a frame
+#                                that never appears, a tree that is not connected, a gap in the
+#                                tf data) the action is dropped as no_transform, and the report
+#                                names the frames and tf2's reason. In the server it is looked
+#                                up at the trigger's stamp.
+#   Orientations (PoseStamped, Odometry, Imu, tf's rotation): `orientation: quaternion` (x y z
+#   w, the default) or `orientation: yaw` (sin and cos of the heading: orientation.sin_yaw,
+#   orientation.cos_yaw; continuous where the angle wraps, for a planar robot)
 # Per source:
 #   stamp: header (default for types with a header) | receive (the bag's receive time; the
 #          time the live subscriber received it)
@@ -51,9 +81,27 @@ observation:
 #   stamp: observation_stamp (Action only, its default: the stamp of the observation it
 #          answers; pairs each action with exactly that observation, whatever clock the
 #          policy node had when it stamped its header) | header | receive
-#   dim / indices / time_offset: as for observation sources
-# The policy learns actions in the units they were recorded in; the simulator's bags carry the
-# task's [-1, 1] convention.
+#   dim / indices / time_offset: as for observation sources (array types)
+#   Other types: the policy server publishes the model's action in exactly this type on its
+#   ~command_topic, so one remap connects it to the robot's controller:
+#   geometry_msgs/Twist, geometry_msgs/TwistStamped, geometry_msgs/WrenchStamped
+#                  fields: the components that make the action (default: all six), e.g.
+#                  [linear.x, angular.z] for a differential drive; the others are sent as 0
+#   sensor_msgs/JointState          joints (required, matched by name) and fields among
+#                                   position, velocity, effort (default: position)
+#   trajectory_msgs/JointTrajectory joints (required) and fields among positions, velocities,
+#                                   accelerations, effort of its first point (default:
+#                                   positions); time_from_start: seconds the server puts in its
+#                                   one-point trajectories (default 0.1). A header stamped zero
+#                                   ("start now", as controllers are often sent) counts as the
+#                                   receive time.
+#   sensor_msgs/Joy  a teleoperator's joystick as the label: axes (required, by index) times
+#                    scale (default 1 each), and `output: {type, fields, joints,
+#                    time_from_start}`, the command type the server publishes instead (any type
+#                    above; default std_msgs/Float64MultiArray)
+# The policy learns actions in the units they were recorded in (m/s for a Twist); clamp, rate
+# limit and the safe action of the server work in those units. The simulator's adr_imitation/
+# Action bags carry the task's [-1, 1] convention.
 action:
   topic: /adr/action
   type: adr_imitation/Action

@@ -25,6 +25,9 @@
   <arg name="seed" default="900000"/>
   <arg name="output" default=""/>
   <arg name="label" default="policy"/>
+  <!-- a robot's command topic (e.g. cmd_vel for mobile_base): the server answers there, in the
+       type of the model's action, instead of with adr_imitation/Action -->
+  <arg name="command_topic" default=""/>
   <!-- tf and markers for rviz cost throughput; turn them on to watch (tf_every:=1) -->
   <arg name="rviz" default="false"/>
   <arg name="tf_every" default="$(eval 1 if arg('rviz') else 0)"/>
@@ -59,8 +62,12 @@
     <param name="model_path" value="$(arg model)"/>
     <!-- the score is the named model's: a trainer's announcement does not replace it -->
     <param name="follow_model_updates" value="false"/>
-    <!-- one answer per observation: the Action message (the simulator matches its stamp) -->
-    <param name="publish_command" value="false"/>
+    <!-- one answer per observation: the Action message (the simulator matches its stamp), or
+         the robot's own command -->
+    <param name="publish_command" value="$(eval bool(arg('command_topic')))"/>
+    <param name="publish_action" value="$(eval not arg('command_topic'))"/>
+    <param if="$(eval bool(arg('command_topic')))" name="command_topic"
+           value="$(arg command_topic)"/>
   </group>
   <group ns="adr_evaluator">
     <param name="episodes" value="$(arg episodes)"/>

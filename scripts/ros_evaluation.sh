@@ -25,10 +25,32 @@ stop_private_master() {
   private_master_pid=""
 }
 
+# The task YAML of a built-in task name or a path.
+task_yaml() {
+  if [[ -f "$1" ]]; then echo "$1"; else echo "${ADR_TASKS_DIR:-$ADR_WS/devel/share/adr_imitation/tasks}/$1/task.yaml"; fi
+}
+
+# A task that publishes like a real robot (a `robot:` block): its shipped data spec (the
+# absolute path) and its command topic; "" for the other tasks.
+robot_data_spec() {
+  local yaml spec
+  yaml="$(task_yaml "$1")"
+  spec="$(sed -n 's/^  data_spec: *\([^ #]*\).*/\1/p' "$yaml")"
+  [[ -z "$spec" ]] && return 0
+  [[ "$spec" == /* ]] && echo "$spec" || echo "$(dirname "$yaml")/$spec"
+}
+robot_command_topic() {
+  sed -n 's/^  command: *{topic: *\([^, }]*\).*/\1/p' "$(task_yaml "$1")"
+}
+
 evaluate_through_ros() {
   local model="$1" task="$2" episodes="$3" seed="$4" label="$5" csv="$6" log="$7"
+  # a robot task is driven through its own command topic, as the robot would be
+  local command
+  command="$(robot_command_topic "$task")"
   roslaunch --wait adr_imitation evaluate.launch model:="$model" task:="$task" \
-    episodes:="$episodes" seed:="$seed" label:="$label" output:="$csv" > "$log" 2>&1 ||
+    episodes:="$episodes" seed:="$seed" label:="$label" output:="$csv" \
+    command_topic:="${command#/}" > "$log" 2>&1 ||
     { tail -n 30 "$log" >&2; return 1; }
 }
 

@@ -41,6 +41,11 @@ log "1/4 collect: $demos noisy-expert demonstrations, $suboptimal $suboptimal_be
 "$bin/collect" --task "$task" --behaviour "$suboptimal_behaviour" --episodes "$suboptimal" \
   --seed 50001 --output "$out/bags/suboptimal.bag" | tail -n 2
 
+# a task that publishes like a real robot trains from its standard topics, with its data spec
+spec_args=()
+robot_spec="$(robot_data_spec "$task")"
+[[ -n "$robot_spec" ]] && spec_args=(--data-spec "$robot_spec")
+
 log "2/4 train: $(echo "$algorithms" | wc -w) algorithms x $seeds seeds, preset $preset"
 for algorithm in $algorithms; do
   name="${algorithm/:/_}"
@@ -49,7 +54,8 @@ for algorithm in $algorithms; do
   for ((seed = 0; seed < seeds; ++seed)); do
     start=$(date +%s%N)
     "$bin/adr_train" --demo-bags "$out/bags/demo.bag" --suboptimal-bags "$out/bags/suboptimal.bag" \
-      --preset "$preset" --algorithm "${algorithm%%:*}" "${mode_args[@]}" "${train_args[@]}" --seed "$seed" \
+      --preset "$preset" --algorithm "${algorithm%%:*}" "${mode_args[@]}" "${spec_args[@]}" \
+      "${train_args[@]}" --seed "$seed" \
       --output "$out/models/${name}_seed$seed.adr" --progress none --quiet > "$out/models/${name}_seed$seed.log"
     awk -v a="$algorithm" -v s="$seed" -v t0="$start" -v t1="$(date +%s%N)" \
       'BEGIN { printf "  %-28s seed %d  trained in %5.1f s\n", a, s, (t1 - t0) / 1e9 }'

@@ -105,21 +105,17 @@ IngestionResult ingest_bags(const DataSpec& spec,
     }
   }
 
-  // the spec with every dimension explicit
+  // the spec with every dimension explicit (a LaserScan's dim is its rays, not its sectors)
   result.resolved_spec = spec;
-  for (int s = 0; s < composer.num_sources(); ++s) {
-    ObservationSource& source = result.resolved_spec.observation[s];
-    if (source.indices.empty() && source.dim == 0)
-      source.dim = composer.source_dimension(s);
-  }
+  for (int s = 0; s < composer.num_sources(); ++s)
+    result.resolved_spec.observation[s] = composer.resolved_source(s);
   if (result.resolved_spec.action.indices.empty() && result.resolved_spec.action.dim == 0)
     result.resolved_spec.action.dim = action_dim;
 
   report.observation_names = composer.value_names();
-  for (int k = 0; k < action_dim; ++k) {
-    const int index = spec.action.indices.empty() ? k : spec.action.indices[k];
-    report.action_names.push_back(spec.action.topic + ":data[" + std::to_string(index) + "]");
-  }
+  // "/cmd_vel:linear.x", "/arm:elbow.positions", "/joy:axes[1]", "/act:data[0]"
+  for (const std::string& name : action_value_names(result.resolved_spec.action))
+    report.action_names.push_back(spec.action.topic + ":" + name);
   report.summary = core::summarize(dataset);
   const core::ValidationLimits limits;
   if (dataset.size() > 0) {

@@ -117,6 +117,7 @@ std::string Ingestion::read_messages(rosbag::Bag& bag, const std::string& path, 
     reads_tf |= composer_.source(s).type == MessageType::kTfMessage;
   // every transform of the bag stays in the buffer (a bag is read in one pass)
   transforms_ = reads_tf ? std::make_unique<tf2::BufferCore>(ros::Duration(1e7)) : nullptr;
+  transform_stamps_.clear();
 
   rosbag::View view(bag, rosbag::TopicQuery(topics));
   std::int64_t count = 0;
@@ -151,6 +152,8 @@ std::string Ingestion::read_transforms(const MessagePlace& place, const TopicRol
                                   "' -> '" + transform.child_frame_id +
                                   "' is invalid (NaN, unnormalised rotation or empty frame); "
                                   "such transforms are skipped");
+    } else if (!role.static_transforms) {
+      transform_stamps_.add(transform);  // for the lookups' gap rule
     }
   }
   return "";
@@ -174,7 +177,8 @@ void Ingestion::look_up_transforms(const std::string& prefix, BagReport& report)
       if (!stream.times.empty() && at == stream.times.back())
         continue;  // repeated answers: one lookup
       ValueStatus status = ValueStatus::kNoTransform;
-      if (lookup_transform(*transforms_, source, at, spec_.max_slop, &transform, &error))
+      if (lookup_transform(*transforms_, source, at, spec_.max_slop, &transform, &error,
+                           &transform_stamps_))
         status = composer_.extract(s, transform, scratch_.data());
       else if (failed++ == 0)
         first_failure = format_time(at) + ": " + error;
@@ -184,11 +188,10 @@ void Ingestion::look_up_transforms(const std::string& prefix, BagReport& report)
         stream.values.push_back(status == ValueStatus::kOk ? scratch_[k] : 0.0);
     }
     if (failed > 0)
-      report.problems.push_back(prefix + ", tf source '" + source.target_frame + "' <- '" +
-                                source.source_frame + "': no transform for " +
-                                std::to_string(failed) + " of " +
-                                std::to_string(stream.times.size()) +
-                                " action times (first at t=" + first_failure + ")");
+      report.problems.push_back(
+          prefix + ", tf source '" + source.target_frame + "' <- '" + source.source_frame +
+          "': no transform for " + std::to_string(failed) + " of " +
+          std::to_string(stream.times.size()) + " action times (first at t=" + first_failure + ")");
   }
 }
 

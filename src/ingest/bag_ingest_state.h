@@ -21,6 +21,7 @@
 
 #include "adr_imitation/ingest/bag_ingest.h"
 #include "adr_imitation/ingest/message_types.h"
+#include "adr_imitation/ingest/transform_lookup.h"
 
 namespace adr_imitation::ingest::detail {
 
@@ -148,6 +149,7 @@ class Ingestion {
   std::vector<std::uint8_t> bytes_;
   std::vector<double> scratch_;
   std::unique_ptr<tf2::BufferCore> transforms_;  // the bag's tf tree, when a source reads it
+  TransformStamps transform_stamps_;             // the stamps of its dynamic transforms
   std::int64_t rejected_transforms_ = 0;         // TransformStamped the buffer refused
 };
 

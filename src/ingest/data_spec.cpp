@@ -131,26 +131,27 @@ bool expand_geometry_field(MessageType type, OrientationForm orientation, const 
 
 const std::vector<MessageType>& observation_types() {
   static const std::vector<MessageType> types = {
-      MessageType::kJointState,    MessageType::kObservation,   MessageType::kFloat64MultiArray,
-      MessageType::kPoseStamped,   MessageType::kPointStamped,  MessageType::kTwistStamped,
-      MessageType::kTwist,         MessageType::kOdometry,      MessageType::kImu,
-      MessageType::kLaserScan,     MessageType::kWrenchStamped, MessageType::kJoy,
+      MessageType::kJointState,  MessageType::kObservation,   MessageType::kFloat64MultiArray,
+      MessageType::kPoseStamped, MessageType::kPointStamped,  MessageType::kTwistStamped,
+      MessageType::kTwist,       MessageType::kOdometry,      MessageType::kImu,
+      MessageType::kLaserScan,   MessageType::kWrenchStamped, MessageType::kJoy,
       MessageType::kTfMessage};
   return types;
 }
 
 const std::vector<MessageType>& action_types() {
   static const std::vector<MessageType> types = {
-      MessageType::kAction,       MessageType::kFloat64MultiArray, MessageType::kTwist,
-      MessageType::kTwistStamped, MessageType::kJointTrajectory,   MessageType::kJointState,
-      MessageType::kWrenchStamped, MessageType::kJoy};
+      MessageType::kAction,          MessageType::kFloat64MultiArray,
+      MessageType::kTwist,           MessageType::kTwistStamped,
+      MessageType::kJointTrajectory, MessageType::kJointState,
+      MessageType::kWrenchStamped,   MessageType::kJoy};
   return types;
 }
 
 const std::vector<MessageType>& command_types() {
   static const std::vector<MessageType> types = {
-      MessageType::kAction,          MessageType::kFloat64MultiArray, MessageType::kTwist,
-      MessageType::kTwistStamped,    MessageType::kJointTrajectory,   MessageType::kJointState,
+      MessageType::kAction,       MessageType::kFloat64MultiArray, MessageType::kTwist,
+      MessageType::kTwistStamped, MessageType::kJointTrajectory,   MessageType::kJointState,
       MessageType::kWrenchStamped};
   return types;
 }
@@ -333,8 +334,10 @@ std::string to_yaml(const DataSpec& spec) {
           << "\n    source_frame: " << quoted(source.source_frame) << "\n";
     if (source.orientation == OrientationForm::kYaw)
       out << "    orientation: yaw\n";
-    out << "    stamp: " << stamp_source_name(source.stamp) << "\n";
-    out << "    time_offset: " << number(source.time_offset) << "\n";
+    // a tf source has no stamp and no time offset of its own (the parser refuses the keys)
+    if (source.type != MessageType::kTfMessage)
+      out << "    stamp: " << stamp_source_name(source.stamp) << "\n"
+          << "    time_offset: " << number(source.time_offset) << "\n";
   }
   out << "action:\n";
   out << "  topic: " << quoted(spec.action.topic) << "\n";

@@ -239,8 +239,11 @@ ObservationSource parse_source(const YAML::Node& node, const std::string& where)
       fail(where + ".stamp", "a tf source is looked up at the action's time, not stamped");
     source.stamp = get_stamp(node["stamp"], where + ".stamp", type);
   }
-  if (node["time_offset"])
+  if (node["time_offset"]) {
+    if (tf)
+      fail(where + ".time_offset", "not for a tf source (its transforms carry their own stamps)");
     source.time_offset = get_double(node["time_offset"], where + ".time_offset");
+  }
 
   // which keys go with which types
   const bool array = detail::is_array_type(type);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "data_spec_detail.h"
 #include "message_values.h"
 
 namespace adr_imitation::ingest {
@@ -140,20 +141,27 @@ int ObservationComposer::source_offset(int index) const {
   return offset;
 }
 
+ObservationSource ObservationComposer::resolved_source(int index) const {
+  const Slot& slot = sources_[index];
+  ObservationSource resolved = slot.spec;
+  if (detail::is_array_type(resolved.type) && resolved.indices.empty() && resolved.dim == 0)
+    resolved.dim = slot.dim;
+  if (resolved.type == MessageType::kLaserScan && resolved.dim == 0)
+    resolved.dim = slot.rays;  // rays, also when they are reduced to sectors
+  if (resolved.type == MessageType::kJoy && resolved.axes.empty() && resolved.buttons.empty()) {
+    for (int i = 0; i < slot.axes; ++i)
+      resolved.axes.push_back(i);
+    for (int i = 0; i < slot.buttons; ++i)
+      resolved.buttons.push_back(i);
+  }
+  return resolved;
+}
+
 std::vector<std::string> ObservationComposer::value_names() const {
   std::vector<std::string> names;
-  for (const Slot& slot : sources_) {
-    ObservationSource resolved = slot.spec;
-    if (resolved.indices.empty() && resolved.dim == 0)
-      resolved.dim = resolved.type == MessageType::kLaserScan ? slot.rays : slot.dim;
-    if (resolved.type == MessageType::kJoy && resolved.axes.empty() && resolved.buttons.empty()) {
-      for (int i = 0; i < slot.axes; ++i)
-        resolved.axes.push_back(i);
-      for (int i = 0; i < slot.buttons; ++i)
-        resolved.buttons.push_back(i);
-    }
-    for (const std::string& name : ingest::value_names(resolved))
-      names.push_back(slot.spec.topic + ":" + name);
+  for (int s = 0; s < num_sources(); ++s) {
+    for (const std::string& name : ingest::value_names(resolved_source(s)))
+      names.push_back(sources_[s].spec.topic + ":" + name);
   }
   return names;
 }
@@ -259,8 +267,7 @@ std::string ObservationComposer::describe_mismatch(int index, const Message& msg
     return detail::describe_array_mismatch(type, slot.spec.dim, slot.spec.indices, slot.dim,
                                            msg.data.size());
   } else if constexpr (std::is_same_v<Message, sensor_msgs::JointState>) {
-    if (std::string why = detail::missing_name(slot.spec.joints, msg.name, "message");
-        !why.empty())
+    if (std::string why = detail::missing_name(slot.spec.joints, msg.name, "message"); !why.empty())
       return why;
     for (const std::string& field : slot.spec.fields) {
       const std::vector<double>& values = field == "position"   ? msg.position
@@ -275,8 +282,7 @@ std::string ObservationComposer::describe_mismatch(int index, const Message& msg
     const std::size_t rays = msg.ranges.size();
     if (slot.spec.sectors > 0 && rays < static_cast<std::size_t>(slot.spec.sectors))
       return "sensor_msgs/LaserScan message has " + std::to_string(rays) +
-             " rays, fewer than the data spec's " + std::to_string(slot.spec.sectors) +
-             " sectors";
+             " rays, fewer than the data spec's " + std::to_string(slot.spec.sectors) + " sectors";
     return detail::describe_array_mismatch(type, slot.spec.dim, {}, slot.rays, rays, "ray");
   } else if constexpr (std::is_same_v<Message, sensor_msgs::Joy>) {
     const auto need = [](const std::vector<int>& indices) {
@@ -368,9 +374,9 @@ void ObservationComposer::clear() {
 }
 
 // every class a source reads (message_types.h), and a tf source's looked-up transform
-#define ADR_COMPOSER_CLASS(Message)                                                          \
-  template ValueStatus ObservationComposer::extract(int, const Message&, double*);          \
-  template std::string ObservationComposer::describe_mismatch(int, const Message&) const;   \
+#define ADR_COMPOSER_CLASS(Message)                                                       \
+  template ValueStatus ObservationComposer::extract(int, const Message&, double*);        \
+  template std::string ObservationComposer::describe_mismatch(int, const Message&) const; \
   template bool ObservationComposer::update(int, const Message&, const ros::Time&);
 ADR_COMPOSER_CLASS(sensor_msgs::JointState)
 ADR_COMPOSER_CLASS(adr_imitation::Observation)

@@ -135,8 +135,8 @@ void fill_components(Message& msg, const Mapping& mapping, const double* values,
     msg.header.stamp = stamp;
 }
 
-void fill(geometry_msgs::Twist& msg, const Mapping& mapping, const double* values,
-          std::size_t size, const ros::Time& stamp) {
+void fill(geometry_msgs::Twist& msg, const Mapping& mapping, const double* values, std::size_t size,
+          const ros::Time& stamp) {
   fill_components(msg, mapping, values, size, stamp);
 }
 void fill(geometry_msgs::TwistStamped& msg, const Mapping& mapping, const double* values,
@@ -165,8 +165,10 @@ void fill(sensor_msgs::JointState& msg, const Mapping& mapping, const double* va
   if (msg.name.size() != mapping.joints.size())
     msg.name = mapping.joints;  // once per pooled message (nobody else changes it)
   std::vector<double>* fields[] = {&msg.position, &msg.velocity, &msg.effort};
-  for (std::size_t f = 0; f < mapping.fields.size(); ++f)
-    fill_field(*fields[mapping.fields[f]], f, mapping.joints.size(), values, size);
+  for (std::size_t f = 0; f < mapping.fields.size(); ++f) {
+    if (mapping.fields[f] >= 0)  // the parser accepts only these fields
+      fill_field(*fields[mapping.fields[f]], f, mapping.joints.size(), values, size);
+  }
 }
 
 void fill(trajectory_msgs::JointTrajectory& msg, const Mapping& mapping, const double* values,
@@ -179,8 +181,10 @@ void fill(trajectory_msgs::JointTrajectory& msg, const Mapping& mapping, const d
   point.time_from_start = ros::Duration(mapping.time_from_start);
   std::vector<double>* fields[] = {&point.positions, &point.velocities, &point.accelerations,
                                    &point.effort};
-  for (std::size_t f = 0; f < mapping.fields.size(); ++f)
-    fill_field(*fields[mapping.fields[f]], f, mapping.joints.size(), values, size);
+  for (std::size_t f = 0; f < mapping.fields.size(); ++f) {
+    if (mapping.fields[f] >= 0)
+      fill_field(*fields[mapping.fields[f]], f, mapping.joints.size(), values, size);
+  }
 }
 
 }  // namespace

@@ -490,8 +490,9 @@ std::string PolicyServerNode::describe_command() const {
   if (!params_.publish_command)
     return "off (~publish_command false)";
   const CommandOutput* command = command_.load(std::memory_order_acquire);
-  return command != nullptr ? command->describe() + " on " + command->topic()
-                            : node_.resolveName(params_.command_topic) + " (type: the first model's)";
+  return command != nullptr
+             ? command->describe() + " on " + command->topic()
+             : node_.resolveName(params_.command_topic) + " (type: the first model's)";
 }
 
 std::string PolicyServerNode::describe_action_rate() const {

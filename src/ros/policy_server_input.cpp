@@ -2,12 +2,15 @@
 
 #include <adr_imitation/Observation.h>
 #include <ros/ros.h>
+#include <tf2/exceptions.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <chrono>
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "adr_imitation/core/model_file.h"
@@ -40,8 +43,8 @@ bool is_tf_source(const ingest::ObservationSource& source) {
 
 // "tf2_msgs/TFMessage odom <- base_link"
 std::string describe_tf_source(const ingest::ObservationSource& source) {
-  return std::string(ingest::message_type_name(source.type)) + " " + source.target_frame +
-         " <- " + source.source_frame;
+  return std::string(ingest::message_type_name(source.type)) + " " + source.target_frame + " <- " +
+         source.source_frame;
 }
 
 // the observation part of a spec in normal form: sources and max_slop
@@ -260,10 +263,13 @@ class DataSpecInput : public ObservationInput {
   }
 
   // Source `s`'s transform at `time` into transform_, by ingest::lookup_transform()'s rule
-  // (interpolated, or the newest one when at most max_slop older). The two successful cases are
-  // tried first through canTransform(), which does not throw: tf2 reports "past the newest
-  // data" (the usual case live: the trigger's stamp is newer than the last /tf) as an exception,
-  // which allocates. lookup_transform() itself runs only when neither holds, for tf2's reason.
+  // (interpolated, or the newest one when at most max_slop older), without tf2's exceptions
+  // (which format an error and allocate) on success: canTransform() first, which neither throws
+  // nor allocates, then the interpolation; a trigger stamped a little after the last /tf (the
+  // usual case live) takes the newest transform, for which tf2 allocates twice (its search for
+  // the chain's newest common time). Frame names of up to 15 characters: tf2 copies them into
+  // the result without allocating. lookup_transform() itself runs only when the transform is
+  // missing, for tf2's reason.
   bool look_up(int s, double time) {
     const ingest::ObservationSource& source = composer_.source(s);
     const tf2::BufferCore& buffer = *tf_topics_[tf_topic_of_[s]].buffer;
@@ -273,18 +279,37 @@ class DataSpecInput : public ObservationInput {
     }
     const std::string& target = source.target_frame;
     const std::string& child = source.source_frame;
-    if (buffer.canTransform(target, child, ros::Time(time))) {
-      transform_ = buffer.lookupTransform(target, child, ros::Time(time));
-      return true;
-    }
-    if (buffer.canTransform(target, child, ros::Time(0))) {
+    try {
+      if (buffer.canTransform(target, child, ros::Time(time))) {
+        transform_ = buffer.lookupTransform(target, child, ros::Time(time));
+        return true;
+      }
+      // the newest (throws only when a frame is missing or the tree is not connected)
       transform_ = buffer.lookupTransform(target, child, ros::Time(0));
       const double age = time - transform_.header.stamp.toSec();
       if (age >= 0.0 && age <= composer_.max_slop() + 1e-9)
         return true;
+    } catch (const tf2::TransformException&) {
     }
     return ingest::lookup_transform(buffer, source, time, composer_.max_slop(), &transform_,
                                     &tf_errors_[s]);
+  }
+
+  // As tf2_ros::MessageFilter holds a message until its frame can be transformed: waits, at
+  // most source_wait seconds, for tf data at or after `time` (the listener's thread fills the
+  // buffer meanwhile), so that a trigger that arrives before the /tf of the same stamp (a
+  // simulator or a driver publishes both at once, on separate connections) is composed with
+  // that transform, not the previous one. canTransform() neither throws nor allocates.
+  void wait_for_transform(int s, double time) const {
+    if (source_wait_ <= 0.0 || !(time > 0.0))
+      return;
+    const ingest::ObservationSource& source = composer_.source(s);
+    const tf2::BufferCore& buffer = *tf_topics_[tf_topic_of_[s]].buffer;
+    const ros::Time at(time);
+    const double deadline = steady_seconds() + source_wait_;
+    while (!buffer.canTransform(source.target_frame, source.source_frame, at) &&
+           steady_seconds() < deadline)
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
   }
 
   template <typename Message>
@@ -391,11 +416,10 @@ class DataSpecInput : public ObservationInput {
     const std::size_t dim = static_cast<std::size_t>(composer_.dimension());
     if (buffer_.size() != dim)
       buffer_.resize(dim);  // once, when the dimensions become known
-    // the tf sources at the trigger's time (+ their offset), as training looks them up at the
-    // action's
+    // the tf sources at the trigger's time, as training looks them up at the action's
     for (int s : tf_sources_) {
-      const double time = pending_time_ + composer_.source(s).time_offset;
-      composer_.update_transform(s, transform_, time, look_up(s, time));
+      wait_for_transform(s, pending_time_);
+      composer_.update_transform(s, transform_, pending_time_, look_up(s, pending_time_));
     }
     switch (composer_.compose(pending_time_, buffer_.data())) {
       case ingest::PairStatus::kOk:
@@ -441,9 +465,9 @@ class DataSpecInput : public ObservationInput {
   ros::Time pending_stamp_;
   double pending_deadline_ = 0.0;  // steady seconds; 0: no deadline
   std::vector<TfTopic> tf_topics_;
-  std::vector<int> tf_sources_;           // the indices of the tf sources
-  std::vector<int> tf_topic_of_;          // per source: its tf_topics_ index, -1 for messages
-  std::vector<std::string> tf_errors_;    // per tf source: tf2's reason of its last failure
+  std::vector<int> tf_sources_;                // the indices of the tf sources
+  std::vector<int> tf_topic_of_;               // per source: its tf_topics_ index, -1 for messages
+  std::vector<std::string> tf_errors_;         // per tf source: tf2's reason of its last failure
   geometry_msgs::TransformStamped transform_;  // the last lookup's result
 };
 
@@ -500,8 +524,7 @@ std::unique_ptr<ObservationInput> make_data_spec_input(const std::string& data_s
     return nullptr;
   }
   if (trigger < 0) {
-    *error =
-        "~trigger_topic '" + trigger_topic + "' is not an observation source of the data spec";
+    *error = "~trigger_topic '" + trigger_topic + "' is not an observation source of the data spec";
     return nullptr;
   }
   return std::make_unique<DataSpecInput>(parsed.spec, trigger, queue_size, source_wait);

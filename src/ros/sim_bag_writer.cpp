@@ -89,6 +89,8 @@ CollectResult collect_bag(const CollectRequest& request) {
             (axis == 'x' ? vector.x : axis == 'y' ? vector.y : vector.z) = value;
           }
           bag.write(robot->spec().command->topic, t, twist_msg);
+        } else if (robot && robot->spec().command) {
+          bag.write(robot->spec().command->topic, t, command_msg);  // a group command
         }
       };
       // joint states and tf describe the state the observation was taken in: record them

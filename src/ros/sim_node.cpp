@@ -113,6 +113,31 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
     rtf_pub_ = node_.advertise<std_msgs::Float64>(topics::kRealTimeFactor, 1);
   }
   tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  std::string robot_error;
+  robot_ = RobotTopics::create(*env_, &robot_error);
+  if (!robot_error.empty()) {
+    error_ = "task '" + task + "': " + robot_error;
+    env_.reset();
+    return;
+  }
+  if (robot_) {
+    // the robot's names relative to the node's namespace, as a driver's would be
+    const auto relative = [](const std::string& topic) {
+      return topic.substr(topic.find_first_not_of('/') == std::string::npos
+                              ? topic.size()
+                              : topic.find_first_not_of('/'));
+    };
+    const sim::RobotInterfaceSpec& robot = robot_->spec();
+    if (robot.odometry)
+      odometry_pub_ = node_.advertise<nav_msgs::Odometry>(relative(robot.odometry->topic), 10);
+    if (robot.imu)
+      imu_pub_ = node_.advertise<sensor_msgs::Imu>(relative(robot.imu->topic), 10);
+    if (robot.laser_scan)
+      scan_pub_ = node_.advertise<sensor_msgs::LaserScan>(relative(robot.laser_scan->topic), 10);
+    if (!robot_->static_transforms().transforms.empty())
+      static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
+    robot_command_topic_ = robot.command ? relative(robot.command->topic) : std::string();
+  }
   const auto hints = ros::TransportHints().tcpNoDelay();
   // inline: an answer from a policy in the same manager is handled inside the observation's
   // publication (the loop thread holds mutex_ there), no spinner thread to wake
@@ -121,6 +146,13 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
     answers.setCallbackQueue(&inline_queue_);
   action_sub_ = answers.subscribe(topics::kAction, 10, &SimNode::on_action, this, hints);
   command_sub_ = answers.subscribe(topics::kCommand, 10, &SimNode::on_command, this, hints);
+  if (robot_ && robot_->spec().command && robot_->spec().command->type == "geometry_msgs/Twist")
+    robot_command_sub_ = answers.subscribe(robot_command_topic_, 10, &SimNode::on_twist, this, hints);
+  // a group command on the robot's own topic, taken like adr/command
+  if (robot_ && robot_->spec().command &&
+      robot_->spec().command->type == "std_msgs/Float64MultiArray" &&
+      robot_command_topic_ != topics::kCommand)
+    robot_command_sub_ = answers.subscribe(robot_command_topic_, 10, &SimNode::on_command, this, hints);
   reset_srv_ = private_node_.advertiseService("reset", &SimNode::on_reset, this);
   pause_srv_ = private_node_.advertiseService("pause", &SimNode::on_pause, this);
   unpause_srv_ = private_node_.advertiseService("unpause", &SimNode::on_unpause, this);
@@ -395,7 +427,21 @@ void SimNode::publish_state_locked(bool force) {
   const ros::Time stamp = stamp_locked();
   update_joint_state(*env_, stamp, joint_msg_);
   joint_pub_.publish(joint_msg_);
-  if (tf_every_ > 0 && (force || control_steps_ % tf_every_ == 0)) {
+  if (robot_) {
+    // every robot topic of this state, the odometry (a data spec's usual trigger) last
+    robot_->update(*env_, stamp);
+    if (static_broadcaster_ && !static_sent_) {
+      static_broadcaster_->sendTransform(robot_->static_transforms().transforms);
+      static_sent_ = true;
+    }
+    tf_broadcaster_->sendTransform(robot_->dynamic_transforms().transforms);
+    if (robot_->has_laser_scan())
+      scan_pub_.publish(robot_->laser_scan());
+    if (robot_->has_imu())
+      imu_pub_.publish(robot_->imu());
+    if (robot_->has_odometry())
+      odometry_pub_.publish(robot_->odometry());
+  } else if (tf_every_ > 0 && (force || control_steps_ % tf_every_ == 0)) {
     update_body_transforms(*env_, stamp, transforms_);
     tf_broadcaster_->sendTransform(transforms_);
   }
@@ -429,13 +475,23 @@ void SimNode::on_action(const adr_imitation::Action::ConstPtr& msg) {
 
 void SimNode::on_command(const std_msgs::Float64MultiArray::ConstPtr& msg) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
+  take_command_locked(Eigen::Map<const Eigen::VectorXd>(msg->data.data(), msg->data.size()));
+}
+
+void SimNode::on_twist(const geometry_msgs::Twist::ConstPtr& msg) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  robot_->action_of(*msg, &twist_action_);  // a NaN stays: the environment rejects it, counted
+  take_command_locked(twist_action_);
+}
+
+void SimNode::take_command_locked(const Eigen::VectorXd& values) {
   // In lockstep an unstamped command cannot say which observation it answers: once the policy
   // has sent a stamped Action it is ignored, or a server publishing both (Action and command
   // for each observation) would have its command for observation k taken as the answer to k+1.
   if (mode_ == Mode::kLockstep && (!awaiting_answer_ || stamped_answers_))
     return;
   ++commands_taken_;
-  answer_ = Eigen::Map<const Eigen::VectorXd>(msg->data.data(), msg->data.size());
+  answer_ = values;
   answer_ready_ = true;
   awaiting_answer_ = false;
   wake_.notify_all();

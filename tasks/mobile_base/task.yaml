@@ -29,7 +29,7 @@ expert: mobile_base_navigation
 degraded: {noise_std: 0.3, gain_scale: 0.4, delay_steps: 2, random_prob: 0.3}
 imperfect: {noise_std: 0.3, random_prob: 0.15}
 failing: {noise_std: 0.5, random_prob: 0.6}
-reference_returns: {expert: -296.9370, random: -743.8589}   # sim_reference_returns mobile_base 50 1000
+reference_returns: {expert: -313.1389, random: -743.8589}   # sim_reference_returns mobile_base 50 1000
 robot:
   odometry: {topic: /odom, body: base, frame_id: odom, child_frame_id: base_link}
   imu: {topic: /imu, frame_id: base_link, gyro: imu_gyro, accelerometer: imu_accelerometer,

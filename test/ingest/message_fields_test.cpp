@@ -162,9 +162,8 @@ Geometry<nav_msgs::Odometry> odometry() {
               {"angular.x", 57.0},
               {"angular.y", 58.0},
               {"angular.z", 59.0}};
-  g.quaternion_defaults =
-      concat({names_of("position"), names_of("orientation", kQuaternionAxes), names_of("linear"),
-              names_of("angular")});
+  g.quaternion_defaults = concat({names_of("position"), names_of("orientation", kQuaternionAxes),
+                                  names_of("linear"), names_of("angular")});
   g.yaw_defaults = concat({names_of("position"), names_of("orientation", kYawAxes),
                            names_of("linear"), names_of("angular")});
   return g;
@@ -190,7 +189,7 @@ Geometry<sensor_msgs::Imu> imu() {
               {"orientation.y", -0.090031267517677621},
               {"orientation.z", 0.98564820526768715},
               {"orientation.w", 0.057419126948239002},
-              {"orientation.sin_yaw", 0.14112000805986721},  // sin(3.0)
+              {"orientation.sin_yaw", 0.14112000805986721},   // sin(3.0)
               {"orientation.cos_yaw", -0.98999249660044542},  // cos(3.0)
               {"angular_velocity.x", 61.0},
               {"angular_velocity.y", 62.0},
@@ -198,9 +197,8 @@ Geometry<sensor_msgs::Imu> imu() {
               {"linear_acceleration.x", 64.0},
               {"linear_acceleration.y", 65.0},
               {"linear_acceleration.z", 66.0}};
-  g.quaternion_defaults =
-      concat({names_of("orientation", kQuaternionAxes), names_of("angular_velocity"),
-              names_of("linear_acceleration")});
+  g.quaternion_defaults = concat({names_of("orientation", kQuaternionAxes),
+                                  names_of("angular_velocity"), names_of("linear_acceleration")});
   g.yaw_defaults = concat({names_of("orientation", kYawAxes), names_of("angular_velocity"),
                            names_of("linear_acceleration")});
   return g;
@@ -223,7 +221,7 @@ Geometry<geometry_msgs::TransformStamped> transform() {
               {"rotation.y", 0.0},
               {"rotation.z", 0.56464247339503537},
               {"rotation.w", 0.82533561490967833},
-              {"rotation.sin_yaw", 0.93203908596722629},  // sin(1.2)
+              {"rotation.sin_yaw", 0.93203908596722629},   // sin(1.2)
               {"rotation.cos_yaw", 0.36235775447667362}};  // cos(1.2)
   g.quaternion_defaults = concat({names_of("translation"), names_of("rotation", kQuaternionAxes)});
   g.yaw_defaults = concat({names_of("translation"), names_of("rotation", kYawAxes)});
@@ -313,11 +311,24 @@ void check_type(const Geometry<Message>& g) {
 
   // every name the data spec accepts, the composer extracts; the others are refused; in each
   // orientation form the type has
-  const std::vector<std::string> candidate_groups = {
-      "position",    "orientation",      "point",   "linear",           "angular",
-      "force",       "torque",           "wrench",  "angular_velocity", "linear_acceleration",
-      "translation", "rotation",         "pose",    "twist",            "transform",
-      "x",           "orientation_yaw",  ""};
+  const std::vector<std::string> candidate_groups = {"position",
+                                                     "orientation",
+                                                     "point",
+                                                     "linear",
+                                                     "angular",
+                                                     "force",
+                                                     "torque",
+                                                     "wrench",
+                                                     "angular_velocity",
+                                                     "linear_acceleration",
+                                                     "translation",
+                                                     "rotation",
+                                                     "pose",
+                                                     "twist",
+                                                     "transform",
+                                                     "x",
+                                                     "orientation_yaw",
+                                                     ""};
   const std::vector<std::string> suffixes = {"",         ".x",       ".y",   ".z", ".w",
                                              ".sin_yaw", ".cos_yaw", ".yaw", ".q", "x"};
   std::vector<std::string> forms = {""};
@@ -401,8 +412,8 @@ void check_command(const Geometry<Message>& g) {
        {"linear", "angular", "force", "torque", "linear.x", "angular.z", "force.y", "torque.x",
         "orientation", "orientation.sin_yaw", "position", "linear.w", "x"}) {
     SCOPED_TRACE(field);
-    const bool known = g.values.count(field) > 0 ||
-                       g.values.count(std::string(field) + ".x") > 0;  // a group
+    const bool known =
+        g.values.count(field) > 0 || g.values.count(std::string(field) + ".x") > 0;  // a group
     const DataSpecResult parsed = parse_data_spec(
         std::string("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
                     "action: {topic: /a, type: ") +
@@ -427,10 +438,10 @@ void check_command(const Geometry<Message>& g) {
     }
   }
   // the default: every component, in code order
-  const DataSpecResult defaults = parse_data_spec(
-      std::string("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
-                  "action: {topic: /a, type: ") +
-      message_type_name(g.type) + "}\n");
+  const DataSpecResult defaults =
+      parse_data_spec(std::string("observation:\n  - {topic: /o, type: adr_imitation/Observation}\n"
+                                  "action: {topic: /a, type: ") +
+                      message_type_name(g.type) + "}\n");
   ASSERT_TRUE(defaults.ok) << defaults.error;
   EXPECT_EQ(action_value_names(defaults.spec.action), g.quaternion_defaults);
 }

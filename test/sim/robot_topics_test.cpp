@@ -12,21 +12,22 @@
 #include "adr_imitation/ingest/observation_composer.h"
 #include "adr_imitation/ingest/transform_lookup.h"
 #include "adr_imitation/ros/robot_topics.h"
+#include "adr_imitation/ros/sim_ros.h"
 #include "adr_imitation/sim/behaviour.h"
 #include "adr_imitation/sim/builtin_tasks.h"
 
 namespace adr_imitation {
 namespace {
 
-struct MobileBase {
+struct RobotTask {
   std::unique_ptr<sim::Environment> env;
   std::unique_ptr<ros_sim::RobotTopics> robot;
   ingest::DataSpec spec;
 };
 
-MobileBase load() {
-  MobileBase out;
-  auto loaded = sim::Environment::load(sim::builtin_task_path("mobile_base"));
+RobotTask load(const std::string& task) {
+  RobotTask out;
+  auto loaded = sim::Environment::load(sim::builtin_task_path(task));
   EXPECT_TRUE(loaded.ok()) << loaded.error;
   out.env = std::move(loaded.env);
   std::string error;
@@ -38,19 +39,26 @@ MobileBase load() {
   return out;
 }
 
-TEST(RobotTopics, TheShippedDataSpecComposesTheInProcessObservation) {
-  MobileBase base = load();
-  ASSERT_TRUE(base.robot);
-  sim::Environment& env = *base.env;
-  ingest::ObservationComposer composer(base.spec);
-  ASSERT_EQ(composer.num_sources(), 3);
+class RobotTaskTest : public ::testing::TestWithParam<const char*> {};
+
+// Step after step, every source of the shipped data spec fed with the message the simulator
+// publishes (tf through a tf2 buffer, as ingestion and the server feed it) composes the task's
+// in-process observation: the same numbers, except a tf lookup's, which composes two
+// transforms where the simulator rotates one difference (rounding only).
+TEST_P(RobotTaskTest, TheShippedDataSpecComposesTheInProcessObservation) {
+  RobotTask task = load(GetParam());
+  ASSERT_TRUE(task.robot);
+  sim::Environment& env = *task.env;
+  ingest::ObservationComposer composer(task.spec);
   std::string error;
   auto expert = sim::make_behaviour("noisy_expert", env, error);
   ASSERT_TRUE(expert) << error;
+  sensor_msgs::JointState joints;
+  ros_sim::init_joint_state(env, joints);
   tf2::BufferCore buffer(ros::Duration(1000));
   Eigen::VectorXd composed(env.observation_dim()), action(env.action_dim());
-  double worst = 0.0;
-  int steps = 0;
+  double worst_tf = 0.0;
+  int steps = 0, tf_values = 0;
   for (std::uint64_t episode = 0; episode < 3; ++episode) {
     env.reset(100 + episode);
     expert->reset(100 + episode);
@@ -59,37 +67,67 @@ TEST(RobotTopics, TheShippedDataSpecComposesTheInProcessObservation) {
     const double start = 1.0 + 20.0 * static_cast<double>(episode);
     while (!env.done()) {
       const ros::Time stamp(start + env.episode_time());
-      base.robot->update(env, stamp);
-      for (const auto& transform : base.robot->static_transforms().transforms)
+      task.robot->update(env, stamp);
+      ros_sim::update_joint_state(env, stamp, joints);
+      for (const auto& transform : task.robot->static_transforms().transforms)
         ASSERT_TRUE(buffer.setTransform(transform, "test", true));
-      for (const auto& transform : base.robot->dynamic_transforms().transforms)
+      for (const auto& transform : task.robot->dynamic_transforms().transforms)
         ASSERT_TRUE(buffer.setTransform(transform, "test", false));
-      composer.update(0, base.robot->odometry(), stamp);
-      composer.update(1, base.robot->laser_scan(), stamp);
-      geometry_msgs::TransformStamped goal;
-      ASSERT_TRUE(ingest::lookup_transform(buffer, composer.source(2), stamp.toSec(),
-                                           base.spec.max_slop, &goal, &error))
-          << error;
-      composer.update_transform(2, goal, stamp.toSec(), true);
+      std::vector<bool> from_tf;
+      for (int s = 0; s < composer.num_sources(); ++s) {
+        const ingest::ObservationSource& source = composer.source(s);
+        for (int k = 0; k < composer.source_dimension(s); ++k)
+          from_tf.push_back(source.type == ingest::MessageType::kTfMessage);
+        switch (source.type) {
+          case ingest::MessageType::kOdometry:
+            composer.update(s, task.robot->odometry(), stamp);
+            break;
+          case ingest::MessageType::kLaserScan:
+            composer.update(s, task.robot->laser_scan(), stamp);
+            break;
+          case ingest::MessageType::kImu:
+            composer.update(s, task.robot->imu(), stamp);
+            break;
+          case ingest::MessageType::kJointState:
+            composer.update(s, joints, stamp);
+            break;
+          case ingest::MessageType::kTfMessage: {
+            geometry_msgs::TransformStamped transform;
+            ASSERT_TRUE(ingest::lookup_transform(buffer, source, stamp.toSec(),
+                                                 task.spec.max_slop, &transform, &error))
+                << error;
+            composer.update_transform(s, transform, stamp.toSec(), true);
+            break;
+          }
+          default:
+            FAIL() << "a source type this test does not feed: "
+                   << ingest::message_type_name(source.type);
+        }
+      }
       ASSERT_EQ(composer.dimension(), env.observation_dim());
       ASSERT_EQ(composer.compose(stamp.toSec(), composed.data()), ingest::PairStatus::kOk);
-      // the odometry and the scan are the same numbers; the tf lookup composes two transforms
-      // where the simulator rotates one difference
-      for (int k = 0; k < 14; ++k)
-        ASSERT_EQ(composed[k], env.observation()[k]) << "value " << k << " at step " << steps;
-      for (int k = 14; k < 16; ++k)
-        worst = std::max(worst, std::abs(composed[k] - env.observation()[k]));
+      for (int k = 0; k < env.observation_dim(); ++k) {
+        if (from_tf[k]) {
+          worst_tf = std::max(worst_tf, std::abs(composed[k] - env.observation()[k]));
+          ++tf_values;
+        } else {
+          ASSERT_EQ(composed[k], env.observation()[k]) << "value " << k << " at step " << steps;
+        }
+      }
       expert->act(env, env.observation(), action);
       env.step(action);
       ++steps;
     }
   }
   EXPECT_GT(steps, 300);
-  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(tf_values, 0);
+  EXPECT_LT(worst_tf, 1e-12);
 }
 
+INSTANTIATE_TEST_SUITE_P(Tasks, RobotTaskTest, ::testing::Values("mobile_base", "arm"));
+
 TEST(RobotTopics, TheMessagesDescribeTheBase) {
-  MobileBase base = load();
+  RobotTask base = load("mobile_base");
   ASSERT_TRUE(base.robot);
   sim::Environment& env = *base.env;
   env.reset(7);

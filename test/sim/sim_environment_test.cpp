@@ -417,7 +417,7 @@ TEST(SimEnvironment, EveryYamlErrorIsNamed) {
       {"{type: joint_pos, joints: [slide]}", "{type: joint_angle, joints: [slide]}",
        "task.yaml: observation[0].type: unknown observation type 'joint_angle' (allowed: "
        "actuator, body_angvel, body_linvel, body_pos, body_quat, difference, joint_pos, "
-       "joint_vel, sensor, site_pos, site_quat)"},
+       "joint_vel, local_position, local_velocity, rangefinders, sensor, site_pos, site_quat)"},
       {"{type: joint_vel, joints: [slide], clip: [-1, 1]}",
        "{type: joint_vel, joints: [slide], clip: [1, -1]}",
        "task.yaml: observation[3].clip: low > high"},
@@ -441,7 +441,7 @@ TEST(SimEnvironment, EveryYamlErrorIsNamed) {
       {"max_episode_steps: 3", "max_episode_step: 3",
        "task.yaml: task: unknown key 'max_episode_step' (allowed: action, degraded, expert, "
        "failing, frame_skip, imperfect, max_episode_steps, model, name, observation, "
-       "reference_returns, reset, reward, termination)"},
+       "reference_returns, reset, reward, robot, termination)"},
       {"name: terms", "name: terms\nfailing: {noise_std: -1, random_prob: 2}",
        "task.yaml: failing.random_prob: must be in [0, 1]"},
       {"name: terms", "name: terms\nimperfect: {random_prob: 1.5}",

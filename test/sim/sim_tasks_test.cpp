@@ -184,7 +184,7 @@ TEST(SimBehaviour, ErrorsAreNamed) {
   EXPECT_FALSE(make_expert(*unknown.env, error));
   EXPECT_EQ(error,
             "unknown expert 'magic' (known: pendulum_swingup, cartpole_swingup, "
-            "reacher_jacobian_pd)");
+            "reacher_jacobian_pd, mobile_base_navigation)");
 }
 
 TEST(SimBehaviour, LqrStabilisesADoubleIntegrator) {

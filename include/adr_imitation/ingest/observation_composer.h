@@ -84,6 +84,11 @@ class ObservationComposer {
   int source_offset(int index) const;
   /// Names of the composed values ("/joint_states:hinge.position", "/adr/observation:data[0]").
   std::vector<std::string> value_names() const;
+  /// Source `index`'s spec with the lengths its first message fixed written in: an array's
+  /// `dim`, a LaserScan's `dim` (its rays), a Joy's `axes` and `buttons` (every one) where the
+  /// spec leaves them open. Its value_names() are the source's; a composer of the resolved
+  /// sources knows every dimension before any message (what the model file stores).
+  ObservationSource resolved_source(int index) const;
   double max_slop() const { return max_slop_; }
 
   /// Writes source `index`'s values of `msg` to `out` (source_dimension(index) values; the

@@ -55,7 +55,6 @@
 #include <dynamic_reconfigure/server.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
-#include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
 #include <boost/signals2/connection.hpp>
 

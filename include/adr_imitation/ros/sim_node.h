@@ -45,6 +45,11 @@
 //   in  adr/action (adr_imitation/Action; in lockstep only the one whose observation_stamp
 //       matches the last observation counts), adr/command (std_msgs/Float64MultiArray; in
 //       lockstep the first one after an observation counts). Both with tcpNoDelay.
+//   A task with a `robot:` block (tasks/mobile_base) also publishes its standard topics under
+//   their names made relative to the node's namespace (odom: nav_msgs/Odometry, scan:
+//   sensor_msgs/LaserScan, imu: sensor_msgs/Imu), its robot frames on /tf (instead of the
+//   world -> body frames) and /tf_static, and takes its command (cmd_vel: geometry_msgs/Twist)
+//   like adr/command.
 // Services: ~reset (adr_imitation/Reset), ~pause, ~unpause (std_srvs/Trigger),
 //           ~step (adr_imitation/Step: while paused, step N times with the held action).
 // A NaN/Inf action or one of the wrong length is rejected by the environment (previous action
@@ -62,6 +67,8 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_srvs/Trigger.h>
+#include <geometry_msgs/Twist.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -74,6 +81,7 @@
 
 #include "adr_imitation/ros/inline_callback_queue.h"
 #include "adr_imitation/ros/message_pool.h"
+#include "adr_imitation/ros/robot_topics.h"
 #include "adr_imitation/sim/environment.h"
 
 namespace adr_imitation::ros_sim {
@@ -120,6 +128,10 @@ class SimNode {
 
   void on_action(const adr_imitation::Action::ConstPtr& msg);
   void on_command(const std_msgs::Float64MultiArray::ConstPtr& msg);
+  // a robot task's Twist command (its `robot.command`), as a command of those values
+  void on_twist(const geometry_msgs::Twist::ConstPtr& msg);
+  // an unstamped command's values as the answer (lockstep: the first after an observation)
+  void take_command_locked(const Eigen::VectorXd& values);
   bool on_reset(adr_imitation::Reset::Request& request, adr_imitation::Reset::Response& response);
   bool on_pause(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   bool on_unpause(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
@@ -144,6 +156,7 @@ class SimNode {
   int tf_every_ = 1, markers_every_ = 10;
   int wait_for_result_subscribers_ = 0;
   std::string behaviour_label_ = "policy";
+  std::string robot_command_topic_;  // a robot task's command topic, relative
 
   bool inline_callbacks_ = false;
   int realtime_priority_ = 0;  // realtime mode: the loop thread's SCHED_FIFO priority
@@ -176,6 +189,13 @@ class SimNode {
 
   ros::Publisher observation_pub_, joint_pub_, result_pub_, marker_pub_, clock_pub_, rtf_pub_;
   ros::Subscriber action_sub_, command_sub_;
+  // a task that publishes like a real robot (robot: block): its standard topics and command
+  std::unique_ptr<RobotTopics> robot_;
+  ros::Publisher odometry_pub_, imu_pub_, scan_pub_;
+  ros::Subscriber robot_command_sub_;  // its Twist or group command
+  std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
+  bool static_sent_ = false;
+  Eigen::VectorXd twist_action_;
   ros::ServiceServer reset_srv_, pause_srv_, unpause_srv_, step_srv_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
 };
