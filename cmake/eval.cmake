@@ -36,6 +36,11 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME pipeline_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/pipeline_test.sh)
   set_tests_properties(pipeline_test PROPERTIES TIMEOUT 600
                        ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
+  # a robot that publishes like a real one: demonstrations by `rosbag record` of its standard
+  # topics, trained from them only, evaluated through /cmd_vel
+  add_test(NAME robot_topics_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/robot_topics_test.sh)
+  set_tests_properties(robot_topics_test PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "ADR_WS=${CATKIN_DEVEL_PREFIX}/..")
   # the benchmark command (table, metrics, bar and learning-curve charts) on a tiny config
   add_test(NAME benchmark_test COMMAND ${PROJECT_SOURCE_DIR}/test/pipeline/benchmark_test.sh)
   # the scripts find the binaries of this build's workspace, whatever the caller's ADR_WS
