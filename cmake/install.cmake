@@ -15,7 +15,7 @@ install(TARGETS
           sim_responder
           # benchmarks
           adr_core_benchmark training_threads_benchmark adr_ingest_benchmark serve_benchmark
-          serve_latency_benchmark sim_benchmark nodelet_benchmark
+          serve_latency_benchmark sim_benchmark nodelet_benchmark adr_composer_benchmark
         RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config tasks DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -30,9 +30,13 @@ if(CATKIN_ENABLE_TESTING)
   # ingestion: collected bags, hand-written bags, every fault, corrupted bags, the composer
   catkin_add_gtest(ingest_test test/ingest/ingest_test.cpp)
   target_link_libraries(ingest_test adr_ingest GTest::gtest_main)
-  target_compile_definitions(ingest_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>"
-                             SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(ingest_test PRIVATE COLLECT_BIN="$<TARGET_FILE:collect>")
   add_dependencies(ingest_test collect ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # the data spec's parser: its errors, its normal form read back, the template
+  catkin_add_gtest(data_spec_test test/ingest/data_spec_test.cpp)
+  target_link_libraries(data_spec_test adr_ingest GTest::gtest_main)
+  target_compile_definitions(data_spec_test PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(data_spec_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
   # faults that used to pass as others: a wrong index time, a `dim` that does not fit the bag
   catkin_add_gtest(ingest_index_test test/ingest/ingest_index_test.cpp)
   target_link_libraries(ingest_index_test adr_ingest GTest::gtest_main)
@@ -41,11 +45,27 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(ingest_message_fields_test test/ingest/message_fields_test.cpp)
   target_link_libraries(ingest_message_fields_test adr_ingest GTest::gtest_main)
   add_dependencies(ingest_message_fields_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
-  # the robot message types in recorded bags: a mobile base by hand, tf faults, every action
-  # type, the data spec's normal form and errors, corrupted messages
-  catkin_add_gtest(ingest_robot_types_test test/ingest/robot_types_test.cpp)
-  target_link_libraries(ingest_robot_types_test adr_ingest GTest::gtest_main)
-  add_dependencies(ingest_robot_types_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # the robot message types in recorded bags (test/ingest/robot_bags.h), as observation sources:
+  # a mobile base by hand, LaserScan by REP 117, changing ray counts, Twist, Wrench, Joy
+  catkin_add_gtest(ingest_robot_sources_test test/ingest/robot_sources_test.cpp)
+  target_link_libraries(ingest_robot_sources_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_robot_sources_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # tf sources: a slow tf, a gap, a tree that is not connected, a frame that never appears
+  catkin_add_gtest(ingest_robot_tf_test test/ingest/robot_tf_test.cpp)
+  target_link_libraries(ingest_robot_tf_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_robot_tf_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # every action type: TwistStamped, JointState, JointTrajectory, a Joy label
+  catkin_add_gtest(ingest_robot_actions_test test/ingest/robot_actions_test.cpp)
+  target_link_libraries(ingest_robot_actions_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_robot_actions_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # the robot types in the data spec: the normal form of every new type, an old spec's, errors
+  catkin_add_gtest(ingest_robot_spec_test test/ingest/robot_spec_test.cpp)
+  target_link_libraries(ingest_robot_spec_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_robot_spec_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  # corrupted robot-type messages in a bag: refused as corrupted, never a crash
+  catkin_add_gtest(ingest_robot_corrupted_test test/ingest/robot_corrupted_test.cpp)
+  target_link_libraries(ingest_robot_corrupted_test adr_ingest GTest::gtest_main)
+  add_dependencies(ingest_robot_corrupted_test ${${PROJECT_NAME}_EXPORTED_TARGETS})
   # episode splitting per role in the data spec: parsing, its errors, ingestion
   catkin_add_gtest(ingest_episode_roles_test test/ingest/episode_roles_test.cpp)
   target_link_libraries(ingest_episode_roles_test adr_ingest GTest::gtest_main)

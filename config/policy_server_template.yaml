@@ -14,7 +14,12 @@
 #   in   adr/observation           adr_imitation/Observation   (~observation_input, below)
 #   out  adr/action                adr_imitation/Action: data + observation_stamp = the stamp
 #                                  of the observation it answers
-#   out  adr/command               std_msgs/Float64MultiArray (ros_control group command)
+#   out  adr/command               the model's command type (its data spec's action: Twist,
+#                                  TwistStamped, WrenchStamped, JointState, JointTrajectory, a
+#                                  Joy label's output type), std_msgs/Float64MultiArray (the
+#                                  ros_control group command) for the array types and for
+#                                  models without a data spec; remap it onto the controller's
+#                                  topic, e.g. command_topic: /cmd_vel
 #   out  ~ood                      adr_imitation/OodScore, one per OOD evaluation
 #   out  ~active_model             std_msgs/String (latched): path of the last accepted model
 #   out  /diagnostics              model identity and training summary, observation rate (a
@@ -72,10 +77,15 @@ follow_model_updates: true
 #                        one, else observation_message
 #   observation_message  adr_imitation/Observation on ~observation_topic carries the whole
 #                        vector (the simulator's topic; models trained on its bags)
-#   data_spec            compose the vector from the topics of the data spec (JointState, Pose,
-#                        Twist, Point, Float64MultiArray, Observation sources) with the very
-#                        code bag ingestion used for training; a reloaded model must have the
-#                        same observation sources and max_slop
+#   data_spec            compose the vector from the topics of the data spec (JointState,
+#                        Odometry, Imu, LaserScan, Wrench, Joy, Pose, Twist, Point,
+#                        Float64MultiArray, Observation and tf sources) with the very code bag
+#                        ingestion used for training; a reloaded model must have the same
+#                        observation sources and max_slop. tf sources are read by a tf2
+#                        listener (/tf, /tf_static) and looked up at the trigger's stamp; like
+#                        tf2_ros::MessageFilter the trigger waits (at most source_wait) for tf
+#                        data at or after its stamp, then takes the newest transform within
+#                        max_slop or counts an incomplete observation
 observation_input: auto
 observation_topic: adr/observation
 # data_spec: the spec file when starting without a model (see config/data_spec_template.yaml)
@@ -147,8 +157,9 @@ watchdog_rate: 50.0
 # and are not reset: the last published action stays what the actuator was last sent.
 time_jump_forward_threshold: 10.0
 
-# Publish adr_imitation/Action on ~action_topic and std_msgs/Float64MultiArray on
-# ~command_topic. (The lockstep simulator accepts either; once it has an Action it ignores the
+# Publish adr_imitation/Action on ~action_topic and the model's command type on
+# ~command_topic (fixed by the first model, or by ~data_spec_file: a reload whose command type
+# or mapping differs is refused, naming both). (The lockstep simulator accepts either; once it has an Action it ignores the
 # commands, which carry no stamp to say which observation they answer.)
 action_topic: adr/action
 command_topic: adr/command

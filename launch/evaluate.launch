@@ -28,6 +28,11 @@
   <!-- a robot's command topic (e.g. cmd_vel for mobile_base): the server answers there, in the
        type of the model's action, instead of with adr_imitation/Action -->
   <arg name="command_topic" default=""/>
+  <!-- the first episode waits for this many subscribers of the episode results: the evaluator,
+       plus a recorder started beside it (rosbag record of the run) -->
+  <arg name="result_subscribers" default="1"/>
+  <!-- realtime: simulated seconds per wall second -->
+  <arg name="real_time_factor" default="1.0"/>
   <!-- tf and markers for rviz cost throughput; turn them on to watch (tf_every:=1) -->
   <arg name="rviz" default="false"/>
   <arg name="tf_every" default="$(eval 1 if arg('rviz') else 0)"/>
@@ -52,7 +57,8 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="max_episodes" value="$(arg episodes)"/>
     <!-- the first episode waits for the evaluator's subscription: no result is lost -->
-    <param name="wait_for_result_subscribers" value="1"/>
+    <param name="wait_for_result_subscribers" value="$(arg result_subscribers)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="behaviour_label" value="$(arg label)"/>
     <param name="tf_every" value="$(arg tf_every)"/>
     <param name="markers_every" value="$(arg markers_every)"/>

@@ -11,8 +11,10 @@
      latched /policy_server/active_model instead.
      Nodelets:    use_nodelets:=true runs the server as a nodelet in a manager of its own;
                   add manager:=/my_driver_manager to load it into a running one (docs/nodelets.md).
-     Your robot:  command_topic:=/joint_group_position_controller/command publishes the
-                  commands (std_msgs/Float64MultiArray) where your controller reads them.
+     Your robot:  command_topic:=/cmd_vel (or /arm_controller/command, ...) publishes the
+                  commands, in the type of the model's action (geometry_msgs/Twist,
+                  trajectory_msgs/JointTrajectory, std_msgs/Float64MultiArray, ...: the data
+                  spec's), where your controller reads them (docs/own_robot.md).
      Parameters:  config/policy_server_template.yaml (the manual). -->
 <launch>
   <arg name="model" default=""/>

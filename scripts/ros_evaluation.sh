@@ -43,14 +43,16 @@ robot_command_topic() {
   sed -n 's/^  command: *{topic: *\([^, }]*\).*/\1/p' "$(task_yaml "$1")"
 }
 
+# Extra arguments after the seventh go to roslaunch (e.g. result_subscribers:=2).
 evaluate_through_ros() {
   local model="$1" task="$2" episodes="$3" seed="$4" label="$5" csv="$6" log="$7"
+  shift 7
   # a robot task is driven through its own command topic, as the robot would be
   local command
   command="$(robot_command_topic "$task")"
   roslaunch --wait adr_imitation evaluate.launch model:="$model" task:="$task" \
     episodes:="$episodes" seed:="$seed" label:="$label" output:="$csv" \
-    command_topic:="${command#/}" > "$log" 2>&1 ||
+    command_topic:="${command#/}" "$@" > "$log" 2>&1 ||
     { tail -n 30 "$log" >&2; return 1; }
 }
 

@@ -19,8 +19,8 @@ const std::vector<double>& joint_field(const sensor_msgs::JointState& msg,
 }
 const std::vector<double>& joint_field(const trajectory_msgs::JointTrajectoryPoint& point,
                                        const std::string& field) {
-  return field == "positions"    ? point.positions
-         : field == "velocities" ? point.velocities
+  return field == "positions"       ? point.positions
+         : field == "velocities"    ? point.velocities
          : field == "accelerations" ? point.accelerations
                                     : point.effort;
 }
@@ -59,9 +59,8 @@ ValueStatus ActionExtractor::values(const std::vector<double>& data, double* out
 
 template <typename Message>
 ValueStatus ActionExtractor::extract(const Message& msg, double* out) {
-  const bool right_type = visit_message_type(spec_.type, [](auto tag) {
-    return std::is_same_v<typename decltype(tag)::type, Message>;
-  });
+  const bool right_type = visit_message_type(
+      spec_.type, [](auto tag) { return std::is_same_v<typename decltype(tag)::type, Message>; });
   if (!right_type)
     return ValueStatus::kWrongDimension;
   if constexpr (kIsArrayMessage<Message>) {
@@ -154,9 +153,9 @@ double ActionExtractor::message_time(const Message& msg, const ros::Time& receiv
 }
 
 // every class the action may have (message_types.h)
-#define ADR_ACTION_CLASS(Message)                                                  \
-  template ValueStatus ActionExtractor::extract(const Message&, double*);         \
-  template std::string ActionExtractor::describe_mismatch(const Message&) const;  \
+#define ADR_ACTION_CLASS(Message)                                                \
+  template ValueStatus ActionExtractor::extract(const Message&, double*);        \
+  template std::string ActionExtractor::describe_mismatch(const Message&) const; \
   template double ActionExtractor::message_time(const Message&, const ros::Time&) const;
 ADR_ACTION_CLASS(adr_imitation::Action)
 ADR_ACTION_CLASS(std_msgs::Float64MultiArray)

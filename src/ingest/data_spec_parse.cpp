@@ -204,9 +204,9 @@ std::vector<std::string> get_component_fields(const YAML::Node& node, const std:
   for (std::size_t i = 0; i < fields.size(); ++i) {
     std::vector<std::string> expanded;
     if (!detail::expand_geometry_field(type, orientation, fields[i], command, &expanded))
-      fail(key + "[" + std::to_string(i) + "]",
-           "unknown field '" + fields[i] + "' of " + message_type_name(type) + " (" +
-               group_list(type) + ")");
+      fail(key + "[" + std::to_string(i) + "]", "unknown field '" + fields[i] + "' of " +
+                                                    message_type_name(type) + " (" +
+                                                    group_list(type) + ")");
   }
   return fields;
 }
@@ -419,8 +419,8 @@ ActionSource parse_action(const YAML::Node& node) {
         action.output_joints = get_joints(output["joints"], "action.output.joints", out);
         action.output_fields = joint_fields(out, output["fields"], "action.output.fields");
       } else if (is_geometry_type(out)) {
-        action.output_fields = get_component_fields(output["fields"], "action.output.fields",
-                                                    out, OrientationForm::kQuaternion, true);
+        action.output_fields = get_component_fields(output["fields"], "action.output.fields", out,
+                                                    OrientationForm::kQuaternion, true);
       } else if (output["fields"] || output["joints"]) {
         fail("action.output", std::string(message_type_name(out)) + " takes no fields or joints");
       }

@@ -118,8 +118,9 @@ std::unique_ptr<RobotTopics> RobotTopics::create(const sim::Environment& env, st
   }
   if (spec.command && spec.command->type == "std_msgs/Float64MultiArray" &&
       !spec.command->fields.empty() && error->empty())
-    *error = "robot.command.fields: a std_msgs/Float64MultiArray command carries the action as "
-             "it is (no fields)";
+    *error =
+        "robot.command.fields: a std_msgs/Float64MultiArray command carries the action as "
+        "it is (no fields)";
   if (spec.command && spec.command->type == "geometry_msgs/Twist") {
     static const char* kNames[] = {"linear.x",  "linear.y",  "linear.z",
                                    "angular.x", "angular.y", "angular.z"};

@@ -59,8 +59,8 @@ CollectResult collect_bag(const CollectRequest& request) {
     return result;
   }
   geometry_msgs::Twist twist_msg;
-  const bool twist_command = robot && robot->spec().command &&
-                             robot->spec().command->type == "geometry_msgs/Twist";
+  const bool twist_command =
+      robot && robot->spec().command && robot->spec().command->type == "geometry_msgs/Twist";
   bool static_written = false;
 
   sim::EvaluationSummary& summary = result.summary;

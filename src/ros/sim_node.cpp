@@ -147,12 +147,14 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   action_sub_ = answers.subscribe(topics::kAction, 10, &SimNode::on_action, this, hints);
   command_sub_ = answers.subscribe(topics::kCommand, 10, &SimNode::on_command, this, hints);
   if (robot_ && robot_->spec().command && robot_->spec().command->type == "geometry_msgs/Twist")
-    robot_command_sub_ = answers.subscribe(robot_command_topic_, 10, &SimNode::on_twist, this, hints);
+    robot_command_sub_ =
+        answers.subscribe(robot_command_topic_, 10, &SimNode::on_twist, this, hints);
   // a group command on the robot's own topic, taken like adr/command
   if (robot_ && robot_->spec().command &&
       robot_->spec().command->type == "std_msgs/Float64MultiArray" &&
       robot_command_topic_ != topics::kCommand)
-    robot_command_sub_ = answers.subscribe(robot_command_topic_, 10, &SimNode::on_command, this, hints);
+    robot_command_sub_ =
+        answers.subscribe(robot_command_topic_, 10, &SimNode::on_command, this, hints);
   reset_srv_ = private_node_.advertiseService("reset", &SimNode::on_reset, this);
   pause_srv_ = private_node_.advertiseService("pause", &SimNode::on_pause, this);
   unpause_srv_ = private_node_.advertiseService("unpause", &SimNode::on_unpause, this);

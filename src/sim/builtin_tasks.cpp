@@ -25,7 +25,8 @@ std::string builtin_tasks_dir() {
 }
 
 const std::vector<std::string>& builtin_task_names() {
-  static const std::vector<std::string> names = {"pendulum", "cartpole", "reacher", "mobile_base", "arm"};
+  static const std::vector<std::string> names = {"pendulum", "cartpole", "reacher", "mobile_base",
+                                                 "arm"};
   return names;
 }
 

@@ -201,7 +201,8 @@ ObservationTermSpec read_observation(const YAML::Node& node, const std::string& 
       term.axes.clear();
       const std::vector<std::string> axes = read_names(node["axes"], where + ".axes");
       for (std::size_t i = 0; i < axes.size(); ++i)
-        term.axes.push_back(read_axis(YAML::Node(axes[i]), where + ".axes[" + std::to_string(i) + "]"));
+        term.axes.push_back(
+            read_axis(YAML::Node(axes[i]), where + ".axes[" + std::to_string(i) + "]"));
     }
   }
   if (term.type == ObservationType::kLocalVelocity) {
@@ -488,8 +489,8 @@ RobotInterfaceSpec read_robot(const YAML::Node& node, const std::string& base_di
     text(c, "topic", at, command.topic);
     text(c, "type", at, command.type);
     if (command.type != "geometry_msgs/Twist" && command.type != "std_msgs/Float64MultiArray")
-      fail(at + ".type", "must be geometry_msgs/Twist or std_msgs/Float64MultiArray, got '" +
-                             command.type + "'");
+      fail(at + ".type",
+           "must be geometry_msgs/Twist or std_msgs/Float64MultiArray, got '" + command.type + "'");
     if (c["fields"])
       command.fields = read_names(c["fields"], at + ".fields");
     if (command.type == "geometry_msgs/Twist" && command.fields.empty())
@@ -507,11 +508,10 @@ RobotInterfaceSpec read_robot(const YAML::Node& node, const std::string& base_di
 
 void parse_into(const YAML::Node& root, TaskSpec& spec, const std::string& base_dir) {
   const std::string top = "task";
-  check_keys(
-      root, top,
-      {"name", "model", "frame_skip", "max_episode_steps", "observation", "action", "reward",
-       "termination", "reset", "expert", "degraded", "imperfect", "failing", "reference_returns",
-       "robot"});
+  check_keys(root, top,
+             {"name", "model", "frame_skip", "max_episode_steps", "observation", "action", "reward",
+              "termination", "reset", "expert", "degraded", "imperfect", "failing",
+              "reference_returns", "robot"});
   if (root["robot"])
     spec.robot = read_robot(root["robot"], base_dir);
   spec.name = read_string(require(root, "name", top), "name");

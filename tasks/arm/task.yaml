@@ -25,7 +25,9 @@ reset:
     - {mocap_body: target, low: [-0.55, 0, 0.05], high: [0.55, 0, 0.55], norm_range: [0.25, 0.55]}
 expert: reacher_jacobian_pd
 degraded: {noise_std: 0.5, gain_scale: 0.3, delay_steps: 3, random_prob: 0.3}
-imperfect: {noise_std: 0.6, random_prob: 0.25}
+# the imperfect demonstrator: 76.0 normalised over 30 episodes (sim_reference_returns arm 30), the
+# failing one 28.0
+imperfect: {noise_std: 0.4, random_prob: 0.2}
 failing: {noise_std: 0.6, random_prob: 0.6}
 reference_returns: {expert: -22.5559, random: -180.3246}   # sim_reference_returns arm 50 1000
 robot:

@@ -27,6 +27,8 @@ reset:
     - {mocap_body: obstacle2, low: [-0.6, -0.9, 0.2], high: [1.2, 0.9, 0.2]}
 expert: mobile_base_navigation
 degraded: {noise_std: 0.3, gain_scale: 0.4, delay_steps: 2, random_prob: 0.3}
+# the imperfect demonstrator: 83.8 normalised over 30 episodes (sim_reference_returns
+# mobile_base 30), the failing one 37.7
 imperfect: {noise_std: 0.3, random_prob: 0.15}
 failing: {noise_std: 0.5, random_prob: 0.6}
 reference_returns: {expert: -313.1389, random: -743.8589}   # sim_reference_returns mobile_base 50 1000

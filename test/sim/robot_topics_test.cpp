@@ -93,8 +93,8 @@ TEST_P(RobotTaskTest, TheShippedDataSpecComposesTheInProcessObservation) {
             break;
           case ingest::MessageType::kTfMessage: {
             geometry_msgs::TransformStamped transform;
-            ASSERT_TRUE(ingest::lookup_transform(buffer, source, stamp.toSec(),
-                                                 task.spec.max_slop, &transform, &error))
+            ASSERT_TRUE(ingest::lookup_transform(buffer, source, stamp.toSec(), task.spec.max_slop,
+                                                 &transform, &error))
                 << error;
             composer.update_transform(s, transform, stamp.toSec(), true);
             break;

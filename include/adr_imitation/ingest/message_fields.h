@@ -45,22 +45,21 @@ inline double cos_yaw(double x, double y, double z, double w) {
 
 // The table rows of a vector3 group `g` at member path `m`, and of a quaternion group (its four
 // components and its yaw form).
-#define ADR_VECTOR3_FIELDS(M, g, m)                                          \
-  {g, "x", [](const M& v) { return v.m.x; }, [](M& v, double x) { v.m.x = x; }}, \
-      {g, "y", [](const M& v) { return v.m.y; }, [](M& v, double y) { v.m.y = y; }}, \
-  {                                                                          \
-    g, "z", [](const M& v) { return v.m.z; }, [](M& v, double z) { v.m.z = z; } \
+#define ADR_VECTOR3_FIELDS(M, g, m)                                                    \
+  {g, "x", [](const M& v) { return v.m.x; }, [](M& v, double x) { v.m.x = x; }},       \
+      {g, "y", [](const M& v) { return v.m.y; }, [](M& v, double y) { v.m.y = y; }}, { \
+    g, "z", [](const M& v) { return v.m.z; }, [](M& v, double z) { v.m.z = z; }        \
   }
 #define ADR_QUATERNION_FIELDS(M, g, m)                                                        \
-  {g, "x", [](const M& v) { return v.m.x; }, nullptr, ComponentForm::kQuaternion},             \
-      {g, "y", [](const M& v) { return v.m.y; }, nullptr, ComponentForm::kQuaternion},         \
-      {g, "z", [](const M& v) { return v.m.z; }, nullptr, ComponentForm::kQuaternion},         \
-      {g, "w", [](const M& v) { return v.m.w; }, nullptr, ComponentForm::kQuaternion},         \
+  {g, "x", [](const M& v) { return v.m.x; }, nullptr, ComponentForm::kQuaternion},            \
+      {g, "y", [](const M& v) { return v.m.y; }, nullptr, ComponentForm::kQuaternion},        \
+      {g, "z", [](const M& v) { return v.m.z; }, nullptr, ComponentForm::kQuaternion},        \
+      {g, "w", [](const M& v) { return v.m.w; }, nullptr, ComponentForm::kQuaternion},        \
       {g, "sin_yaw", [](const M& v) { return sin_yaw(v.m.x, v.m.y, v.m.z, v.m.w); }, nullptr, \
-       ComponentForm::kYaw},                                                                   \
-  {                                                                                            \
-    g, "cos_yaw", [](const M& v) { return cos_yaw(v.m.x, v.m.y, v.m.z, v.m.w); }, nullptr,     \
-        ComponentForm::kYaw                                                                    \
+       ComponentForm::kYaw},                                                                  \
+  {                                                                                           \
+    g, "cos_yaw", [](const M& v) { return cos_yaw(v.m.x, v.m.y, v.m.z, v.m.w); }, nullptr,    \
+        ComponentForm::kYaw                                                                   \
   }
 
 /// The components of a message class, the components of a group next to each other; a

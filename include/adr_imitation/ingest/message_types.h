@@ -84,35 +84,33 @@ decltype(auto) visit_message_type(MessageType type, Visitor&& visitor) {
 using MessageSet =
     std::tuple<sensor_msgs::JointState, adr_imitation::Observation, std_msgs::Float64MultiArray,
                geometry_msgs::PoseStamped, geometry_msgs::PointStamped, geometry_msgs::TwistStamped,
-               adr_imitation::Action, nav_msgs::Odometry, sensor_msgs::Imu,
-               sensor_msgs::LaserScan, geometry_msgs::WrenchStamped, geometry_msgs::Twist,
-               sensor_msgs::Joy, tf2_msgs::TFMessage, trajectory_msgs::JointTrajectory>;
+               adr_imitation::Action, nav_msgs::Odometry, sensor_msgs::Imu, sensor_msgs::LaserScan,
+               geometry_msgs::WrenchStamped, geometry_msgs::Twist, sensor_msgs::Joy,
+               tf2_msgs::TFMessage, trajectory_msgs::JointTrajectory>;
 
 /// True for the classes an observation source may read from its own topic (a tf source's
 /// TFMessage is fed to a transform buffer instead; Action and JointTrajectory are actions).
 template <typename Message>
-constexpr bool kIsObservationMessage =
-    !std::is_same_v<Message, adr_imitation::Action> &&
-    !std::is_same_v<Message, trajectory_msgs::JointTrajectory> &&
-    !std::is_same_v<Message, tf2_msgs::TFMessage>;
+constexpr bool kIsObservationMessage = !std::is_same_v<Message, adr_imitation::Action> &&
+                                       !std::is_same_v<Message, trajectory_msgs::JointTrajectory> &&
+                                       !std::is_same_v<Message, tf2_msgs::TFMessage>;
 
 /// True for the classes the action topic may have (action_types()).
 template <typename Message>
-constexpr bool kIsActionMessage =
-    std::is_same_v<Message, adr_imitation::Action> ||
-    std::is_same_v<Message, std_msgs::Float64MultiArray> ||
-    std::is_same_v<Message, geometry_msgs::Twist> ||
-    std::is_same_v<Message, geometry_msgs::TwistStamped> ||
-    std::is_same_v<Message, geometry_msgs::WrenchStamped> ||
-    std::is_same_v<Message, sensor_msgs::JointState> ||
-    std::is_same_v<Message, trajectory_msgs::JointTrajectory> ||
-    std::is_same_v<Message, sensor_msgs::Joy>;
+constexpr bool kIsActionMessage = std::is_same_v<Message, adr_imitation::Action> ||
+                                  std::is_same_v<Message, std_msgs::Float64MultiArray> ||
+                                  std::is_same_v<Message, geometry_msgs::Twist> ||
+                                  std::is_same_v<Message, geometry_msgs::TwistStamped> ||
+                                  std::is_same_v<Message, geometry_msgs::WrenchStamped> ||
+                                  std::is_same_v<Message, sensor_msgs::JointState> ||
+                                  std::is_same_v<Message, trajectory_msgs::JointTrajectory> ||
+                                  std::is_same_v<Message, sensor_msgs::Joy>;
 
 /// True for the classes without a std_msgs/Header.
 template <typename Message>
-constexpr bool kIsHeaderless = std::is_same_v<Message, std_msgs::Float64MultiArray> ||
-                               std::is_same_v<Message, geometry_msgs::Twist> ||
-                               std::is_same_v<Message, tf2_msgs::TFMessage>;
+constexpr bool kIsHeaderless =
+    std::is_same_v<Message, std_msgs::Float64MultiArray> ||
+    std::is_same_v<Message, geometry_msgs::Twist> || std::is_same_v<Message, tf2_msgs::TFMessage>;
 
 /// True for the classes with a `data` array of values (Observation, Float64MultiArray, Action).
 template <typename Message>

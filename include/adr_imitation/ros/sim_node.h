@@ -61,13 +61,13 @@
 #include <adr_imitation/Observation.h>
 #include <adr_imitation/Reset.h>
 #include <adr_imitation/Step.h>
+#include <geometry_msgs/Twist.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_srvs/Trigger.h>
-#include <geometry_msgs/Twist.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>

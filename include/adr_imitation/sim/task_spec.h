@@ -77,7 +77,7 @@ struct ObservationTermSpec {
   bool cos_sin = false;            // joint_pos only
   std::string field = "force";     // actuator only
   std::optional<std::pair<double, double>> clip;
-  PointRef a, b;  // difference, local_position
+  PointRef a, b;                // difference, local_position
   std::vector<int> axes;        // local_position: 0, 1, 2 for x, y, z (default all three)
   std::vector<int> components;  // local_velocity: 0-2 linear x, y, z, 3-5 angular x, y, z
   int sectors = 0;              // rangefinders: 0 = one value per sensor

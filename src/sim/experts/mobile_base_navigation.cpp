@@ -45,8 +45,8 @@ class MobileBaseExpert : public Expert {
         ahead = std::min(ahead, range);
       if (range >= kReach)
         continue;
-      const double push = kPush * (1.0 / std::max(range - kBaseRadius, 0.02) -
-                                   1.0 / (kReach - kBaseRadius));
+      const double push =
+          kPush * (1.0 / std::max(range - kBaseRadius, 0.02) - 1.0 / (kReach - kBaseRadius));
       const double ox = std::cos(angle), oy = std::sin(angle);
       // away from what is seen, and around it on the side the goal is on
       const double side = (gx * oy - gy * ox) > 0 ? 1.0 : -1.0;
