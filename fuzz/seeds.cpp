@@ -84,6 +84,25 @@ episodes: {split: time_gap, gap: 0.5, min_length: 3, action_gap: 2.5, drop_with_
 reward: {source: topic, topic: /reward}
 bags: {demonstrations: [a.bag], suboptimal: []}
 )");
+  // the standard robot types: a base on tf and /scan, an arm on a trajectory, a joystick label
+  write_text(dir + "/data_spec/mobile_base.yaml", R"(observation:
+  - {topic: /odom, type: nav_msgs/Odometry, fields: [linear.x, angular.z, orientation], orientation: yaw}
+  - {topic: /scan, type: sensor_msgs/LaserScan, sectors: 12, dim: 360}
+  - {topic: /imu, type: sensor_msgs/Imu, fields: [angular_velocity.z]}
+  - {type: tf2_msgs/TFMessage, target_frame: base_link, source_frame: goal, fields: [translation]}
+  - {topic: /ft, type: geometry_msgs/WrenchStamped, fields: [force.z]}
+  - {topic: /joy, type: sensor_msgs/Joy, axes: [0, 3], buttons: [1]}
+action: {topic: /cmd_vel, type: geometry_msgs/Twist, fields: [linear.x, angular.z]}
+max_slop: 0.03
+)");
+  write_text(dir + "/data_spec/arm.yaml", R"(observation:
+  - {topic: /joint_states, type: sensor_msgs/JointState, joints: [a, b]}
+action: {topic: /arm/command, type: trajectory_msgs/JointTrajectory, joints: [a, b], fields: [positions, velocities], time_from_start: 0.2}
+)");
+  write_text(dir + "/data_spec/joy.yaml", R"(observation:
+  - {topic: /joint_states, type: sensor_msgs/JointState, joints: [a]}
+action: {topic: /joy, type: sensor_msgs/Joy, axes: [1, 0], scale: [0.5, 2], output: {type: geometry_msgs/TwistStamped, fields: [linear.x, angular.z]}}
+)");
   write_text(dir + "/data_spec/per_role.yaml",
              R"(action: {topic: /adr/action, type: adr_imitation/Action}
 episodes:

@@ -97,7 +97,8 @@ TEST(SweepCells, SpecProblemsAreNamed) {
   EXPECT_EQ(check_spec(spec), "");
   spec.tasks = {"pendulum", "humanoid"};
   EXPECT_EQ(check_spec(spec),
-            "unknown task 'humanoid' (built-in tasks: pendulum, cartpole, reacher, mobile_base)");
+            "unknown task 'humanoid' (built-in tasks: pendulum, cartpole, reacher, mobile_base, "
+            "arm)");
   spec = tiny_spec();
   spec.regimes = {"expert"};
   EXPECT_EQ(check_spec(spec),
