@@ -25,7 +25,7 @@ observation:
   - {type: local_velocity, bodies: [torso], components: [linear.x, angular.z]}
   # rangefinder sensors as a LaserScan carries them and a data spec's `sectors` reduces them
   # (float32, no hit = range max, clamped to `range`, the minimum of each sector; 0 = per ray)
-  # - {type: rangefinders, sensors: [ray00, ray01, ray02, ray03], sectors: 2, range: [0.05, 3.0]}
+  - {type: rangefinders, sensors: [ray00, ray01, ray02, ray03], sectors: 2, range: [0.05, 3.0]}
 
 # Action: the actuators in order (default: all, model order). normalized: each entry in [-1, 1]
 # is mapped linearly onto the actuator's ctrlrange (needs one); raw: ctrl values, clipped to it.
@@ -75,15 +75,15 @@ reset:
 # /tf_static instead of the world -> body frames, and take the command on its own topic; the
 # data spec named here reads only those topics, and composes exactly the observation above when
 # the terms are chosen to match (test/sim/robot_topics_test.cpp checks the built-in ones).
-# robot:
-#   odometry: {topic: /odom, body: base, frame_id: odom, child_frame_id: base_link}  # + tf
-#   imu: {topic: /imu, frame_id: base_link, gyro: imu_gyro, accelerometer: imu_acc,
-#         orientation: imu_quat}                             # sensors; each optional
-#   laser_scan: {topic: /scan, frame_id: laser, sensors: [ray00, ray01], angle_min: -3.14159,
-#                angle_increment: 0.17453, range: [0.05, 3.0]}
-#   frames:                                                  # child at the pose of a body/site
-#     - {frame_id: base_link, child_frame_id: laser, site: laser, static: true}  # /tf_static
-#     - {frame_id: odom, child_frame_id: goal, body: goal}   # every step, in the world (odom)
-#   command: {topic: /cmd_vel, type: geometry_msgs/Twist, fields: [linear.x, angular.z]}
-#            # or {topic: /arm_controller/command, type: std_msgs/Float64MultiArray}
-#   data_spec: data_spec.yaml                                # relative to this file
+robot:
+  odometry: {topic: /odom, body: base, frame_id: odom, child_frame_id: base_link}  # + tf
+  imu: {topic: /imu, frame_id: base_link, gyro: imu_gyro, accelerometer: imu_acc,
+        orientation: imu_quat}                             # sensors; each optional
+  laser_scan: {topic: /scan, frame_id: laser, sensors: [ray00, ray01], angle_min: -3.14159,
+               angle_increment: 0.17453, range: [0.05, 3.0]}
+  frames:                                                  # child at the pose of a body/site
+    - {frame_id: base_link, child_frame_id: laser, site: laser, static: true}  # /tf_static
+    - {frame_id: odom, child_frame_id: goal, body: goal}   # every step, in the world (odom)
+  command: {topic: /cmd_vel, type: geometry_msgs/Twist, fields: [linear.x, angular.z]}
+           # or {topic: /arm_controller/command, type: std_msgs/Float64MultiArray}
+  data_spec: data_spec.yaml                                # relative to this file

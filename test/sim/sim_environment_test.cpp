@@ -534,10 +534,26 @@ TEST(SimEnvironment, CommentedTemplateParses) {
   const auto parsed =
       parse_task_spec_file(std::string(ADR_SOURCE_DIR) + "/config/sim_task_template.yaml");
   ASSERT_TRUE(parsed.ok()) << parsed.error;
-  EXPECT_EQ(parsed.spec->observation.size(), 11u);
+  EXPECT_EQ(parsed.spec->observation.size(), 14u);
+  EXPECT_EQ(parsed.spec->observation[12].type, ObservationType::kLocalVelocity);
+  EXPECT_EQ(parsed.spec->observation[12].components, (std::vector<int>{0, 5}));
+  EXPECT_EQ(parsed.spec->observation[13].sectors, 2);
   EXPECT_EQ(parsed.spec->reward.size(), 7u);
   EXPECT_EQ(parsed.spec->healthy.size(), 3u);
   EXPECT_EQ(parsed.spec->targets.size(), 2u);
+  // the robot block: every part of it
+  ASSERT_TRUE(parsed.spec->robot);
+  const RobotInterfaceSpec& robot = *parsed.spec->robot;
+  ASSERT_TRUE(robot.odometry && robot.imu && robot.laser_scan && robot.command);
+  EXPECT_EQ(robot.odometry->child_frame_id, "base_link");
+  EXPECT_EQ(robot.imu->accelerometer, "imu_acc");
+  EXPECT_EQ(robot.laser_scan->sensors.size(), 2u);
+  EXPECT_DOUBLE_EQ(robot.laser_scan->range_max, 3.0);
+  ASSERT_EQ(robot.frames.size(), 2u);
+  EXPECT_TRUE(robot.frames[0].is_static);
+  EXPECT_EQ(robot.frames[1].point.body, "goal");
+  EXPECT_EQ(robot.command->fields, (std::vector<std::string>{"linear.x", "angular.z"}));
+  EXPECT_EQ(robot.data_spec, std::string(ADR_SOURCE_DIR) + "/config/data_spec.yaml");
 }
 
 TEST(SimEnvironment, BuiltinTaskPath) {
