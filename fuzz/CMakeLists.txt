@@ -37,7 +37,10 @@ target_compile_options(fuzz_core PRIVATE ${instrument})
 
 add_library(fuzz_ingest STATIC
   ${ROOT}/src/ingest/data_spec.cpp
+  ${ROOT}/src/ingest/data_spec_parse.cpp
   ${ROOT}/src/ingest/observation_composer.cpp
+  ${ROOT}/src/ingest/action_extractor.cpp
+  ${ROOT}/src/ingest/transform_lookup.cpp
   ${ROOT}/src/ingest/bag_check.cpp
   ${ROOT}/src/ingest/bag_ingest.cpp
   ${ROOT}/src/ingest/bag_ingest_read.cpp
@@ -51,7 +54,8 @@ target_include_directories(fuzz_ingest PUBLIC ${ROOT}/include ${ADR_MESSAGE_INCL
                            /usr/include/ament_index_cpp /usr/include/rcpputils
                            /usr/include/rcutils /usr/include/xmlrpcpp)
 target_link_libraries(fuzz_ingest PUBLIC fuzz_core yaml-cpp rosbag_storage roscpp_serialization
-                      rostime cpp_common roslz4 bz2 console_bridge boost_system boost_filesystem)
+                      tf2 rostime cpp_common roslz4 bz2 console_bridge boost_system
+                      boost_filesystem)
 target_compile_options(fuzz_ingest PRIVATE ${instrument})
 
 foreach(target model_file data_spec bag_check)
