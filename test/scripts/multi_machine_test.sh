@@ -61,7 +61,8 @@ listen() {
 }
 serve ROS_IP=10.231.0.2 > "$work/server.log" 2>&1 &
 server=$!
-sleep 1
+# setup.sh prints the variables once it is sourced (seconds on a loaded machine)
+for _ in $(seq 300); do grep -q "^ROS_IP=" "$work/server.log" && break; sleep 0.1; done
 grep -q "ROS_IP=10.231.0.2 ROS_HOSTNAME=$" "$work/server.log" ||
   fail "setup.sh changed the robot's ROS_IP / ROS_HOSTNAME: $(head -2 "$work/server.log")"
 received=$(listen 2>&1)
