@@ -293,6 +293,18 @@ std::vector<std::string> action_value_names(const ActionSource& action) {
   return names;
 }
 
+ActionSource ActionSource::published() const {
+  if (type != MessageType::kJoy)
+    return *this;
+  ActionSource out;
+  out.topic = topic;
+  out.type = output;
+  out.fields = output_fields;
+  out.joints = output_joints;
+  out.time_from_start = time_from_start;
+  return out;
+}
+
 int ActionSource::declared_dimension() const {
   return static_cast<int>(action_value_names(*this).size());
 }

@@ -427,11 +427,7 @@ ActionSource parse_action(const YAML::Node& node) {
       if (output["time_from_start"] && out != MessageType::kJointTrajectory)
         fail("action.output.time_from_start", "only for trajectory_msgs/JointTrajectory");
       read_time_from_start(output["time_from_start"], "action.output.time_from_start");
-      ActionSource published;
-      published.type = out;
-      published.fields = action.output_fields;
-      published.joints = action.output_joints;
-      const int count = published.declared_dimension();
+      const int count = action.published().declared_dimension();
       if (count > 0 && count != static_cast<int>(action.axes.size()))
         fail("action.output", std::string(message_type_name(out)) + " carries " +
                                   std::to_string(count) + " values, the action has " +

@@ -38,19 +38,6 @@ struct Resolved {
   Mapping mapping;
 };
 
-// what the server publishes for a label: its own type, or a Joy's `output`
-ingest::ActionSource published_form(const ingest::ActionSource& action) {
-  if (action.type != MessageType::kJoy)
-    return action;
-  ingest::ActionSource out;
-  out.topic = action.topic;
-  out.type = action.output;
-  out.fields = action.output_fields;
-  out.joints = action.output_joints;
-  out.time_from_start = action.time_from_start;
-  return out;
-}
-
 // the message field of a JointState ("position", "velocity", "effort") or of a trajectory point
 // ("positions", "velocities", "accelerations", "effort") as an index, -1 when unknown
 int joint_field_index(MessageType type, const std::string& field) {
@@ -71,7 +58,7 @@ Resolved resolve(const ingest::ActionSource* action) {
     out.description = ingest::message_type_name(out.type);
     return out;
   }
-  const ingest::ActionSource published = published_form(*action);
+  const ingest::ActionSource published = action->published();
   switch (published.type) {
     case MessageType::kTwist:
     case MessageType::kTwistStamped:

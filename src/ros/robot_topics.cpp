@@ -1,5 +1,7 @@
 #include "adr_imitation/ros/robot_topics.h"
 
+#include "adr_imitation/ingest/message_fields.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -122,13 +124,12 @@ std::unique_ptr<RobotTopics> RobotTopics::create(const sim::Environment& env, st
         "robot.command.fields: a std_msgs/Float64MultiArray command carries the action as "
         "it is (no fields)";
   if (spec.command && spec.command->type == "geometry_msgs/Twist") {
-    static const char* kNames[] = {"linear.x",  "linear.y",  "linear.z",
-                                   "angular.x", "angular.y", "angular.z"};
+    // the component codes of the data spec's table (ingest/message_fields.h)
     for (const std::string& field : spec.command->fields) {
-      const auto* it = std::find(std::begin(kNames), std::end(kNames), field);
-      if (it == std::end(kNames) && error->empty())
+      const int code = ingest::geometry_field_code(ingest::MessageType::kTwist, field);
+      if (code < 0 && error->empty())
         *error = "robot.command.fields: unknown geometry_msgs/Twist component '" + field + "'";
-      robot->twist_components_.push_back(static_cast<int>(it - std::begin(kNames)));
+      robot->twist_components_.push_back(code);
     }
     if (static_cast<int>(spec.command->fields.size()) != env.action_dim() && error->empty())
       *error = "robot.command.fields: " + std::to_string(spec.command->fields.size()) +
@@ -221,16 +222,19 @@ std::string RobotTopics::command_topic() const {
 bool RobotTopics::action_of(const geometry_msgs::Twist& command, Eigen::VectorXd* action) const {
   if (!spec_.command || spec_.command->type != "geometry_msgs/Twist")
     return false;
-  const double values[6] = {command.linear.x,  command.linear.y,  command.linear.z,
-                            command.angular.x, command.angular.y, command.angular.z};
+  const auto& fields = ingest::GeometryFields<geometry_msgs::Twist>::kFields;
   if (action->size() != static_cast<Eigen::Index>(twist_components_.size()))
     action->resize(static_cast<Eigen::Index>(twist_components_.size()));
-  for (std::size_t k = 0; k < twist_components_.size(); ++k) {
-    (*action)[static_cast<Eigen::Index>(k)] = values[twist_components_[k]];
-    if (!std::isfinite(values[twist_components_[k]]))
-      return false;
-  }
-  return true;
+  for (std::size_t k = 0; k < twist_components_.size(); ++k)
+    (*action)[static_cast<Eigen::Index>(k)] = fields[twist_components_[k]].read(command);
+  return action->allFinite();
+}
+
+void RobotTopics::twist_of(const Eigen::VectorXd& action, geometry_msgs::Twist* command) const {
+  *command = geometry_msgs::Twist();
+  const auto& fields = ingest::GeometryFields<geometry_msgs::Twist>::kFields;
+  for (std::size_t k = 0; k < twist_components_.size(); ++k)
+    fields[twist_components_[k]].write(*command, action[static_cast<Eigen::Index>(k)]);
 }
 
 }  // namespace adr_imitation::ros_sim

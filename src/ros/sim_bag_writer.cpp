@@ -79,15 +79,7 @@ CollectResult collect_bag(const CollectRequest& request) {
         command_msg.data = action_msg.data;
         bag.write("/adr/command", t, command_msg);
         if (twist_command) {
-          // the action's entries into the command's components, the others zero
-          twist_msg = geometry_msgs::Twist();
-          const std::vector<std::string>& fields = robot->spec().command->fields;
-          for (std::size_t k = 0; k < fields.size(); ++k) {
-            const double value = action[static_cast<Eigen::Index>(k)];
-            auto& vector = fields[k].rfind("linear", 0) == 0 ? twist_msg.linear : twist_msg.angular;
-            const char axis = fields[k].back();
-            (axis == 'x' ? vector.x : axis == 'y' ? vector.y : vector.z) = value;
-          }
+          robot->twist_of(action, &twist_msg);
           bag.write(robot->spec().command->topic, t, twist_msg);
         } else if (robot && robot->spec().command) {
           bag.write(robot->spec().command->topic, t, command_msg);  // a group command

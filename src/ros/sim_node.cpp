@@ -3,6 +3,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Float64.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -123,9 +124,7 @@ SimNode::SimNode(ros::NodeHandle node, ros::NodeHandle private_node)
   if (robot_) {
     // the robot's names relative to the node's namespace, as a driver's would be
     const auto relative = [](const std::string& topic) {
-      return topic.substr(topic.find_first_not_of('/') == std::string::npos
-                              ? topic.size()
-                              : topic.find_first_not_of('/'));
+      return topic.substr(std::min(topic.find_first_not_of('/'), topic.size()));
     };
     const sim::RobotInterfaceSpec& robot = robot_->spec();
     if (robot.odometry)

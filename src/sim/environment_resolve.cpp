@@ -171,29 +171,25 @@ std::string Environment::resolve_observation(NameLookup& names) {
       for (int k = 0; k < ts.sectors; ++k)
         observation_names_.push_back("sector" + std::to_string(k) + ".range");
     }
-    if (ts.type == ObservationType::kLocalPosition) {
-      names.find_point(ts.a, where + ".a", term.a_kind, term.a_id);
-      names.find_point(ts.b, where + ".b", term.b_kind, term.b_id);
-      if (!error.empty())
-        return error;
-      const std::string a = ts.a.site.empty() ? ts.a.body : ts.a.site;
-      const std::string b = ts.b.site.empty() ? ts.b.body : ts.b.site;
-      static const char* kAxes[] = {"x", "y", "z"};
-      term.components = ts.axes;
-      for (const int axis : ts.axes)
-        observation_names_.push_back(a + "_in_" + b + "." + kAxes[axis]);
-    }
     if (ts.type == ObservationType::kActuator) {
       term.field = ts.field == "ctrl" ? 0 : ts.field == "force" ? 1 : ts.field == "length" ? 2 : 3;
     }
-    if (ts.type == ObservationType::kDifference) {
+    // the two-point terms: a - b in the world, or a in b's frame (the chosen axes)
+    if (ts.type == ObservationType::kDifference || ts.type == ObservationType::kLocalPosition) {
       names.find_point(ts.a, where + ".a", term.a_kind, term.a_id);
       names.find_point(ts.b, where + ".b", term.b_kind, term.b_id);
       if (!error.empty())
         return error;
       const std::string a = ts.a.site.empty() ? ts.a.body : ts.a.site;
       const std::string b = ts.b.site.empty() ? ts.b.body : ts.b.site;
-      add_names(a + "-" + b, {"x", "y", "z"});
+      if (ts.type == ObservationType::kDifference) {
+        add_names(a + "-" + b, {"x", "y", "z"});
+      } else {
+        static const char* kAxes[] = {"x", "y", "z"};
+        term.components = ts.axes;
+        for (const int axis : ts.axes)
+          add_names(a + "_in_" + b, {kAxes[axis]});
+      }
     }
     term.size = static_cast<int>(observation_names_.size()) - offset;
     offset += term.size;

@@ -137,6 +137,9 @@ struct ActionSource {
 
   /// The type the server publishes: `type`, or `output` for a Joy label.
   MessageType output_type() const { return type == MessageType::kJoy ? output : type; }
+  /// What the server publishes, as an action of that type: this action, or for a Joy label its
+  /// `output` (type, fields, joints; topic and time_from_start kept).
+  ActionSource published() const;
   /// The number of values when the spec fixes it (0: fixed by the first message).
   int declared_dimension() const;
   /// Parsed default: kObservationStamp for adr_imitation/Action (it pairs with exactly the

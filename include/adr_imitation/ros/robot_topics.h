@@ -52,6 +52,9 @@ class RobotTopics {
   /// The action a Twist command asks for (one entry per command field, in order); false when
   /// the task's command is not a Twist or a value is not finite.
   bool action_of(const geometry_msgs::Twist& command, Eigen::VectorXd* action) const;
+  /// The Twist command of an action (its entries into the command fields, the others zero), as
+  /// the robot's driver receives it; the task's command must be a Twist.
+  void twist_of(const Eigen::VectorXd& action, geometry_msgs::Twist* command) const;
 
  private:
   RobotTopics() = default;
@@ -64,7 +67,7 @@ class RobotTopics {
     bool is_static = false;
   };
   std::vector<FrameSource> frames_;
-  std::vector<int> twist_components_;  // per command field: 0-2 linear, 3-5 angular
+  std::vector<int> twist_components_;  // per command field: its code in the Twist's table
   nav_msgs::Odometry odometry_;
   sensor_msgs::Imu imu_;
   sensor_msgs::LaserScan scan_;
